@@ -1,0 +1,37 @@
+# railwear: the two commands of the README.
+#   make run   - create/use .venv, install railwear, run the main job and write its report
+#   make test  - create/use .venv, install railwear with its test tools, run the test suite
+PYTHON ?= python3
+VENV   ?= .venv
+BIN     = $(VENV)/bin
+OUT    ?= out
+
+.PHONY: run test install lint bench clean
+
+$(BIN)/python:
+	$(PYTHON) -m venv $(VENV)
+	$(BIN)/python -m pip install --quiet --upgrade pip
+
+install: $(BIN)/python
+	$(BIN)/python -m pip install --quiet -e ".[test]"
+
+run: install
+	mkdir -p $(OUT)
+	$(BIN)/railwear contact-geometry --wheel S1002 --rail UIC60E1 --gauge-mm 1435 \
+	    --rail-inclination 1:40 --y-mm -10:10:0.5 --plot $(OUT)/contact_geometry.png \
+	    --json > $(OUT)/contact_geometry.json
+	$(BIN)/railwear conicity --wheel S1002 --rail UIC60E1 --gauge-mm 1435 \
+	    --rail-inclination 1:40 --plot $(OUT)/conicity.png > $(OUT)/conicity.txt
+	@echo "report written to $(OUT)/ (contact_geometry.png, contact_geometry.json, conicity.png, conicity.txt)"
+
+test: install
+	$(BIN)/python -m pytest -q
+
+lint: install
+	$(BIN)/ruff check .
+
+bench: install
+	for f in benchmarks/bench_*.py; do $(BIN)/python $$f --quick || exit 1; done
+
+clean:
+	rm -rf $(VENV) $(OUT) .pytest_cache
