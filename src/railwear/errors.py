@@ -52,7 +52,8 @@ def require_range(
         right = ")" if hi_open else "]"
         lo_s = "-inf" if lo is None else f"{lo:g}"
         hi_s = "inf" if hi is None else f"{hi:g}"
-        msg = f"{name}: {v:g}{_u(unit, ' ')} is outside the allowed range {left}{lo_s}, {hi_s}{right}"
+        rng = f"{left}{lo_s}, {hi_s}{right}"
+        msg = f"{name}: {v:g}{_u(unit, ' ')} is outside the allowed range {rng}"
         if unit:
             msg += f" {unit}"
         if hint:
