@@ -1,0 +1,357 @@
+"""Scenario: one vehicle running through one curve, the unit of work of a simulation or a study.
+
+A :class:`Scenario` is a frozen, validated description of the track layout (radius, cant, gauge,
+rail inclination, lengths), the irregularities, the vehicle, the profiles and the contact options.
+It is what the study varies and what ``railwear.dynamics.simulate`` runs. It is plain data: the
+geometry along the track is built from it by :class:`railwear.track.layout.TrackLayout`.
+
+Conventions (docs/nomenclature.md): SI units inside; a finite radius is a curve to the **left**
+unless ``curve_direction="right"``; curvature k = +1/R for a left curve, so the outer rail is the
+right one; superelevation S is the height of the outer rail over the inner one over the nominal
+distance between rail centres s0 = 1.500 m.
+
+Layout (see :mod:`railwear.track.layout`)::
+
+    | lead_in_m | transition_length_m | curve_length_m | exit_transition_m | lead_out_m |
+      straight    clothoid, cant ramp    circular curve   clothoid, ramp down  straight
+
+Validation rules (each raises :class:`railwear.errors.InputError` naming the field):
+
+- radius R > 0 (``math.inf`` = straight track); speed in (0, 200] km/h;
+- superelevation S in [0, 0.200] m, gauge G in [1.000, 1.700] m (the issue's ranges);
+- a cant ramp of length L and height S must respect both **cant gradient** S/L <= 2.5 mm/m
+  (1:400) and **rate of change of cant** S v / L <= 70 mm/s. These are the commonly used
+  limiting values of the European track alignment rules (EN 13803 "Track alignment design
+  parameters", maximum limiting values for cant gradient and rate of change of cant) [L]: the
+  standard's own tables could not be opened here, so they are module constants
+  (:data:`MAX_CANT_GRADIENT`, :data:`MAX_CANT_RATE_M_PER_S`) that a user of another rule book can
+  read and compare; a layout outside them is rejected, not silently accepted.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import re
+import tomllib
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from railwear.errors import InputError, require_choice, require_range
+
+#: Nominal distance between the rail centres (contact-point base) s0 [m] used to turn a cant
+#: height into a cant angle, phi_t = asin(S / s0) (docs/nomenclature.md; vehicle-facts.md §5.1).
+CANT_BASE_M = 1.500
+#: Standard gravity g [m/s^2].
+G_ACCEL = 9.80665
+#: Maximum cant gradient dS/dx [-] (2.5 mm/m = 1:400) [L] EN 13803 limiting value, see module doc.
+MAX_CANT_GRADIENT = 2.5e-3
+#: Maximum rate of change of cant dS/dt [m/s] (70 mm/s) [L] EN 13803 limiting value.
+MAX_CANT_RATE_M_PER_S = 0.070
+#: Constant of the equilibrium-cant formula S_e[mm] = 11.8 v[km/h]^2 / R[m] (study eq. 9);
+#: 11.8 = 1500 / (3.6^2 * 9.81) (vehicle-facts.md §5.2).
+EQUILIBRIUM_CANT_CONSTANT = 11.8
+
+IRREGULARITY_KEYWORDS = ("erri-low", "erri-high", "none")
+CREEP_MODES = ("fastsim", "fast")
+CURVE_DIRECTIONS = ("left", "right")
+MEASURED_ZONES = ("curve", "all")
+BUNDLED_VEHICLES = ("sgnss_y25",)
+
+_INCLINATION_RE = re.compile(r"^\s*1\s*:\s*(\d+(?:\.\d+)?)\s*$")
+
+
+def parse_rail_inclination(text: str) -> float:
+    """Rail inclination angle [rad] from ``"1:N"`` (atan(1/N)) or ``"vertical"`` (0).
+
+    N must lie in [5, 200]: 1:20 and 1:40 are the usual values (study, "Design variables");
+    steeper than 1:5 or flatter than 1:200 is almost certainly a typing mistake.
+    """
+    if not isinstance(text, str):
+        raise InputError(
+            f"rail_inclination: expected a string like '1:40' or 'vertical', got {text!r}"
+        )
+    if text.strip().lower() == "vertical":
+        return 0.0
+    m = _INCLINATION_RE.match(text)
+    if m is None:
+        raise InputError(
+            f"rail_inclination: {text!r} is not of the form '1:N' (for example '1:40') "
+            "or 'vertical'"
+        )
+    n = require_range("rail_inclination N (of 1:N)", float(m.group(1)), 5.0, 200.0)
+    return math.atan(1.0 / n)
+
+
+def equilibrium_superelevation_m(speed_kmh: float, radius_m: float) -> float:
+    """Equilibrium superelevation S_e [m] = 11.8 v^2 / R [mm] / 1000.
+
+    v [km/h], R [m]. Source: the study's equation 9; vehicle-facts.md §5.2 (the constant is
+    s0 / (3.6^2 g) with s0 = 1500 mm). Zero on straight track (R = inf).
+    """
+    if math.isinf(radius_m):
+        return 0.0
+    return EQUILIBRIUM_CANT_CONSTANT * speed_kmh**2 / radius_m / 1000.0
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """One run: vehicle, profiles and track layout. All lengths in m, speed in km/h.
+
+    Fields (defaults: the study's "normal track", Table 3):
+
+    - ``radius_m`` R [m] of the circular curve, ``math.inf`` for straight track.
+    - ``speed_kmh`` v [km/h], constant.
+    - ``superelevation_m`` S [m] on the circular curve (outer rail above inner).
+    - ``gauge_m`` G [m] on the circular curve (the widened value); ``straight_gauge_m`` on the
+      straight parts; the widening is ramped over the transitions.
+    - ``rail_inclination`` ``"1:N"`` or ``"vertical"``.
+    - ``curve_length_m`` length of the circular curve [m] (study: 1 km simulated).
+    - ``transition_length_m`` entry clothoid with linear cant ramp [m] (default 60 m: at S =
+      0.080 m this is a 1.33 mm/m gradient, and it accepts cants up to 0.150 m under the
+      2.5 mm/m rule).
+    - ``lead_in_m`` straight before the transition [m] (lets the vehicle settle).
+    - ``exit_transition_m`` exit clothoid + cant ramp down [m]; 0 = the run ends on the curve.
+    - ``lead_out_m`` straight after the exit transition [m].
+    - ``curve_direction`` ``"left"`` (k > 0, outer = right rail) or ``"right"``.
+    - ``irregularities`` ``"erri-low"``, ``"erri-high"``, ``"none"`` or a path to a measured file.
+    - ``irregularity_min_wavelength_m``, ``irregularity_max_wavelength_m`` band of the synthesis.
+    - ``seed`` of the irregularity synthesis (same seed, same track).
+    - ``creep`` ``"fastsim"`` (reference) or ``"fast"`` (sweeps).
+    - ``wheel``, ``rail`` profile names or paths; ``vehicle`` parameter-set name or TOML path.
+    - ``friction_coefficient`` mu [-] wheel-rail (study Table 1: 0.35).
+    - ``measured_zone`` where the wear number is averaged: ``"curve"`` (the circular curve) or
+      ``"all"`` (the whole simulated track, as the study's eq. 11 divides by s_t).
+    """
+
+    radius_m: float = 375.0
+    speed_kmh: float = 51.0
+    superelevation_m: float = 0.080
+    gauge_m: float = 1.440
+    rail_inclination: str = "1:40"
+    curve_length_m: float = 1000.0
+    transition_length_m: float = 60.0
+    lead_in_m: float = 50.0
+    irregularities: str = "erri-low"
+    seed: int = 1
+    creep: str = "fastsim"
+    wheel: str = "S1002"
+    rail: str = "UIC60E1"
+    vehicle: str = "sgnss_y25"
+    friction_coefficient: float = 0.35
+    # additions beyond the team contract
+    straight_gauge_m: float = 1.435
+    exit_transition_m: float = 0.0
+    lead_out_m: float = 0.0
+    curve_direction: str = "left"
+    irregularity_min_wavelength_m: float = 1.0
+    irregularity_max_wavelength_m: float = 150.0
+    measured_zone: str = "curve"
+
+    # ------------------------------------------------------------------ validation
+    def __post_init__(self) -> None:
+        def put(name: str, value: Any) -> None:
+            object.__setattr__(self, name, value)
+
+        r = self.radius_m
+        if isinstance(r, str) and r.strip().lower() in ("inf", "infinity", "straight"):
+            r = math.inf
+        try:
+            r = float(r)
+        except (TypeError, ValueError):
+            raise InputError(f"radius_m: expected a number in m or inf, got {r!r}") from None
+        if math.isnan(r) or r <= 0.0:
+            raise InputError(
+                f"radius_m: {r:g} m is outside the allowed range (0, inf] m "
+                "(use inf for straight track; the curve direction is set by curve_direction)"
+            )
+        if not math.isinf(r):
+            r = require_range("radius_m", r, 50.0, 1.0e5, "m",
+                              hint="below 50 m no main-line vehicle can negotiate it")
+        put("radius_m", r)
+        put("speed_kmh", require_range("speed_kmh", self.speed_kmh, 0.0, 200.0, "km/h",
+                                       lo_open=True))
+        put("superelevation_m", require_range(
+            "superelevation_m", self.superelevation_m, 0.0, 0.200, "m",
+            hint="superelevation is in metres: 80 mm is 0.080"))
+        put("gauge_m", require_range("gauge_m", self.gauge_m, 1.000, 1.700, "m",
+                                     hint="gauge is in metres: 1440 mm is 1.440"))
+        put("straight_gauge_m", require_range("straight_gauge_m", self.straight_gauge_m,
+                                              1.000, 1.700, "m"))
+        parse_rail_inclination(self.rail_inclination)
+        put("curve_length_m", require_range("curve_length_m", self.curve_length_m, 0.0, 1.0e5,
+                                            "m", lo_open=True))
+        for name in ("transition_length_m", "lead_in_m", "exit_transition_m", "lead_out_m"):
+            put(name, require_range(name, getattr(self, name), 0.0, 1.0e5, "m"))
+        put("friction_coefficient", require_range(
+            "friction_coefficient", self.friction_coefficient, 0.0, 1.0, "", lo_open=True))
+        if isinstance(self.seed, bool) or not isinstance(self.seed, int):
+            if isinstance(self.seed, float) and self.seed.is_integer():
+                put("seed", int(self.seed))
+            else:
+                raise InputError(f"seed: expected a non-negative integer, got {self.seed!r}")
+        if self.seed < 0 or self.seed >= 2**63:
+            raise InputError(f"seed: {self.seed} is outside the allowed range [0, 2^63)")
+        require_choice("creep", self.creep, CREEP_MODES)
+        require_choice("curve_direction", self.curve_direction, CURVE_DIRECTIONS)
+        require_choice("measured_zone", self.measured_zone, MEASURED_ZONES)
+        for name in ("wheel", "rail", "vehicle", "irregularities"):
+            v = getattr(self, name)
+            if not isinstance(v, str) or not v.strip():
+                raise InputError(f"{name}: expected a non-empty name or path, got {v!r}")
+        if self.irregularities not in IRREGULARITY_KEYWORDS and not Path(
+            self.irregularities
+        ).is_file():
+            raise InputError(
+                f"irregularities: {self.irregularities!r} is neither one of "
+                f"{', '.join(map(repr, IRREGULARITY_KEYWORDS))} nor an existing file"
+            )
+        if self.vehicle not in BUNDLED_VEHICLES and not Path(self.vehicle).is_file():
+            raise InputError(
+                f"vehicle: {self.vehicle!r} is neither a bundled parameter set "
+                f"({', '.join(map(repr, BUNDLED_VEHICLES))}) nor an existing TOML file"
+            )
+        lo = require_range("irregularity_min_wavelength_m", self.irregularity_min_wavelength_m,
+                           0.1, 1000.0, "m")
+        hi = require_range("irregularity_max_wavelength_m", self.irregularity_max_wavelength_m,
+                           0.1, 1000.0, "m")
+        if hi <= lo:
+            raise InputError(
+                f"irregularity_max_wavelength_m: {hi:g} m must exceed "
+                f"irregularity_min_wavelength_m = {lo:g} m"
+            )
+        put("irregularity_min_wavelength_m", lo)
+        put("irregularity_max_wavelength_m", hi)
+        self._check_ramp("transition_length_m", self.transition_length_m)
+        if self.exit_transition_m > 0.0 or self.lead_out_m > 0.0:
+            self._check_ramp("exit_transition_m", self.exit_transition_m)
+
+    def _check_ramp(self, name: str, length_m: float) -> None:
+        """Reject a cant ramp steeper than the gradient or rate limits (module docstring)."""
+        s = self.superelevation_m
+        if s == 0.0:
+            return
+        v = self.speed_ms
+        need = max(s / MAX_CANT_GRADIENT, s * v / MAX_CANT_RATE_M_PER_S)
+        if length_m + 1e-9 < need:
+            raise InputError(
+                f"{name}: {length_m:g} m is too short for the cant ramp of "
+                f"superelevation_m = {s:g} m at {self.speed_kmh:g} km/h; it must be at least "
+                f"{need:.1f} m (cant gradient <= {MAX_CANT_GRADIENT * 1e3:g} mm/m and rate of "
+                f"change of cant <= {MAX_CANT_RATE_M_PER_S * 1e3:g} mm/s, EN 13803 limits)"
+            )
+
+    # ------------------------------------------------------------------ derived quantities
+    @property
+    def speed_ms(self) -> float:
+        """v [m/s]."""
+        return self.speed_kmh / 3.6
+
+    @property
+    def curvature_1pm(self) -> float:
+        """Signed curvature k [1/m] of the circular curve: +1/R to the left, -1/R to the right."""
+        if math.isinf(self.radius_m):
+            return 0.0
+        sign = 1.0 if self.curve_direction == "left" else -1.0
+        return sign / self.radius_m
+
+    @property
+    def cant_angle_rad(self) -> float:
+        """Cant angle phi_t [rad] = asin(S / s0), s0 = 1.500 m (docs/nomenclature.md)."""
+        return math.asin(self.superelevation_m / CANT_BASE_M)
+
+    @property
+    def rail_inclination_rad(self) -> float:
+        """Rail inclination angle [rad] = atan(1/N), 0 for vertical rails."""
+        return parse_rail_inclination(self.rail_inclination)
+
+    @property
+    def equilibrium_superelevation_m(self) -> float:
+        """S_e [m] = 11.8 v^2/R [mm] (study eq. 9); 81.8 mm for the study's 375 m at 51 km/h."""
+        return equilibrium_superelevation_m(self.speed_kmh, self.radius_m)
+
+    @property
+    def cant_deficiency_m(self) -> float:
+        """Cant deficiency I [m] = S_e - S; negative = cant excess (vehicle-facts.md §5.2)."""
+        return self.equilibrium_superelevation_m - self.superelevation_m
+
+    @property
+    def unbalanced_lateral_acceleration_ms2(self) -> float:
+        """a_q [m/s^2] in the track plane = (v^2/R) cos(phi_t) - g sin(phi_t), toward the outer
+        rail positive; about g I / s0 for small angles (vehicle-facts.md §5.2)."""
+        phi = self.cant_angle_rad
+        ac = 0.0 if math.isinf(self.radius_m) else self.speed_ms**2 / self.radius_m
+        return ac * math.cos(phi) - G_ACCEL * math.sin(phi)
+
+    @property
+    def total_length_m(self) -> float:
+        """Length of the simulated track [m]."""
+        return (self.lead_in_m + self.transition_length_m + self.curve_length_m
+                + self.exit_transition_m + self.lead_out_m)
+
+    @property
+    def simulated_time_s(self) -> float:
+        """Time to run the whole track at constant speed [s]."""
+        return self.total_length_m / self.speed_ms
+
+    # ------------------------------------------------------------------ I/O
+    @classmethod
+    def field_names(cls) -> tuple[str, ...]:
+        return tuple(f.name for f in dataclasses.fields(cls))
+
+    @classmethod
+    def from_dict(cls, d: dict[str, Any]) -> Scenario:
+        """Build from a mapping; an unknown key is an :class:`InputError` listing the valid keys."""
+        if not isinstance(d, dict):
+            raise InputError(f"scenario: expected a table of fields, got {type(d).__name__}")
+        valid = cls.field_names()
+        unknown = [k for k in d if k not in valid]
+        if unknown:
+            raise InputError(
+                f"scenario: unknown key(s) {', '.join(map(repr, unknown))}; "
+                f"valid keys are {', '.join(valid)}"
+            )
+        return cls(**d)
+
+    @classmethod
+    def from_toml(cls, path: str | Path) -> Scenario:
+        """Read a TOML file: the fields at top level or in a ``[scenario]`` table.
+
+        ``radius_m = inf`` (TOML's infinity) or ``"inf"`` gives straight track. A relative
+        ``irregularities`` or ``vehicle`` path is resolved against the TOML file's folder.
+        """
+        p = Path(path)
+        try:
+            with p.open("rb") as fh:
+                data = tomllib.load(fh)
+        except FileNotFoundError:
+            raise InputError(f"scenario file: {str(p)!r} not found") from None
+        except tomllib.TOMLDecodeError as exc:
+            raise InputError(f"scenario file {str(p)!r}: not valid TOML ({exc})") from None
+        if "scenario" in data and isinstance(data["scenario"], dict):
+            data = data["scenario"]
+        data = dict(data)
+        for key, keywords in (("irregularities", IRREGULARITY_KEYWORDS),
+                              ("vehicle", BUNDLED_VEHICLES)):
+            v = data.get(key)
+            if isinstance(v, str) and v not in keywords and not Path(v).is_absolute():
+                cand = p.parent / v
+                if cand.is_file():
+                    data[key] = str(cand)
+        return cls.from_dict(data)
+
+    def to_dict(self) -> dict[str, Any]:
+        """Plain field dict (``radius_m`` may be ``math.inf``); ``from_dict(to_dict())`` == self."""
+        return dataclasses.asdict(self)
+
+    def replace(self, **changes: Any) -> Scenario:
+        """A copy with ``changes`` applied, validated like a new scenario."""
+        valid = self.field_names()
+        unknown = [k for k in changes if k not in valid]
+        if unknown:
+            raise InputError(
+                f"scenario: unknown key(s) {', '.join(map(repr, unknown))}; "
+                f"valid keys are {', '.join(valid)}"
+            )
+        return dataclasses.replace(self, **changes)
