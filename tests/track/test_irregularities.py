@@ -172,7 +172,7 @@ def test_read_measured_units_and_signs(tmp_path):
          [(0, 0, 0, 0), (1, 0, 0, 0)], r"header has 4 columns, expected 5"),
         ("distance_m, level_mm, alignment_mm, cross_level_mm, gauge_mm",
          [(0, 0, 0, 0, 0), (0, 0, 0, 0, 0)],
-         r"distance must increase strictly \(row 3: 0 m after 0 m\)"),
+         r"distance must increase strictly \(data row 2: 0 m after 0 m\)"),
         ("distance_m, level_mm, twist_mm, cross_level_mm, gauge_mm",
          [(0, 0, 0, 0, 0), (1, 0, 0, 0, 0)], r"unknown column 'twist_mm'"),
     ],
