@@ -45,7 +45,7 @@ def s1002_height_mm(s_mm: np.ndarray | float) -> np.ndarray:
     F(S) per section (Netter/DLR definition, contact-facts.md 1.1):
 
     - A (32.158 <= S <= 60):     F = AA - BA S                                (1:15 chamfer)
-    - B (-26 <= S < 32.158):     F = -BB S + CB S^2 - DB S^3 + EB S^4 - FB S^5 + GB S^6 - HB S^7 + IB S^8
+    - B (-26 <= S < 32.158):     F = -BB S + CB S^2 - DB S^3 + ... - HB S^7 + IB S^8 (tread)
     - C (-35 <= S < -26):        F = -AC - BC S - CC S^2 - ... - HC S^7         (flange root)
     - D (-38.427 <= S < -35):    F = AD - sqrt(BD^2 - (S + CD)^2)               (R13 concave)
     - E (-39.764 <= S < -38.427): F = -AE - BE S                                (70 deg flank)
