@@ -1,0 +1,429 @@
+"""FaStrip (Sichani, Enblom & Berg 2016, VSD 54(6):748-764): strip theory + FASTSIM directions.
+
+Steps (as implemented in CONTACT ``original_fastrip``; contact-facts.md section 4.2), Hertzian
+patch, steady rolling, leading edge at x = +a(y) (same convention as :mod:`fastsim`):
+
+1. p0 = 1.5 Fn/(pi a b); Kalker C11, C22, C23 at a/b; flexibilities L1, L2, L3.
+2. Heuristic normal-force compensation for the FASTSIM pass: Fn_mod = (1 + (1 - a/b)^4) Fn if
+   a/b < 1, with the parabolic bound p_n = (2 Fn_mod/(pi a b))(1 - x^2/a^2 - y^2/b^2).
+3. Non-dimensional creepages of strip theory:
+   xi* = -G 4(1-nu) C11 xi/(2 mu p0 pi^2), eta* = -G 4(1-nu) C22 eta/(2 mu p0 pi^2),
+   phi* = -G 3 sqrt(ab) C23 phi/(2 mu p0 pi).
+4. On each strip y_j, half-length a_j = a sqrt(1 - y_j^2/b^2), FASTSIM with three flexibilities
+   along the strip gives the traction directions (if the first point already slips, the strip is
+   repeated with the single weighted flexibility L).
+5. Slip-zone parameter d_j = [sqrt(eta*^2 + (1-phi*^2)(xi* - phi* y_j/a)^2) + eta* phi*]
+   /(1 - phi*^2) * a/(1-nu); full sliding if |phi*| >= 1, d_j < 0 or d_j >= a_j. Adhesion area
+   x > -a_j + 2 d_j.
+6. Adhesion area (strip theory), N = sqrt((xi* - phi* y_j/a)^2 + (eta* + phi* d_j/a)^2),
+   kappa = (xi* - phi* y_j/a)/N, lambda = (eta* + phi* d_j/a)/N, lambda' = lambda - phi*:
+   p_x = mu p0/a [kappa sqrt(a_j^2 - x^2) - kappa sqrt((a_j - d_j)^2 - (x - d_j)^2)],
+   p_y = mu p0/a [lambda sqrt(a_j^2 - x^2) - lambda' sqrt((a_j - d_j)^2 - (x - d_j)^2)];
+   slip area: |p| = mu p_n with the Hertzian p_n = (p0/a) sqrt(a_j^2 - x^2), direction of the
+   FASTSIM traction of the same element.
+
+Discretisation (railwear's choice): ``ny`` strips of width 2b/ny, ``nx`` equal cells per strip
+(as :mod:`fastsim`). Forces are the exact integrals of the step-6 tractions along each strip
+(closed forms for the adhesion area; slip cells integrate mu p_n exactly over the cell, with the
+cell's FASTSIM direction), so the x-discretisation error lives only in the traction directions
+and the strip sum in y (midpoint). The traction maps of :func:`fastrip_solution` are cell
+averages; local slip in slip cells is s = (L/dq)(p_i - p_trial), p_trial = p_{i-1} - dq w/L
+(single weighted flexibility), with the frictional work clipped at >= 0.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from railwear.contact.fastsim import (
+    MAP_PN,
+    MAP_PX,
+    MAP_PY,
+    MAP_SLIP,
+    MAP_SX,
+    MAP_SY,
+    MAP_X,
+    N_MAPS,
+    ContactSolution,
+    _solution_from_maps,
+)
+from railwear.contact.kalker import (
+    check_patch,
+    flexibilities,
+    kalker_coefficients,
+    weighted_flexibility,
+)
+
+
+@njit(cache=True)
+def _circ(u: float) -> float:
+    """Antiderivative of sqrt(1 - u^2): 0.5 (u sqrt(1-u^2) + asin u), u clipped to [-1, 1]."""
+    if u >= 1.0:
+        return 0.25 * math.pi
+    if u <= -1.0:
+        return -0.25 * math.pi
+    return 0.5 * (u * math.sqrt(1.0 - u * u) + math.asin(u))
+
+
+@njit(cache=True)
+def _circ_mom(u: float) -> float:
+    """Antiderivative of u sqrt(1 - u^2): -(1 - u^2)^1.5 / 3, u clipped to [-1, 1]."""
+    if u >= 1.0 or u <= -1.0:
+        return 0.0
+    w = 1.0 - u * u
+    return -w * math.sqrt(w) / 3.0
+
+
+@njit(cache=True)
+def _strip_fastsim(
+    aj: float, y: float, a: float, b: float, nx: int, l1: float, l2: float, l3: float,
+    xi: float, eta: float, phi: float, mu: float, pmod: float, ex: np.ndarray, ey: np.ndarray,
+) -> bool:
+    """FASTSIM along one strip (parabolic bound pmod (1 - x^2/a^2 - y^2/b^2)); fills the
+    traction directions ex, ey (zero where the traction is zero). Returns True if the first
+    element slips."""
+    px = 0.0
+    py = 0.0
+    x_prev = aj
+    first_slip = False
+    rr = 1.0 - (y / b) ** 2
+    for i in range(nx):
+        u = 1.0 - (2.0 * i + 1.0) / nx
+        x = aj * u
+        dq = x_prev - x
+        xm = 0.5 * (x_prev + x)
+        tx = px - dq * (xi / l1 - y * phi / l3)
+        ty = py - dq * (eta / l2 + xm * phi / l3)
+        bound = mu * pmod * max(0.0, rr - (x / a) ** 2)
+        t2 = tx * tx + ty * ty
+        if t2 > bound * bound:
+            tabs = math.sqrt(t2)
+            px = tx * bound / tabs
+            py = ty * bound / tabs
+            if i == 0:
+                first_slip = True
+        else:
+            px = tx
+            py = ty
+        pa = math.sqrt(px * px + py * py)
+        if pa > 0.0:
+            ex[i] = px / pa
+            ey[i] = py / pa
+        else:
+            ex[i] = 0.0
+            ey[i] = 0.0
+        x_prev = x
+    return first_slip
+
+
+@njit(cache=True)
+def _fastrip_core(
+    a: float, b: float, fn: float, g_mod: float, nu: float, mu: float,
+    xi: float, eta: float, phi: float, nx: int, ny: int,
+    store: bool, maps: np.ndarray,
+) -> tuple[float, float, float]:
+    if fn <= 0.0:
+        if store:
+            maps[:] = 0.0
+        return 0.0, 0.0, 0.0
+    pi = math.pi
+    aob = a / b
+    c11, c22, c23, _ = kalker_coefficients(aob, nu)
+    l1, l2, l3 = flexibilities(a, b, g_mod, nu)
+    lw = weighted_flexibility(l1, l2, l3, a, b, xi, eta, phi)
+    p0 = 1.5 * fn / (pi * a * b)
+    fn_mod = fn
+    if aob < 1.0:
+        fn_mod = (1.0 + (1.0 - aob) ** 4) * fn
+    pmod = 2.0 * fn_mod / (pi * a * b)
+    mp0 = mu * p0
+    xs = -g_mod * 4.0 * (1.0 - nu) * c11 * xi / (2.0 * mp0 * pi * pi)
+    es = -g_mod * 4.0 * (1.0 - nu) * c22 * eta / (2.0 * mp0 * pi * pi)
+    ps = -g_mod * 3.0 * math.sqrt(a * b) * c23 * phi / (2.0 * mp0 * pi)
+    # cell-edge antiderivatives (depend on nx only): edges u_k = 1 - 2k/nx, k = 0..nx
+    cu = np.empty(nx + 1)
+    cm = np.empty(nx + 1)
+    for k in range(nx + 1):
+        u = 1.0 - 2.0 * k / nx
+        cu[k] = _circ(u)
+        cm[k] = _circ_mom(u)
+    ex = np.empty(nx)
+    ey = np.empty(nx)
+    dy = 2.0 * b / ny
+    fx = 0.0
+    fy = 0.0
+    mz = 0.0
+    for j in range(ny):
+        y = -b + (j + 0.5) * dy
+        aj = a * math.sqrt(max(0.0, 1.0 - (y / b) ** 2))
+        dx = 2.0 * aj / nx
+        if _strip_fastsim(aj, y, a, b, nx, l1, l2, l3, xi, eta, phi, mu, pmod, ex, ey):
+            _strip_fastsim(aj, y, a, b, nx, lw, lw, lw, xi, eta, phi, mu, pmod, ex, ey)
+        # strip theory (step 5)
+        xe = xs - ps * y / a
+        full = True
+        d = 0.0
+        den = 1.0 - ps * ps
+        if den > 0.0:
+            arg = es * es + den * xe * xe
+            if arg >= 0.0:
+                d = (math.sqrt(arg) + es * ps) / den * a / (1.0 - nu)
+                full = d < 0.0 or d >= aj
+        kap = 0.0
+        lam = 0.0
+        lamp = 0.0
+        x0 = aj  # adhesion area is x0 < x <= aj
+        if not full:
+            x0 = 2.0 * d - aj
+            nn = math.sqrt(xe * xe + (es + ps * d / a) ** 2)
+            if nn > 0.0:
+                kap = xe / nn
+                lam = (es + ps * d / a) / nn
+                lamp = lam - ps
+        # adhesion area, exact integrals along the strip (per unit strip width)
+        sfx = 0.0
+        sfy = 0.0
+        smz = 0.0
+        c0 = 0.0
+        m0 = 0.0
+        if not full:
+            u0 = x0 / aj
+            c0 = _circ(u0)
+            m0 = _circ_mom(u0)
+            big = aj * aj * (0.25 * pi - c0)  # int_{x0}^{aj} sqrt(aj^2 - x^2) dx
+            big_m = aj ** 3 * (0.0 - m0)  # int x sqrt(aj^2 - x^2) dx
+            rad = aj - d
+            small = 0.5 * pi * rad * rad  # int of the adhesion circle over its support
+            small_m = d * small
+            k = mp0 / a
+            sfx += k * kap * (big - small)
+            sfy += k * (lam * big - lamp * small)
+            smz += k * (lam * big_m - lamp * small_m) - y * k * kap * (big - small)
+        # slip cells: mu p_n integrated over the slip part of each cell, FASTSIM direction
+        kk = mp0 / a * aj * aj
+        for i in range(nx):
+            xl = aj * (1.0 - 2.0 * (i + 1.0) / nx)
+            if xl >= x0:
+                continue
+            xr = aj * (1.0 - 2.0 * i / nx)
+            if xr <= x0:
+                cint = cu[i] - cu[i + 1]
+                mint = cm[i] - cm[i + 1]
+            else:
+                cint = c0 - cu[i + 1]
+                mint = m0 - cm[i + 1]
+            ux = ex[i]
+            uy = ey[i]
+            if ux == 0.0 and uy == 0.0:
+                ux = kap
+                uy = lam
+            f_cell = kk * cint
+            m_cell = kk * aj * mint
+            sfx += f_cell * ux
+            sfy += f_cell * uy
+            smz += m_cell * uy - y * f_cell * ux
+        fx += sfx * dy
+        fy += sfy * dy
+        mz += smz * dy
+        if store:
+            _store_strip(maps, j, aj, y, a, d, x0, full, kap, lam, lamp, mp0, p0, nx, dx, ex, ey,
+                         lw, xi, eta, phi)
+    return fx, fy, mz
+
+
+@njit(cache=True)
+def _circle_int(xl: float, xr: float, rad: float, cen: float) -> float:
+    """int_{xl}^{xr} sqrt(rad^2 - (x - cen)^2) dx (zero outside the circle)."""
+    if rad <= 0.0 or xr <= xl:
+        return 0.0
+    return rad * rad * (_circ((xr - cen) / rad) - _circ((xl - cen) / rad))
+
+
+@njit(cache=True)
+def _store_strip(
+    maps: np.ndarray, j: int, aj: float, y: float, a: float, d: float, x0: float, full: bool,
+    kap: float, lam: float, lamp: float, mp0: float, p0: float, nx: int, dx: float,
+    ex: np.ndarray, ey: np.ndarray, lw: float, xi: float, eta: float, phi: float,
+) -> None:
+    """Cell-averaged tractions, pressure, slip flag and local slip of strip j (non-hot path)."""
+    px_prev = 0.0
+    py_prev = 0.0
+    x_prev = aj
+    for i in range(nx):
+        xr = aj * (1.0 - 2.0 * i / nx)
+        xl = aj * (1.0 - 2.0 * (i + 1.0) / nx)
+        xc = 0.5 * (xl + xr)
+        pn_int = p0 / a * _circle_int(xl, xr, aj, 0.0)
+        px = 0.0
+        py = 0.0
+        if not full and xr > x0:
+            lo = max(xl, x0)
+            big = _circle_int(lo, xr, aj, 0.0)
+            small = _circle_int(lo, xr, aj - d, d)
+            px += mp0 / a * kap * (big - small)
+            py += mp0 / a * (lam * big - lamp * small)
+        if xl < x0:
+            hi = min(xr, x0)
+            sl = mp0 / a * _circle_int(xl, hi, aj, 0.0)
+            ux = ex[i]
+            uy = ey[i]
+            if ux == 0.0 and uy == 0.0:
+                ux = kap
+                uy = lam
+            px += sl * ux
+            py += sl * uy
+        px /= dx
+        py /= dx
+        maps[MAP_X, j, i] = xc
+        maps[MAP_PX, j, i] = px
+        maps[MAP_PY, j, i] = py
+        maps[MAP_PN, j, i] = pn_int / dx
+        dq = x_prev - xc
+        xm = 0.5 * (x_prev + xc)
+        if xc < x0:
+            tx = px_prev - dq * (xi - y * phi) / lw
+            ty = py_prev - dq * (eta + xm * phi) / lw
+            maps[MAP_SX, j, i] = lw * (px - tx) / dq
+            maps[MAP_SY, j, i] = lw * (py - ty) / dq
+            maps[MAP_SLIP, j, i] = 1.0
+        else:
+            maps[MAP_SX, j, i] = 0.0
+            maps[MAP_SY, j, i] = 0.0
+            maps[MAP_SLIP, j, i] = 0.0
+        px_prev = px
+        py_prev = py
+        x_prev = xc
+
+
+@njit(cache=True)
+def fastrip_forces(
+    a: float, b: float, fn: float, g_mod: float, nu: float, mu: float,
+    xi: float, eta: float, phi: float, nx: int, ny: int,
+) -> tuple[float, float, float]:
+    """FaStrip creep forces on the wheel: (Fx [N], Fy [N], Mz [N m]).
+
+    Same inputs and units as :func:`railwear.contact.fastsim.fastsim_forces` (no bound option:
+    FaStrip uses the Hertzian pressure in the slip area). Compiled; no input checks.
+    """
+    dummy = np.empty((N_MAPS, 1, 1))
+    return _fastrip_core(a, b, fn, g_mod, nu, mu, xi, eta, phi, nx, ny, False, dummy)
+
+
+@njit(cache=True)
+def fastrip_forces_many(
+    a: np.ndarray, b: np.ndarray, fn: np.ndarray, g_mod: np.ndarray, nu: np.ndarray,
+    mu: np.ndarray, xi: np.ndarray, eta: np.ndarray, phi: np.ndarray, nx: int, ny: int,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Vectorised :func:`fastrip_forces` over equal-length 1-D arrays of patches."""
+    n = a.shape[0]
+    fx = np.empty(n)
+    fy = np.empty(n)
+    mz = np.empty(n)
+    dummy = np.empty((N_MAPS, 1, 1))
+    for k in range(n):
+        fx[k], fy[k], mz[k] = _fastrip_core(a[k], b[k], fn[k], g_mod[k], nu[k], mu[k], xi[k],
+                                            eta[k], phi[k], nx, ny, False, dummy)
+    return fx, fy, mz
+
+
+def fastrip_reference(
+    a: float, b: float, fn: float, g_mod: float, nu: float, mu: float,
+    xi: float, eta: float, phi: float, nx: int, ny: int, n_fine: int = 4000,
+) -> tuple[float, float, float]:
+    """Readable NumPy reference of :func:`fastrip_forces`.
+
+    The step-6 tractions are evaluated on a fine sub-grid of ``n_fine`` points per strip and
+    integrated with the midpoint rule (instead of the kernel's closed forms); the FASTSIM
+    directions are the kernel's (one per coarse cell, from a NumPy march). Agreement with the
+    kernel is to the quadrature error of the fine sub-grid (~1e-4 relative for n_fine = 4000).
+    """
+    if fn <= 0.0:
+        return 0.0, 0.0, 0.0
+    pi = math.pi
+    c11, c22, c23, _ = kalker_coefficients.py_func(a / b, nu)
+    l1, l2, l3 = flexibilities.py_func(a, b, g_mod, nu)
+    lw = weighted_flexibility.py_func(l1, l2, l3, a, b, xi, eta, phi)
+    p0 = 1.5 * fn / (pi * a * b)
+    aob = a / b
+    fn_mod = (1.0 + (1.0 - aob) ** 4) * fn if aob < 1.0 else fn
+    pmod = 2.0 * fn_mod / (pi * a * b)
+    mp0 = mu * p0
+    xs = -g_mod * 4 * (1 - nu) * c11 * xi / (2 * mp0 * pi**2)
+    es = -g_mod * 4 * (1 - nu) * c22 * eta / (2 * mp0 * pi**2)
+    ps = -g_mod * 3 * math.sqrt(a * b) * c23 * phi / (2 * mp0 * pi)
+    dy = 2 * b / ny
+    fx = fy = mz = 0.0
+    for j in range(ny):
+        y = -b + (j + 0.5) * dy
+        aj = a * math.sqrt(1 - (y / b) ** 2)
+        # FASTSIM directions on the coarse cells (vector march)
+        u = 1.0 - (2.0 * np.arange(nx) + 1.0) / nx
+        xc = aj * u
+
+        def march(f1, f2, f3, xc=xc, y=y, aj=aj):
+            px = py = 0.0
+            x_prev = aj
+            dirs = np.zeros((nx, 2))
+            slips = np.zeros(nx, bool)
+            for i, x in enumerate(xc):
+                dq, xm = x_prev - x, 0.5 * (x_prev + x)
+                t = np.array([px - dq * (xi / f1 - y * phi / f3), py - dq * (eta / f2 + xm * phi / f3)])
+                bound = mu * pmod * max(0.0, 1 - (y / b) ** 2 - (x / a) ** 2)
+                n = np.hypot(*t)
+                slips[i] = n > bound
+                p = t * bound / n if slips[i] else t
+                px, py = p
+                npn = np.hypot(px, py)
+                dirs[i] = p / npn if npn > 0 else 0.0
+                x_prev = x
+            return dirs, slips
+
+        dirs, slips = march(l1, l2, l3)
+        if slips[0]:
+            dirs, _ = march(lw, lw, lw)
+        xe = xs - ps * y / a
+        full, d = True, 0.0
+        if 1 - ps**2 > 0 and es**2 + (1 - ps**2) * xe**2 >= 0:
+            d = (math.sqrt(es**2 + (1 - ps**2) * xe**2) + es * ps) / (1 - ps**2) * a / (1 - nu)
+            full = d < 0 or d >= aj
+        x0 = aj if full else 2 * d - aj
+        kap = lam = lamp = 0.0
+        if not full:
+            nn = math.hypot(xe, es + ps * d / a)
+            if nn > 0:
+                kap, lam = xe / nn, (es + ps * d / a) / nn
+                lamp = lam - ps
+        h = 2 * aj / n_fine
+        xf = aj - (np.arange(n_fine) + 0.5) * h
+        big = np.sqrt(np.maximum(0.0, aj**2 - xf**2))
+        small = np.sqrt(np.maximum(0.0, (aj - d) ** 2 - (xf - d) ** 2))
+        cell = np.minimum((aj - xf) / (2 * aj / nx), nx - 1).astype(int)
+        dx_ = np.where(dirs[cell, 0] ** 2 + dirs[cell, 1] ** 2 > 0, dirs[cell, 0], kap)
+        dy_ = np.where(dirs[cell, 0] ** 2 + dirs[cell, 1] ** 2 > 0, dirs[cell, 1], lam)
+        adh = xf > x0
+        k = mp0 / a
+        px = np.where(adh, k * kap * (big - small), k * big * dx_)
+        py = np.where(adh, k * (lam * big - lamp * small), k * big * dy_)
+        fx += float(np.sum(px)) * h * dy
+        fy += float(np.sum(py)) * h * dy
+        mz += float(np.sum(xf * py - y * px)) * h * dy
+    return fx, fy, mz
+
+
+def fastrip_solution(
+    a_m: float, b_m: float, fn_n: float, g_pa: float, nu: float, mu: float,
+    xi: float, eta: float, phi_per_m: float, nx: int = 20, ny: int = 20,
+) -> ContactSolution:
+    """Validated FaStrip call returning forces plus adhesion/slip map, cell-averaged tractions,
+    Hertzian pressure and local slip on the strip grid. Not a hot path."""
+    a, b, fn, g, v, m, x, e, p = check_patch(a_m, b_m, fn_n, g_pa, nu, mu, xi, eta, phi_per_m,
+                                             nx, ny)
+    nx, ny = int(nx), int(ny)
+    maps = np.zeros((N_MAPS, ny, nx))
+    forces = _fastrip_core(a, b, fn, g, v, m, x, e, p, nx, ny, True, maps)
+    inputs = dict(a_m=a, b_m=b, fn_n=fn, g_pa=g, nu=v, mu=m, xi=x, eta=e, phi_per_m=p,
+                  nx=nx, ny=ny)
+    return _solution_from_maps("fastrip", forces, maps, a, b, ny, inputs)

@@ -1,0 +1,318 @@
+"""FASTSIM: Kalker's (1982) simplified theory of rolling contact on an elliptic Hertz patch.
+
+Model (Kalker 1982, VSD 11:1-13; CONTACT user guide and ``simpflex``; contact-facts.md 4.1):
+the surface displacement difference is u = L p (independent springs, "Winkler" layer) with three
+flexibilities L1 (xi), L2 (eta), L3 (phi) from Kalker's coefficients, so that the full-adhesion
+limit reproduces the linear theory for Fx and Fy:
+
+    L1 = 8a/(3 C11 G),  L2 = 8a/(3 C22 G),  L3 = pi a sqrt(a/b)/(4 C23 G)    [m/Pa]
+
+Rigid slip (Kalker's convention, docs/nomenclature.md): w_x = xi - phi y, w_y = eta + phi x.
+Material enters the patch at the **leading edge x = +a(y)**, a(y) = a sqrt(1 - y^2/b^2), and
+leaves at x = -a(y). Marching from the leading edge (p = 0 there) over a rolled step dq, the
+adhesion trial is
+
+    p_x(x - dq) = p_x(x) - dq (xi/L1 - y phi/L3),   p_y(x - dq) = p_y(x) - dq (eta/L2 + x phi/L3)
+
+and where |p| exceeds the traction bound g = mu p_n the traction is scaled back to g p/|p|
+(slip). Forces on the wheel: Fx = sum p_x dA, Fy = sum p_y dA, Mz = sum (x p_y - y p_x) dA.
+These signs give Fx = -G c^2 C11 xi, Fy = -G c^2 (C22 eta + c C23 phi) for small creepage.
+
+Traction bound: parabolic p_n = (2Fn/(pi a b))(1 - x^2/a^2 - y^2/b^2) (Kalker's original,
+``elliptic_bound=False``) or elliptic/Hertzian p_n = (3Fn/(2 pi a b)) sqrt(1 - x^2/a^2 - y^2/b^2)
+(``elliptic_bound=True``, CONTACT's advice).
+
+Discretisation (railwear's choice, documented in docs/creep-and-wear.md): ``ny`` strips of equal
+width 2b/ny across the patch, strip centre y_j; each strip cut into ``nx`` equal elements of
+length dx_j = 2 a(y_j)/nx; tractions live at element centres; the step from the leading edge to
+the first centre is dx_j/2, then dx_j; the rigid slip of a step is taken at its midpoint (exact
+for the linear-in-x slip of steady rolling, so the full-adhesion tractions are exact at the
+centres). The discrete normal pressure is scaled so that its sum equals Fn exactly, hence full
+sliding gives |F| = mu Fn to round-off.
+
+Local slip (for the wear distribution): in slip elements s = (L/dq)(p - p_trial) [-] with L the
+single weighted flexibility of contact-facts.md 4.1; s is antiparallel to p, so the local
+frictional power per rolled distance and area, -p.s [Pa = N/m^2 per m rolled], is >= 0. In
+adhesion s = 0.
+
+Mz: FASTSIM's Mz is not Kalker's linear-theory Mz (C33 and the eta-moment are not among the
+three flexibilities); it is the moment of the computed tractions.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+from numba import njit
+
+from railwear.contact.kalker import check_patch, flexibilities, weighted_flexibility
+
+#: rows of the ``maps`` work array filled when ``store`` is set
+MAP_X, MAP_PX, MAP_PY, MAP_PN, MAP_SX, MAP_SY, MAP_SLIP = 0, 1, 2, 3, 4, 5, 6
+N_MAPS = 7
+
+
+@njit(cache=True)
+def _pressure_scale(a: float, b: float, fn: float, nx: int, ny: int, elliptic: bool) -> float:
+    """Factor k with p_n(x_i, y_j) = k * shape so that sum p_n dA = fn on the grid.
+
+    shape = (a_j/a)^2 (1 - u^2) (parabolic) or (a_j/a) sqrt(1 - u^2) (elliptic), u = x/a_j.
+    """
+    s_u = 0.0
+    for i in range(nx):
+        u = 1.0 - (2.0 * i + 1.0) / nx
+        if elliptic:
+            s_u += math.sqrt(max(0.0, 1.0 - u * u))
+        else:
+            s_u += 1.0 - u * u
+    s_u *= 2.0 / nx  # integral over u in (-1, 1) of the shape, per unit a_j
+    dy = 2.0 * b / ny
+    tot = 0.0
+    for j in range(ny):
+        y = -b + (j + 0.5) * dy
+        r = math.sqrt(max(0.0, 1.0 - (y / b) ** 2))
+        aj = a * r
+        if elliptic:
+            tot += r * aj * s_u * dy
+        else:
+            tot += r * r * aj * s_u * dy
+    if tot <= 0.0:
+        return 0.0
+    return fn / tot
+
+
+@njit(cache=True)
+def _fastsim_core(
+    a: float, b: float, fn: float, g_mod: float, nu: float, mu: float,
+    xi: float, eta: float, phi: float, nx: int, ny: int, elliptic: bool,
+    store: bool, maps: np.ndarray,
+) -> tuple[float, float, float]:
+    if fn <= 0.0:
+        if store:
+            maps[:] = 0.0
+        return 0.0, 0.0, 0.0
+    l1, l2, l3 = flexibilities(a, b, g_mod, nu)
+    lw = weighted_flexibility(l1, l2, l3, a, b, xi, eta, phi)
+    kp = _pressure_scale(a, b, fn, nx, ny, elliptic)
+    dy = 2.0 * b / ny
+    fx = 0.0
+    fy = 0.0
+    mz = 0.0
+    inv_nx = 1.0 / nx
+    for j in range(ny):
+        y = -b + (j + 0.5) * dy
+        r = math.sqrt(max(0.0, 1.0 - (y / b) ** 2))
+        aj = a * r
+        dx = 2.0 * aj * inv_nx
+        wx_l = xi / l1 - y * phi / l3  # rate of -p_x per unit rolled distance
+        eta_l = eta / l2
+        phi_l = phi / l3
+        px = 0.0
+        py = 0.0
+        x_prev = aj
+        sfx = 0.0
+        sfy = 0.0
+        smz = 0.0
+        for i in range(nx):
+            u = 1.0 - (2.0 * i + 1.0) * inv_nx
+            x = aj * u
+            dq = x_prev - x
+            xm = 0.5 * (x_prev + x)
+            tx = px - dq * wx_l
+            ty = py - dq * (eta_l + xm * phi_l)
+            if elliptic:
+                pn = kp * r * math.sqrt(max(0.0, 1.0 - u * u))
+            else:
+                pn = kp * r * r * (1.0 - u * u)
+            bound = mu * pn
+            t2 = tx * tx + ty * ty
+            slip = t2 > bound * bound
+            if slip:
+                tabs = math.sqrt(t2)
+                fac = bound / tabs
+                px = tx * fac
+                py = ty * fac
+            else:
+                px = tx
+                py = ty
+            sfx += px
+            sfy += py
+            smz += x * py - y * px
+            if store:
+                maps[MAP_X, j, i] = x
+                maps[MAP_PX, j, i] = px
+                maps[MAP_PY, j, i] = py
+                maps[MAP_PN, j, i] = pn
+                if slip:
+                    maps[MAP_SX, j, i] = lw * (px - tx) / dq
+                    maps[MAP_SY, j, i] = lw * (py - ty) / dq
+                    maps[MAP_SLIP, j, i] = 1.0
+                else:
+                    maps[MAP_SX, j, i] = 0.0
+                    maps[MAP_SY, j, i] = 0.0
+                    maps[MAP_SLIP, j, i] = 0.0
+            x_prev = x
+        da = dx * dy
+        fx += sfx * da
+        fy += sfy * da
+        mz += smz * da
+    return fx, fy, mz
+
+
+@njit(cache=True)
+def fastsim_forces(
+    a: float, b: float, fn: float, g_mod: float, nu: float, mu: float,
+    xi: float, eta: float, phi: float, nx: int, ny: int, elliptic_bound: bool,
+) -> tuple[float, float, float]:
+    """FASTSIM creep forces on the wheel: (Fx [N], Fy [N], Mz [N m]).
+
+    a, b semi-axes [m] (a rolling direction), fn normal force [N], g_mod G [Pa], nu [-], mu [-],
+    xi, eta [-], phi [1/m], nx x ny grid, elliptic_bound: Hertzian instead of parabolic bound.
+    Compiled kernel; no input checks (use :func:`fastsim_solution` or
+    :func:`railwear.contact.kalker.check_patch` at user boundaries). Model: module docstring.
+    """
+    dummy = np.empty((N_MAPS, 1, 1))
+    return _fastsim_core(a, b, fn, g_mod, nu, mu, xi, eta, phi, nx, ny, elliptic_bound,
+                         False, dummy)
+
+
+@njit(cache=True)
+def fastsim_forces_many(
+    a: np.ndarray, b: np.ndarray, fn: np.ndarray, g_mod: np.ndarray, nu: np.ndarray,
+    mu: np.ndarray, xi: np.ndarray, eta: np.ndarray, phi: np.ndarray,
+    nx: int, ny: int, elliptic_bound: bool,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Vectorised :func:`fastsim_forces` over equal-length 1-D arrays of patches."""
+    n = a.shape[0]
+    fx = np.empty(n)
+    fy = np.empty(n)
+    mz = np.empty(n)
+    dummy = np.empty((N_MAPS, 1, 1))
+    for k in range(n):
+        fx[k], fy[k], mz[k] = _fastsim_core(a[k], b[k], fn[k], g_mod[k], nu[k], mu[k], xi[k],
+                                            eta[k], phi[k], nx, ny, elliptic_bound, False, dummy)
+    return fx, fy, mz
+
+
+def fastsim_reference(
+    a: float, b: float, fn: float, g_mod: float, nu: float, mu: float,
+    xi: float, eta: float, phi: float, nx: int, ny: int, elliptic_bound: bool,
+) -> tuple[float, float, float]:
+    """Readable NumPy reference of :func:`fastsim_forces`: all strips marched at once."""
+    from railwear.contact.kalker import flexibilities as flex
+
+    if fn <= 0.0:
+        return 0.0, 0.0, 0.0
+    l1, l2, l3 = flex.py_func(a, b, g_mod, nu)
+    dy = 2.0 * b / ny
+    y = -b + (np.arange(ny) + 0.5) * dy  # strip centres
+    r = np.sqrt(1.0 - (y / b) ** 2)
+    aj = a * r
+    u = 1.0 - (2.0 * np.arange(nx) + 1.0) / nx  # element centres / a_j, leading edge first
+    x = aj[:, None] * u[None, :]
+    dx = 2.0 * aj / nx
+    if elliptic_bound:
+        shape = r[:, None] * np.sqrt(1.0 - u**2)[None, :]
+    else:
+        shape = (r**2)[:, None] * (1.0 - u**2)[None, :]
+    pn = shape * fn / np.sum(shape * dx[:, None] * dy)  # discrete sum equals fn
+    bound = mu * pn
+    px = np.zeros((ny, nx))
+    py = np.zeros((ny, nx))
+    p_prev_x = np.zeros(ny)
+    p_prev_y = np.zeros(ny)
+    x_prev = aj.copy()
+    for i in range(nx):
+        dq = x_prev - x[:, i]
+        xm = 0.5 * (x_prev + x[:, i])
+        tx = p_prev_x - dq * (xi / l1 - y * phi / l3)
+        ty = p_prev_y - dq * (eta / l2 + xm * phi / l3)
+        tabs = np.hypot(tx, ty)
+        fac = np.where(tabs > bound[:, i], bound[:, i] / np.where(tabs > 0, tabs, 1.0), 1.0)
+        px[:, i] = tx * fac
+        py[:, i] = ty * fac
+        p_prev_x, p_prev_y, x_prev = px[:, i], py[:, i], x[:, i]
+    da = dx[:, None] * dy
+    fx = float(np.sum(px * da))
+    fy = float(np.sum(py * da))
+    mz = float(np.sum((x * py - y[:, None] * px) * da))
+    return fx, fy, mz
+
+
+@dataclass(frozen=True)
+class ContactSolution:
+    """Tangential solution of one patch on its strip grid (arrays of shape (ny, nx)).
+
+    Axes: contact-plane x (rolling direction, leading edge at +a), y lateral. Units: x, y, dx
+    [m], tractions px, py, pn [Pa], slip sx, sy [-] (slip velocity / rolling speed), forces on
+    the wheel [N], [N m]. ``work`` = -p.s, the local frictional power per unit rolled distance
+    and area [N/m^2] (>= 0; zero in adhesion). ``slip`` is True where the element slips.
+    """
+
+    method: str
+    fx: float
+    fy: float
+    mz: float
+    x: np.ndarray
+    y: np.ndarray
+    dx: np.ndarray
+    dy: float
+    px: np.ndarray
+    py: np.ndarray
+    pn: np.ndarray
+    sx: np.ndarray
+    sy: np.ndarray
+    slip: np.ndarray
+    inputs: dict = field(default_factory=dict)
+
+    @property
+    def work(self) -> np.ndarray:
+        """Local frictional work per rolled metre and unit area, -p.s [N/m^2], >= 0."""
+        return np.maximum(0.0, -(self.px * self.sx + self.py * self.sy))
+
+    @property
+    def area(self) -> np.ndarray:
+        """Element areas dx_j dy [m^2], shape (ny, nx)."""
+        return np.broadcast_to(self.dx[:, None] * self.dy, self.px.shape)
+
+    @property
+    def adhesion_fraction(self) -> float:
+        """Area fraction of the patch in adhesion [-]."""
+        a = self.area
+        return float(np.sum(a * (~self.slip)) / np.sum(a))
+
+
+def _solution_from_maps(method: str, forces, maps, a, b, ny, inputs) -> ContactSolution:
+    dy = 2.0 * b / ny
+    y = -b + (np.arange(ny) + 0.5) * dy
+    aj = a * np.sqrt(np.maximum(0.0, 1.0 - (y / b) ** 2))
+    nx = maps.shape[2]
+    return ContactSolution(
+        method=method,
+        fx=float(forces[0]), fy=float(forces[1]), mz=float(forces[2]),
+        x=maps[MAP_X].copy(), y=np.broadcast_to(y[:, None], maps[MAP_X].shape).copy(),
+        dx=2.0 * aj / nx, dy=dy,
+        px=maps[MAP_PX].copy(), py=maps[MAP_PY].copy(), pn=maps[MAP_PN].copy(),
+        sx=maps[MAP_SX].copy(), sy=maps[MAP_SY].copy(), slip=maps[MAP_SLIP] > 0.5,
+        inputs=inputs,
+    )
+
+
+def fastsim_solution(
+    a_m: float, b_m: float, fn_n: float, g_pa: float, nu: float, mu: float,
+    xi: float, eta: float, phi_per_m: float, nx: int = 20, ny: int = 20,
+    elliptic_bound: bool = False,
+) -> ContactSolution:
+    """Validated FASTSIM call returning forces plus the adhesion/slip map, the local tractions
+    and slips on the strip grid (for plots and the wear distribution). Not a hot path."""
+    a, b, fn, g, v, m, x, e, p = check_patch(a_m, b_m, fn_n, g_pa, nu, mu, xi, eta, phi_per_m,
+                                             nx, ny)
+    nx, ny = int(nx), int(ny)
+    maps = np.zeros((N_MAPS, ny, nx))
+    forces = _fastsim_core(a, b, fn, g, v, m, x, e, p, nx, ny, bool(elliptic_bound), True, maps)
+    method = "fastsim-elliptic" if elliptic_bound else "fastsim"
+    inputs = dict(a_m=a, b_m=b, fn_n=fn, g_pa=g, nu=v, mu=m, xi=x, eta=e, phi_per_m=p,
+                  nx=nx, ny=ny, elliptic_bound=bool(elliptic_bound))
+    return _solution_from_maps(method, forces, maps, a, b, ny, inputs)
