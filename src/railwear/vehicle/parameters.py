@@ -1,0 +1,380 @@
+"""Vehicle and flexible-track parameter sets: cited TOML data files -> validated frozen dataclasses.
+
+File format (src/railwear/data/sgnss_y25.toml, track_flexible.toml)::
+
+    [section]
+    key_<unit> = { value = <number>, source = "<citation or reasoning>", estimate = true?,
+                   note = "..."? }
+
+Every key carries its SI unit as a suffix (kg, kgm2, m, N, N_per_m, Ns_per_m, Nm_per_rad, Nm2,
+kg_per_m, rad, ratio) and every value a non-empty ``source``; ``estimate = true`` marks values not
+taken from a publication (the source then states the reasoning). The loader flattens
+``[section] key`` to the field ``section_key`` of :class:`VehicleParameters` /
+:class:`TrackParameters`, rejects a missing, unknown, non-numeric or out-of-range entry with an
+:class:`~railwear.errors.InputError` naming it, and keeps the sources in ``.sources`` and the
+estimate flags in ``.estimates``.
+
+Derived quantities are computed from the masses, never typed in: the static axle load
+P0 = M g / 4 and the EN 14363 / study eq. 13 lateral-force limit 10 kN + P0/3 (vehicle-facts.md
+§4: (sum Y)_2m <= alpha (10 + P0/3) kN, P0 in kN; the study uses alpha = 1 and quotes 74.9 kN).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import tomllib
+from dataclasses import dataclass, field
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+from railwear.errors import InputError
+from railwear.scenario import G_ACCEL
+
+__all__ = [
+    "TrackParameters",
+    "VehicleParameters",
+    "load_track",
+    "load_vehicle",
+    "read_parameter_file",
+]
+
+UNIT_SUFFIXES = ("kgm2", "kg_per_m", "kg", "Nm_per_rad", "Ns_per_m", "N_per_m", "Nm2", "N",
+                 "rad", "ratio", "m")
+
+
+@dataclass(frozen=True)
+class Entry:
+    """One parameter: value [SI unit of its key], source text, estimate flag, note."""
+
+    value: float
+    source: str
+    estimate: bool = False
+    note: str = ""
+
+
+def read_parameter_file(path: str | Path) -> tuple[dict[str, str], dict[str, Entry]]:
+    """Parse a parameter TOML into (meta, {section_key: Entry}) with format checks only."""
+    p = Path(path)
+    try:
+        with p.open("rb") as fh:
+            raw = tomllib.load(fh)
+    except FileNotFoundError:
+        raise InputError(f"parameter file: {str(p)!r} not found") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise InputError(f"parameter file {str(p)!r}: not valid TOML ({exc})") from None
+    meta = {k: str(v) for k, v in raw.pop("meta", {}).items()}
+    entries: dict[str, Entry] = {}
+    for section, table in raw.items():
+        if not isinstance(table, dict):
+            raise InputError(f"{p.name}: top-level key {section!r} must be a [section] table")
+        for key, item in table.items():
+            name = f"{section}_{key}"
+            if not any(key == u or key.endswith("_" + u) for u in UNIT_SUFFIXES):
+                raise InputError(
+                    f"{p.name}: [{section}] {key!r} does not end in a unit suffix "
+                    f"({', '.join(UNIT_SUFFIXES)})"
+                )
+            if not isinstance(item, dict) or "value" not in item:
+                raise InputError(f"{p.name}: [{section}] {key}: expected {{ value = ..., "
+                                 "source = \"...\" }")
+            src = item.get("source", "")
+            if not isinstance(src, str) or not src.strip():
+                raise InputError(f"{p.name}: [{section}] {key}: every value needs a source")
+            v = item["value"]
+            if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
+                raise InputError(f"{p.name}: [{section}] {key}: value {v!r} is not a finite "
+                                 "number")
+            extra = set(item) - {"value", "source", "estimate", "note"}
+            if extra:
+                raise InputError(f"{p.name}: [{section}] {key}: unknown field(s) "
+                                 f"{', '.join(sorted(extra))}")
+            entries[name] = Entry(float(v), src, bool(item.get("estimate", False)),
+                                  str(item.get("note", "")))
+    return meta, entries
+
+
+def _check_value(name: str, v: float, allow_zero: frozenset[str]) -> None:
+    if name.endswith("angle_rad"):
+        ok, rng = 0.0 < v < 1.4, "(0, 1.4) rad"
+    elif name.endswith("ratio"):
+        ok, rng = 0.0 < v <= 1.0, "(0, 1]"
+    elif name in allow_zero:
+        ok, rng = v >= 0.0, "[0, inf)"
+    else:
+        ok, rng = v > 0.0, "(0, inf)"
+    if not ok:
+        raise InputError(f"{name}: {v:g} is outside the allowed range {rng}")
+
+
+def _build(cls, path: Path, allow_zero: frozenset[str]):
+    meta, entries = read_parameter_file(path)
+    names = [f.name for f in dataclasses.fields(cls) if f.init and f.name not in
+             ("name", "sources", "estimates", "path")]
+    missing = [n for n in names if n not in entries]
+    unknown = [n for n in entries if n not in names]
+    if missing:
+        raise InputError(f"{path.name}: missing parameter(s) {', '.join(missing)}")
+    if unknown:
+        raise InputError(f"{path.name}: unknown parameter(s) {', '.join(unknown)}; valid: "
+                         f"{', '.join(names)}")
+    for n in names:
+        _check_value(n, entries[n].value, allow_zero)
+    return cls(
+        name=meta.get("name", path.stem),
+        path=str(path),
+        sources={n: entries[n].source for n in names},
+        estimates=frozenset(n for n in names if entries[n].estimate),
+        **{n: entries[n].value for n in names},
+    )
+
+
+def _data_path(name_or_path: str, default_dir_file: str) -> Path:
+    p = Path(name_or_path)
+    if p.suffix == ".toml" or p.exists():
+        return p
+    return Path(str(resources.files("railwear") / "data" / f"{name_or_path}.toml"))
+
+
+@dataclass(frozen=True)
+class VehicleParameters:
+    """Parameter set of a two-bogie wagon with Y25-type bogies (SI units, see the key suffixes).
+
+    Field ``<section>_<key>`` is ``[section] key`` of the data file; ``sources[field]`` cites it,
+    ``estimates`` lists the fields that are estimates. Per-axlebox / per-spring-set / per-side-
+    bearer values as the data file's comments state. Load with :func:`load_vehicle`.
+    """
+
+    carbody_mass_kg: float
+    carbody_roll_inertia_kgm2: float
+    carbody_pitch_inertia_kgm2: float
+    carbody_yaw_inertia_kgm2: float
+    carbody_cog_height_m: float
+    bogie_frame_mass_kg: float
+    bogie_frame_roll_inertia_kgm2: float
+    bogie_frame_pitch_inertia_kgm2: float
+    bogie_frame_yaw_inertia_kgm2: float
+    bogie_frame_cog_height_m: float
+    axlebox_mass_kg: float
+    axlebox_roll_inertia_kgm2: float
+    axlebox_pitch_inertia_kgm2: float
+    axlebox_yaw_inertia_kgm2: float
+    wheelset_mass_kg: float
+    wheelset_roll_inertia_kgm2: float
+    wheelset_spin_inertia_kgm2: float
+    wheelset_yaw_inertia_kgm2: float
+    wheelset_wheel_diameter_m: float
+    wheelset_flange_back_distance_m: float
+    geometry_pivot_distance_m: float
+    geometry_wheelbase_m: float
+    geometry_primary_lateral_semispacing_m: float
+    geometry_spring_set_longitudinal_offset_m: float
+    geometry_side_bearer_lateral_semispacing_m: float
+    geometry_centre_bowl_height_m: float
+    geometry_primary_spring_top_height_m: float
+    primary_outer_vertical_stiffness_N_per_m: float
+    primary_inner_vertical_stiffness_N_per_m: float
+    primary_inner_clearance_m: float
+    primary_outer_shear_stiffness_N_per_m: float
+    primary_inner_shear_stiffness_N_per_m: float
+    primary_vertical_damping_Ns_per_m: float
+    lenoir_link_angle_rad: float
+    lenoir_friction_coefficient_ratio: float
+    lenoir_load_share_ratio: float
+    lenoir_slip_displacement_m: float
+    primary_stops_longitudinal_clearance_m: float
+    primary_stops_lateral_clearance_m: float
+    primary_stops_vertical_clearance_m: float
+    primary_stops_stop_stiffness_N_per_m: float
+    primary_stops_smoothing_m: float
+    secondary_damping_Ns_per_m: float
+    secondary_side_bearer_preload_N: float
+    secondary_side_bearer_stiffness_N_per_m: float
+    secondary_side_bearer_friction_coefficient_ratio: float
+    secondary_side_bearer_clearance_m: float
+    secondary_side_bearer_stop_stiffness_N_per_m: float
+    secondary_centre_bowl_radius_m: float
+    secondary_centre_bowl_friction_coefficient_ratio: float
+    secondary_centre_bowl_roll_stiffness_Nm_per_rad: float
+    secondary_longitudinal_clearance_m: float
+    secondary_stop_stiffness_N_per_m: float
+    secondary_friction_slip_displacement_m: float
+    contact_friction_coefficient_ratio: float
+    contact_poisson_ratio: float
+    contact_damping_Ns_per_m: float
+    name: str = ""
+    path: str = ""
+    sources: dict[str, str] = field(default_factory=dict, compare=False, hash=False, repr=False)
+    estimates: frozenset[str] = field(default_factory=frozenset, compare=False, repr=False)
+
+    # ---------------------------------------------------------------- derived (not typed in)
+    @property
+    def total_mass_kg(self) -> float:
+        """M = m_c + 2 m_b + 8 m_a + 4 m_w [kg] (one carbody, two frames, 8 axleboxes, 4 sets)."""
+        return (self.carbody_mass_kg + 2 * self.bogie_frame_mass_kg + 8 * self.axlebox_mass_kg
+                + 4 * self.wheelset_mass_kg)
+
+    @property
+    def static_axle_load_N(self) -> float:
+        """P0 = M g / 4 [N]: the four wheelsets share the weight equally (body CoG centred)."""
+        return self.total_mass_kg * G_ACCEL / 4.0
+
+    @property
+    def static_wheel_load_N(self) -> float:
+        """Q0 = P0 / 2 [N] on straight level track."""
+        return 0.5 * self.static_axle_load_N
+
+    def sum_y_limit_N(self, alpha: float = 1.0) -> float:
+        """Track-shifting-force limit alpha (10 kN + P0/3) [N] (EN 14363; study eq. 13, alpha = 1;
+        alpha = 0.85 for freight wagons in EN 14363, vehicle-facts.md §4)."""
+        return alpha * (10.0e3 + self.static_axle_load_N / 3.0)
+
+    @property
+    def wheel_radius_m(self) -> float:
+        """r0 = D / 2 [m]."""
+        return 0.5 * self.wheelset_wheel_diameter_m
+
+    @property
+    def half_pivot_distance_m(self) -> float:
+        """a* [m] (study notation)."""
+        return 0.5 * self.geometry_pivot_distance_m
+
+    @property
+    def half_wheelbase_m(self) -> float:
+        """a+ [m] (study notation)."""
+        return 0.5 * self.geometry_wheelbase_m
+
+    @property
+    def sprung_load_per_axlebox_N(self) -> float:
+        """Static load on the primary springs of one axlebox, (m_c + 2 m_b) g / 8 [N]."""
+        return (self.carbody_mass_kg + 2 * self.bogie_frame_mass_kg) * G_ACCEL / 8.0
+
+    @property
+    def static_spring_set_deflection_m(self) -> float:
+        """Static compression of one spring set under half the axlebox load [m], two-stage law:
+        F = k_o d for d <= c, F = k_o d + k_i (d - c) beyond (c the inner clearance)."""
+        f = 0.5 * self.sprung_load_per_axlebox_N
+        ko, ki = self.primary_outer_vertical_stiffness_N_per_m, \
+            self.primary_inner_vertical_stiffness_N_per_m
+        c = self.primary_inner_clearance_m
+        if f <= ko * c:
+            return f / ko
+        return (f + ki * c) / (ko + ki)
+
+    @property
+    def lenoir_static_friction_force_N(self) -> float:
+        """Slip force of one Lenoir damper at the static load: mu tan(alpha) Q_s [N], with Q_s =
+        load_share x axlebox spring load (vehicle-facts.md §2.2)."""
+        qs = self.lenoir_load_share_ratio * self.sprung_load_per_axlebox_N
+        return self.lenoir_friction_coefficient_ratio * math.tan(self.lenoir_link_angle_rad) * qs
+
+    @property
+    def centre_bowl_static_load_N(self) -> float:
+        """Carbody weight on one centre bowl, m_c g / 2 minus the two side-bearer preloads [N]."""
+        return 0.5 * self.carbody_mass_kg * G_ACCEL - 2.0 * self.secondary_side_bearer_preload_N
+
+    @property
+    def static_bogie_yaw_friction_torque_Nm(self) -> float:
+        """Breakaway bogie yaw torque [N m]: centre bowl mu_c W_c (2/3) R (uniform pressure on a
+        flat disc) + two side bearers 2 mu_sb N_sb b_sb (vehicle-facts.md §2.3 form)."""
+        bowl = (self.secondary_centre_bowl_friction_coefficient_ratio
+                * self.centre_bowl_static_load_N * (2.0 / 3.0)
+                * self.secondary_centre_bowl_radius_m)
+        sb = (2.0 * self.secondary_side_bearer_friction_coefficient_ratio
+              * self.secondary_side_bearer_preload_N
+              * self.geometry_side_bearer_lateral_semispacing_m)
+        return bowl + sb
+
+
+@dataclass(frozen=True)
+class TrackParameters:
+    """Co-moving flexible track (per wheelset): fastener, ballast, sleeper, rail (SI units).
+
+    Load with :func:`load_track`. Field naming and ``sources``/``estimates`` as for
+    :class:`VehicleParameters`.
+    """
+
+    fastener_lateral_stiffness_N_per_m: float
+    fastener_vertical_stiffness_N_per_m: float
+    fastener_lateral_damping_Ns_per_m: float
+    fastener_vertical_damping_Ns_per_m: float
+    ballast_lateral_stiffness_N_per_m: float
+    ballast_vertical_stiffness_N_per_m: float
+    ballast_lateral_damping_Ns_per_m: float
+    ballast_vertical_damping_Ns_per_m: float
+    sleeper_mass_kg: float
+    sleeper_spacing_m: float
+    sleeper_roll_inertia_kgm2: float
+    rail_mass_per_length_kg_per_m: float
+    rail_vertical_bending_stiffness_Nm2: float
+    rail_lateral_bending_stiffness_Nm2: float
+    name: str = ""
+    path: str = ""
+    sources: dict[str, str] = field(default_factory=dict, compare=False, hash=False, repr=False)
+    estimates: frozenset[str] = field(default_factory=frozenset, compare=False, repr=False)
+
+    def support_stiffness_per_seat_N_per_m(self, direction: str) -> float:
+        """Fastener and ballast in series per rail seat [N/m]: 1 / (1/k_f + 1/k_b)."""
+        kf, kb = self._pair(direction)
+        return 1.0 / (1.0 / kf + 1.0 / kb)
+
+    def _pair(self, direction: str) -> tuple[float, float]:
+        if direction == "vertical":
+            return self.fastener_vertical_stiffness_N_per_m, self.ballast_vertical_stiffness_N_per_m
+        if direction == "lateral":
+            return self.fastener_lateral_stiffness_N_per_m, self.ballast_lateral_stiffness_N_per_m
+        raise InputError(f"direction: {direction!r} is not one of 'vertical', 'lateral'")
+
+    def effective_rail_mass_kg(self, direction: str) -> float:
+        """Co-moving rail mass per wheel [kg], an estimate from beam-on-elastic-foundation theory.
+
+        The rail (mass m' [kg/m], bending stiffness EI [N m^2]) on a smeared support of modulus
+        k' = k_series / spacing [N/m^2] deflects under a point load as
+        w(x) = w0 e^(-beta|x|) (cos beta x + sin beta x), beta = (k' / (4 EI))^(1/4) [1/m]
+        (Winkler beam, Hetenyi). The kinetic energy of that shape moving with the static
+        deflection's amplitude is that of a mass m' int (w/w0)^2 dx = 1.5 m' / beta, which is
+        taken as the co-moving rail mass (docs/vehicle-track.md). Vertical and lateral use
+        their own EI and support stiffness.
+        """
+        ei = (self.rail_vertical_bending_stiffness_Nm2 if direction == "vertical"
+              else self.rail_lateral_bending_stiffness_Nm2)
+        kprime = self.support_stiffness_per_seat_N_per_m(direction) / self.sleeper_spacing_m
+        beta = (kprime / (4.0 * ei)) ** 0.25
+        return 1.5 * self.rail_mass_per_length_kg_per_m / beta
+
+    def rail_static_stiffness_N_per_m(self, direction: str) -> float:
+        """Point-load stiffness of the continuously supported rail, 2 k' / beta [N/m] (Winkler:
+        w0 = P beta / (2 k')); compare with the per-seat series stiffness used in the co-moving
+        model (docs/vehicle-track.md)."""
+        ei = (self.rail_vertical_bending_stiffness_Nm2 if direction == "vertical"
+              else self.rail_lateral_bending_stiffness_Nm2)
+        kprime = self.support_stiffness_per_seat_N_per_m(direction) / self.sleeper_spacing_m
+        beta = (kprime / (4.0 * ei)) ** 0.25
+        return 2.0 * kprime / beta
+
+
+_VEHICLE_ZERO_OK = frozenset({"primary_vertical_damping_Ns_per_m"})
+_TRACK_ZERO_OK = frozenset()
+
+
+def load_vehicle(name_or_path: str = "sgnss_y25") -> VehicleParameters:
+    """Load a vehicle parameter set: a bundled name ("sgnss_y25") or a TOML path."""
+    return _build(VehicleParameters, _data_path(name_or_path, "vehicle"), _VEHICLE_ZERO_OK)
+
+
+def load_track(name_or_path: str = "track_flexible") -> TrackParameters:
+    """Load a flexible-track parameter set: bundled "track_flexible" (study Table 1) or a path."""
+    return _build(TrackParameters, _data_path(name_or_path, "track"), _TRACK_ZERO_OK)
+
+
+def describe(params: VehicleParameters | TrackParameters) -> list[dict[str, Any]]:
+    """Rows (field, value, source, estimate) for reports and docs."""
+    rows = []
+    for f in dataclasses.fields(params):
+        if f.name in ("name", "path", "sources", "estimates"):
+            continue
+        rows.append({"field": f.name, "value": getattr(params, f.name),
+                     "source": params.sources.get(f.name, ""),
+                     "estimate": f.name in params.estimates})
+    return rows
