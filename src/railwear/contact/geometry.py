@@ -57,7 +57,7 @@ F_GAP = 0  # vertical gap [m] (negative = penetration)
 F_S = 1  # position on the wheel profile s [m]
 F_Y = 2  # lateral position in the side-local track frame [m]
 F_Z = 3  # height in the track frame [m]
-F_X = 4  # longitudinal position (lead) of the contact point [m] (0 without yaw)
+F_X = 4  # longitudinal lead of the contact point from its wheel circle's centre [m] (0 w/o yaw)
 F_ANGLE = 5  # signed contact angle: atan of the rail slope dZ/dY, > 0 pushes toward the centre
 F_RADIUS = 6  # rolling radius r0 + f(s) [m]
 F_KWX = 7  # wheel curvature, rolling direction [1/m]
@@ -236,7 +236,9 @@ def _rail_eval(y0, dy, z, z1, z2, y):
 
 @njit(cache=True)
 def wheel_surface_points(s, f, f1, r0, y_tape, y_c, z_c, phi, psi, out_x, out_y, out_z):
-    """Track-frame (side-local) points of the wheel's contact locus, one per profile sample.
+    """Track-frame (side-local) points of the wheel's contact locus, one per profile sample:
+    lateral Y and height Z in the track frame, and the longitudinal lead X of the point from the
+    centre of its wheel circle (r tan(delta) tan(psi) to first order).
 
     Wheel point (s, f) at axle coordinate y_w = y_tape + s, radius r = r0 + f; the wheelset
     centre at (0, y_c, z_c), rotated by roll ``phi`` about X then yaw ``psi`` about Z. The circle
@@ -265,7 +267,9 @@ def wheel_surface_points(s, f, f1, r0, y_tape, y_c, z_c, phi, psi, out_x, out_y,
         pz = -r * math.cos(th)
         y1 = yw * cphi - pz * sphi
         z1 = yw * sphi + pz * cphi
-        out_x[i] = cpsi * px - spsi * y1
+        # longitudinal lead of the point from the centre of its wheel circle (the circle
+        # centre itself sits at X = -sin(psi) cos(phi) y_w)
+        out_x[i] = cpsi * px + spsi * pz * sphi
         out_y[i] = spsi * px + cpsi * y1 + y_c
         out_z[i] = z1 + z_c
 

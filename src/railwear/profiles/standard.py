@@ -96,11 +96,24 @@ def s1002_wheel(step_mm: float = 0.05, s_min_mm: float = -70.0, s_max_mm: float 
 
 
 # --- 60E1 head arcs (contact-facts.md 1.2) ---------------------------------------------------
-_R_CROWN, _V_CROWN = 300.0, 300.0
-_R_SHOULDER, _U_SHOULDER, _V_SHOULDER = 80.0, 7.700, 80.135
-_R_CORNER, _U_CORNER, _V_CORNER = 13.0, 23.016, 14.909
-_U_T1, _U_T2, _U_T3, _V_T3 = 10.500, 25.988, 36.000, 14.260
+# Radii and the lateral positions of the tangent points are the facts; the centres follow from
+# internal tangency exactly (the facts' centres, rounded to 1 um, would leave steps of 0.2-0.4 um
+# at the tangent points, which a spline turns into slope kinks of 0.004).
+_R_CROWN, _R_SHOULDER, _R_CORNER = 300.0, 80.0, 13.0
+_U_T1, _U_T2 = 10.500, 25.988
 _SIDE_SLOPE = 1.0 / 20.0  # head side: 1 mm outward per 20 mm downward
+_V_CROWN = _R_CROWN
+_V_T1 = _V_CROWN - math.sqrt(_R_CROWN**2 - _U_T1**2)
+_K12 = (_R_CROWN - _R_SHOULDER) / _R_CROWN
+_U_SHOULDER = _U_T1 * _K12                                   # 7.700 mm
+_V_SHOULDER = _V_CROWN + (_V_T1 - _V_CROWN) * _K12           # 80.1348 mm
+_V_T2 = _V_SHOULDER - math.sqrt(_R_SHOULDER**2 - (_U_T2 - _U_SHOULDER) ** 2)
+_K23 = (_R_SHOULDER - _R_CORNER) / _R_SHOULDER
+_U_CORNER = _U_SHOULDER + (_U_T2 - _U_SHOULDER) * _K23      # 23.016 mm
+_V_CORNER = _V_SHOULDER + (_V_T2 - _V_SHOULDER) * _K23      # 14.9087 mm
+_N_SIDE = math.hypot(1.0, _SIDE_SLOPE)
+_U_T3 = _U_CORNER + _R_CORNER / _N_SIDE                     # 36.000 mm
+_V_T3 = _V_CORNER - _R_CORNER * _SIDE_SLOPE / _N_SIDE       # 14.2595 mm
 
 
 def uic60e1_depth_mm(u_mm: np.ndarray | float) -> np.ndarray:
@@ -134,7 +147,7 @@ def uic60e1_rail(step_mm: float = 0.05, depth_mm: float = 30.0) -> RailProfile:
     n_arc = int(round(_U_T2 / step_mm)) + 1
     u_arc = np.linspace(0.0, _U_T2, n_arc)
     # corner arc sampled in angle so that the spacing along the surface is ~step_mm
-    ang0 = math.atan2(_U_T2 - _U_CORNER, _V_CORNER - uic60e1_depth_mm(_U_T2).item())
+    ang0 = math.atan2(_U_T2 - _U_CORNER, _V_CORNER - _V_T2)
     ang1 = math.atan2(_U_T3 - _U_CORNER, _V_CORNER - _V_T3)
     n_c = max(int(round(_R_CORNER * (ang1 - ang0) / step_mm)), 8)
     angs = np.linspace(ang0, ang1, n_c + 1)[1:]
