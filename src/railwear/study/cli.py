@@ -1,0 +1,139 @@
+"""``railwear study run | status | report``: the layout study from the command line.
+
+- ``railwear study run STUDY.toml --out DIR [--quick] [--workers N] [--scheduler ADDR]``
+  (or ``--problem branin`` instead of a study file) runs or resumes the study; only the cases
+  missing from ``DIR/cases.sqlite`` are computed. SIGTERM / Ctrl-C stop it cleanly (exit 130);
+  every finished case is kept.
+- ``railwear study status DIR [--json]`` prints done / failed / pending.
+- ``railwear study report DIR`` writes ``DIR/report/index.html`` and its PNG figures.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import signal
+import sys
+from pathlib import Path
+from typing import Any
+
+from railwear.errors import InputError
+
+
+def register(subparsers: Any) -> None:
+    p = subparsers.add_parser(
+        "study", help="layout study: sampling, sweep, Kriging surrogate, PSO, report",
+        description="Track layout study: sampling plan, resumable parallel sweep, Kriging "
+                    "surrogate, constrained PSO and report.")
+    sub = p.add_subparsers(dest="study_command", metavar="STUDY_COMMAND")
+    sub.required = True
+
+    r = sub.add_parser("run", help="run or resume a study",
+                       description="Run or resume a study: only the cases missing from the "
+                                   "store are computed.")
+    r.add_argument("study", nargs="?", help="study file (TOML)")
+    r.add_argument("--problem", help="run a built-in analytic study instead of a study file "
+                                     "(branin, branin-constrained)")
+    r.add_argument("--out", required=True, help="study folder (created if absent)")
+    r.add_argument("--quick", action="store_true", help="apply the study's [quick] sizes")
+    r.add_argument("--workers", type=int, default=None,
+                   help="worker processes (default: CPU cores; 1 = serial in this process)")
+    r.add_argument("--scheduler", default=None,
+                   help="Dask scheduler address tcp://host:port, or 'local' to start a local "
+                        "Dask cluster of --workers processes")
+    r.add_argument("--retry-failed", action="store_true",
+                   help="recompute the cases recorded as failed")
+    r.add_argument("--no-progress", action="store_true", help="no progress bar")
+    r.add_argument("--report", action="store_true", help="also write the report")
+    r.set_defaults(func=cmd_run)
+
+    s = sub.add_parser("status", help="done / failed / pending cases of a study folder")
+    s.add_argument("dir", help="study folder")
+    s.add_argument("--json", action="store_true", help='print {"done", "failed", "pending"}')
+    s.set_defaults(func=cmd_status)
+
+    rep = sub.add_parser("report", help="write the HTML report and PNG figures")
+    rep.add_argument("dir", help="study folder")
+    rep.set_defaults(func=cmd_report)
+
+
+def _on_sigterm(signum: int, frame: Any) -> None:
+    raise KeyboardInterrupt
+
+
+def cmd_run(args: argparse.Namespace) -> int:
+    from railwear.study.pipeline import run_study
+    from railwear.study.problems import builtin_study
+    from railwear.study.studyfile import load_study
+
+    if args.workers is not None and args.workers < 1:
+        raise InputError(f"--workers: {args.workers} is outside the allowed range [1, inf)")
+    if bool(args.study) == bool(args.problem):
+        raise InputError("study run: give either a study file or --problem NAME (not both)")
+    spec = (builtin_study(args.problem, quick=args.quick) if args.problem
+            else load_study(args.study, quick=args.quick))
+    old = signal.signal(signal.SIGTERM, _on_sigterm)
+    try:
+        summary = run_study(spec, args.out, workers=args.workers, scheduler=args.scheduler,
+                            progress=not args.no_progress, retry_failed=args.retry_failed,
+                            command=" ".join(sys.argv))
+    except KeyboardInterrupt:
+        print(f"railwear study run: interrupted; finished cases are stored in {args.out}; "
+              "run the same command again to resume", file=sys.stderr)
+        return 130
+    finally:
+        signal.signal(signal.SIGTERM, old)
+    o = summary.get("optimum", {})
+    print(f"study {spec.name}: {summary['n_cases']} cases, {summary['n_failed']} failed; "
+          f"summary in {Path(args.out) / 'summary.json'}")
+    if o:
+        vals = ", ".join(f"{v.name} = {o.get(v.name)}" for v in spec.variables)
+        print(f"optimum ({o.get('level')}): {vals}, {spec.objective} = {o.get(spec.objective)}"
+              f" (surrogate), feasible: {o.get('feasible')}")
+    if args.report:
+        from railwear.study.report import write_report
+
+        print(f"report written to {write_report(args.out)}")
+    return 0
+
+
+def status_counts(folder: str | Path) -> dict[str, Any]:
+    """``{"done", "failed", "pending"}`` of a study folder, plus per-role detail."""
+    from railwear.study.store import STORE_NAME, CaseStore, read_plan
+
+    plan = read_plan(folder)
+    if not (Path(folder) / STORE_NAME).is_file():
+        raise InputError(f"study folder {str(folder)!r}: no {STORE_NAME}")
+    with CaseStore(folder) as store:
+        keys = list(dict.fromkeys(e["key"] for e in plan))
+        total = store.status_of(keys)
+        roles: dict[str, dict[str, int]] = {}
+        for role in dict.fromkeys(e["role"] for e in plan):
+            roles[role] = store.status_of(e["key"] for e in plan if e["role"] == role)
+        rows = store.rows(keys)
+    failed = [(k, r["error"]) for k, r in rows.items() if r["status"] == "failed"]
+    return {"total": total, "roles": roles, "failed": failed}
+
+
+def cmd_status(args: argparse.Namespace) -> int:
+    st = status_counts(args.dir)
+    if args.json:
+        print(json.dumps(st["total"]))
+        return 0
+    t = st["total"]
+    print(f"{args.dir}: {t['done']} done, {t['failed']} failed, {t['pending']} pending")
+    for role, c in st["roles"].items():
+        print(f"  {role:<11} {c['done']} done, {c['failed']} failed, {c['pending']} pending")
+    for key, err in st["failed"][:20]:
+        print(f"  failed {key}: {err}")
+    if len(st["failed"]) > 20:
+        print(f"  ... and {len(st['failed']) - 20} more failed cases")
+    return 0
+
+
+def cmd_report(args: argparse.Namespace) -> int:
+    from railwear.study.report import write_report
+
+    path = write_report(args.dir)
+    print(f"report written to {path}")
+    return 0

@@ -1,0 +1,184 @@
+"""The case store: one SQLite file per study folder (``DIR/cases.sqlite``).
+
+Each case is keyed by :func:`case_key`, the hash of its full scenario, the evaluator's identity
+and railwear's version (:func:`railwear.provenance.scenario_hash`), so a changed input or a new
+railwear version is a new case, and a finished case is never computed twice. Each result is
+written in its own transaction as soon as the case finishes (WAL journal): killing the process at
+any moment loses at most the cases still running, never a finished one, and never leaves a
+half-written row. Only the coordinating process writes; workers return their results to it.
+
+The planned cases of a study are kept beside it in ``DIR/plan.json`` so that
+``railwear study status DIR`` can count done / failed / pending without the study file.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import sqlite3
+import time
+from collections.abc import Iterable
+from pathlib import Path
+from typing import Any
+
+from railwear import __version__
+from railwear.provenance import canonical_json, scenario_hash
+
+STORE_NAME = "cases.sqlite"
+PLAN_NAME = "plan.json"
+
+_SCHEMA = """
+CREATE TABLE IF NOT EXISTS cases (
+    key TEXT PRIMARY KEY,
+    status TEXT NOT NULL CHECK (status IN ('done', 'failed')),
+    case_json TEXT NOT NULL,
+    responses_json TEXT,
+    error TEXT,
+    wall_s REAL,
+    run_id TEXT,
+    finished_utc TEXT,
+    railwear_version TEXT,
+    history_file TEXT
+);
+CREATE TABLE IF NOT EXISTS runs (
+    run_id TEXT PRIMARY KEY,
+    started_utc TEXT,
+    command TEXT,
+    n_computed INTEGER DEFAULT 0
+);
+"""
+
+
+def case_key(case: dict[str, Any], evaluator_identity: dict[str, Any]) -> str:
+    """Hash of the full scenario + evaluator identity + railwear version (16 hex digits)."""
+    return scenario_hash({"case": case, "evaluator": evaluator_identity}, with_version=True)
+
+
+def utc_now() -> str:
+    return time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime())
+
+
+def atomic_write_text(path: str | Path, text: str) -> None:
+    """Write ``text`` to ``path`` through a temporary file and ``os.replace`` (atomic)."""
+    p = Path(path)
+    tmp = p.with_name(f".{p.name}.{os.getpid()}.tmp")
+    with open(tmp, "w") as fh:
+        fh.write(text)
+        fh.flush()
+        os.fsync(fh.fileno())
+    os.replace(tmp, p)
+
+
+def atomic_write_bytes(path: str | Path, data: bytes) -> None:
+    p = Path(path)
+    tmp = p.with_name(f".{p.name}.{os.getpid()}.tmp")
+    with open(tmp, "wb") as fh:
+        fh.write(data)
+        fh.flush()
+        os.fsync(fh.fileno())
+    os.replace(tmp, p)
+
+
+class CaseStore:
+    """SQLite store of finished (done or failed) cases of one study folder."""
+
+    def __init__(self, folder: str | Path) -> None:
+        self.folder = Path(folder)
+        self.folder.mkdir(parents=True, exist_ok=True)
+        self.path = self.folder / STORE_NAME
+        self.conn = sqlite3.connect(self.path, timeout=30.0, isolation_level=None)
+        self.conn.execute("PRAGMA journal_mode=WAL")
+        # WAL + NORMAL: each commit is atomic and survives a killed process (not a power loss
+        # of the last commit, which then rolls back cleanly).
+        self.conn.execute("PRAGMA synchronous=NORMAL")
+        self.conn.executescript(_SCHEMA)
+
+    def close(self) -> None:
+        self.conn.close()
+
+    def __enter__(self) -> CaseStore:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+    # ------------------------------------------------------------------ runs
+    def start_run(self, command: str) -> str:
+        run_id = f"{utc_now()}-{os.getpid()}"
+        self.conn.execute("INSERT OR REPLACE INTO runs(run_id, started_utc, command) "
+                          "VALUES (?, ?, ?)", (run_id, utc_now(), command))
+        return run_id
+
+    # ------------------------------------------------------------------ cases
+    def record(self, key: str, status: str, case: dict[str, Any],
+               responses: dict[str, Any] | None = None, error: str | None = None,
+               wall_s: float | None = None, run_id: str | None = None,
+               history_file: str | None = None) -> None:
+        """Write one finished case in one transaction."""
+        with self.conn:
+            self.conn.execute("BEGIN IMMEDIATE")
+            self.conn.execute(
+                "INSERT OR REPLACE INTO cases(key, status, case_json, responses_json, error, "
+                "wall_s, run_id, finished_utc, railwear_version, history_file) "
+                "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
+                (key, status, canonical_json(case),
+                 None if responses is None else canonical_json(responses), error, wall_s,
+                 run_id, utc_now(), __version__, history_file))
+            if run_id is not None:
+                self.conn.execute("UPDATE runs SET n_computed = n_computed + 1 "
+                                  "WHERE run_id = ?", (run_id,))
+
+    def get(self, key: str) -> dict[str, Any] | None:
+        row = self.conn.execute(
+            "SELECT key, status, case_json, responses_json, error, wall_s, run_id, "
+            "finished_utc, railwear_version, history_file FROM cases WHERE key = ?",
+            (key,)).fetchone()
+        return None if row is None else _row(row)
+
+    def rows(self, keys: Iterable[str] | None = None) -> dict[str, dict[str, Any]]:
+        """All stored cases (or those of ``keys``) by key."""
+        cur = self.conn.execute(
+            "SELECT key, status, case_json, responses_json, error, wall_s, run_id, "
+            "finished_utc, railwear_version, history_file FROM cases")
+        out = {r[0]: _row(r) for r in cur.fetchall()}
+        if keys is not None:
+            ks = set(keys)
+            out = {k: v for k, v in out.items() if k in ks}
+        return out
+
+    def status_of(self, keys: Iterable[str]) -> dict[str, int]:
+        """``{"done", "failed", "pending"}`` counts for the planned ``keys``."""
+        keys = list(dict.fromkeys(keys))
+        st = dict(self.conn.execute("SELECT key, status FROM cases").fetchall())
+        done = sum(1 for k in keys if st.get(k) == "done")
+        failed = sum(1 for k in keys if st.get(k) == "failed")
+        return {"done": done, "failed": failed, "pending": len(keys) - done - failed}
+
+    def runs(self) -> list[dict[str, Any]]:
+        cur = self.conn.execute("SELECT run_id, started_utc, command, n_computed FROM runs "
+                                "ORDER BY started_utc")
+        return [dict(zip(("run_id", "started_utc", "command", "n_computed"), r, strict=True))
+                for r in cur.fetchall()]
+
+
+def _row(r: tuple) -> dict[str, Any]:
+    return {
+        "key": r[0], "status": r[1], "case": json.loads(r[2]),
+        "responses": None if r[3] is None else json.loads(r[3]), "error": r[4],
+        "wall_s": r[5], "run_id": r[6], "finished_utc": r[7], "railwear_version": r[8],
+        "history_file": r[9],
+    }
+
+
+def write_plan(folder: str | Path, plan: list[dict[str, Any]]) -> None:
+    atomic_write_text(Path(folder) / PLAN_NAME, json.dumps(plan, indent=1, default=str))
+
+
+def read_plan(folder: str | Path) -> list[dict[str, Any]]:
+    p = Path(folder) / PLAN_NAME
+    if not p.is_file():
+        from railwear.errors import InputError
+
+        raise InputError(f"study folder {str(folder)!r}: no {PLAN_NAME} (not a study folder; "
+                         "run 'railwear study run STUDY.toml --out DIR' first)")
+    return json.loads(p.read_text())

@@ -1,0 +1,183 @@
+"""Kriging surrogate per response (and per discrete-factor level) with SMT's ``KRG``.
+
+Model (DACE, Lophaven, Nielsen, Sondergaard 2002; surrogate-facts.md 1.1):
+
+    y(x) = beta + r(x)^T gamma,     r_i(x) = exp(-sum_j theta_j (x_j - x_ij)^2)
+
+constant regression (``poly="constant"``), squared-exponential correlation (``corr="squar_exp"``),
+theta by maximum likelihood (minimising sigma^2 |R|^(1/m)); gamma = R^-1 (Y - 1 beta). The
+mean squared error of the predictor is
+
+    phi(x) = sigma^2 [1 - r^T R^-1 r + (1 - 1^T R^-1 r)^2 / (1^T R^-1 1)]
+
+(SMT's ``predict_variances``; exact for the constant trend, surrogate-facts.md 1.3).
+
+Inputs are mapped to the unit cube of the design space before SMT (which also standardises
+them); SMT is run with ``print_global=False``, a small ``n_start`` and COBYLA by default
+(measured: 0.6 s for 441 points vs 3 s with TNC, equal accuracy; surrogate-facts.md 1.4).
+A response that is constant over the design (e.g. a limit that depends only on the vehicle)
+gets an exact constant model, since Kriging cannot standardise a zero-variance output.
+
+:meth:`KrigingModel.predict` evaluates ``beta + r^T gamma`` directly with NumPy from SMT's
+fitted parameters (for the many small calls of the optimiser); a test holds it to SMT's own
+``predict_values``.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+from scipy.linalg import cho_factor, cho_solve
+
+from railwear.errors import InputError
+
+#: SMT's default nugget (100 eps) added to the diagonal of R.
+NUGGET = 100.0 * np.finfo(float).eps
+
+
+@dataclass
+class KrigingModel:
+    """A fitted Kriging model of one response on the box [lo, hi] (physical units)."""
+
+    name: str
+    lo: np.ndarray
+    hi: np.ndarray
+    x_unit: np.ndarray
+    y: np.ndarray
+    constant: float | None = None
+    smt: Any = None
+    fit_s: float = 0.0
+    options: dict[str, Any] = field(default_factory=dict)
+
+    # ------------------------------------------------------------------ fitting
+    @classmethod
+    def fit(cls, name: str, x: np.ndarray, y: np.ndarray, lo: np.ndarray, hi: np.ndarray, *,
+            hyper_opt: str = "Cobyla", n_start: int = 2, seed: int = 41) -> KrigingModel:
+        """Fit SMT ``KRG`` to points ``x`` (n, d) in physical units and values ``y`` (n,)."""
+        from smt.surrogate_models import KRG
+
+        x = np.atleast_2d(np.asarray(x, float))
+        y = np.asarray(y, float).ravel()
+        lo = np.asarray(lo, float)
+        hi = np.asarray(hi, float)
+        if x.shape[0] != y.shape[0]:
+            raise InputError(f"surrogate {name}: {x.shape[0]} points but {y.shape[0]} values")
+        if x.shape[0] < 2:
+            raise InputError(f"surrogate {name}: at least 2 finished cases are needed to fit "
+                             f"a surrogate, got {x.shape[0]}")
+        xu = (x - lo) / (hi - lo)
+        _, counts = np.unique(np.round(xu, 12), axis=0, return_counts=True)
+        if np.any(counts > 1):
+            raise InputError(f"surrogate {name}: repeated design sites (Kriging needs "
+                             "distinct points)")
+        t0 = time.perf_counter()
+        spread = float(np.max(y) - np.min(y))
+        opts = {"hyper_opt": hyper_opt, "n_start": int(n_start), "seed": int(seed)}
+        if spread <= 1e-12 * max(1.0, float(np.max(np.abs(y)))):
+            return cls(name, lo, hi, xu, y, constant=float(np.mean(y)),
+                       fit_s=time.perf_counter() - t0, options=opts)
+        d = x.shape[1]
+        model = KRG(poly="constant", corr="squar_exp", theta0=[1e-2] * d,
+                    theta_bounds=[1e-6, 100.0], hyper_opt=hyper_opt, n_start=int(n_start),
+                    nugget=NUGGET, seed=int(seed), print_global=False)
+        model.set_training_values(xu, y)
+        model.train()
+        return cls(name, lo, hi, xu, y, smt=model, fit_s=time.perf_counter() - t0,
+                   options=opts)
+
+    # ------------------------------------------------------------------ prediction
+    def _unit(self, x: np.ndarray) -> np.ndarray:
+        return (np.atleast_2d(np.asarray(x, float)) - self.lo) / (self.hi - self.lo)
+
+    @property
+    def theta(self) -> np.ndarray | None:
+        return None if self.smt is None else np.asarray(self.smt.optimal_theta, float)
+
+    def _standardised(self, xu: np.ndarray) -> np.ndarray:
+        m = self.smt
+        return (xu - np.asarray(m.X_offset)) / np.asarray(m.X_scale)
+
+    def predict(self, x: np.ndarray) -> np.ndarray:
+        """Predicted values at points ``x`` (n, d) in physical units (NumPy evaluation)."""
+        xu = self._unit(x)
+        if self.smt is None:
+            return np.full(xu.shape[0], self.constant)
+        m = self.smt
+        xs = self._standardised(xu)
+        xt = self._standardised(self.x_unit)
+        beta = float(np.ravel(m.optimal_par["beta"])[0])
+        gamma = np.ravel(m.optimal_par["gamma"])
+        out = np.empty(xs.shape[0])
+        theta = self.theta
+        for i0 in range(0, xs.shape[0], 2048):
+            blk = xs[i0:i0 + 2048]
+            d2 = ((blk[:, None, :] - xt[None, :, :]) ** 2) @ theta
+            out[i0:i0 + 2048] = beta + np.exp(-d2) @ gamma
+        return float(np.ravel(m.y_mean)[0]) + float(np.ravel(m.y_std)[0]) * out
+
+    def predict_smt(self, x: np.ndarray) -> np.ndarray:
+        """Predicted values through SMT's ``predict_values`` (reference for :meth:`predict`)."""
+        xu = self._unit(x)
+        if self.smt is None:
+            return np.full(xu.shape[0], self.constant)
+        return np.ravel(self.smt.predict_values(xu))
+
+    def mse(self, x: np.ndarray) -> np.ndarray:
+        """Kriging MSE phi(x) (SMT ``predict_variances``, clipped at 0); 0 for a constant."""
+        xu = self._unit(x)
+        if self.smt is None:
+            return np.zeros(xu.shape[0])
+        return np.maximum(np.ravel(self.smt.predict_variances(xu)), 0.0)
+
+    # ------------------------------------------------------------------ leave-one-out
+    def loo_residuals(self) -> np.ndarray:
+        """Leave-one-out residuals y_i - y_hat_(-i)(x_i) at the fitted theta (not re-fitted).
+
+        Closed form of Dubrule (1983, Math. Geol. 15(6) 687-699) for Kriging with an estimated
+        constant trend: with R the correlation matrix (plus nugget) and F = 1,
+        Q = R^-1 - R^-1 F (F^T R^-1 F)^-1 F^T R^-1, e_i = (Q y)_i / Q_ii.
+        """
+        if self.smt is None:
+            return np.zeros_like(self.y)
+        xs = self._standardised(self.x_unit)
+        d2 = ((xs[:, None, :] - xs[None, :, :]) ** 2) @ self.theta
+        R = np.exp(-d2) + NUGGET * np.eye(len(xs))
+        c = cho_factor(R, lower=True)
+        Ri = cho_solve(c, np.eye(len(xs)))
+        f = np.ones(len(xs))
+        Rf = Ri @ f
+        Q = Ri - np.outer(Rf, Rf) / (f @ Rf)
+        return (Q @ self.y) / np.diag(Q)
+
+    def loo_rmse(self) -> float:
+        """RMSE of the leave-one-out residuals, in the response's unit."""
+        e = self.loo_residuals()
+        return float(np.sqrt(np.mean(e**2)))
+
+    def describe(self) -> dict[str, Any]:
+        return {
+            "response": self.name,
+            "n_points": int(len(self.y)),
+            "constant": self.constant,
+            "theta": None if self.theta is None else self.theta.tolist(),
+            "fit_s": self.fit_s,
+            "smt": {"poly": "constant", "corr": "squar_exp", "nugget": NUGGET,
+                    "theta0": 0.01, "theta_bounds": [1e-6, 100.0], **self.options},
+        }
+
+
+def grid_axes(lo: np.ndarray, hi: np.ndarray, n: int) -> list[np.ndarray]:
+    """``n`` equally spaced values per axis including the bounds."""
+    return [np.linspace(a, b, n) for a, b in zip(lo, hi, strict=True)]
+
+
+def rmse_map(model: KrigingModel, n: int) -> tuple[list[np.ndarray], np.ndarray]:
+    """sqrt(MSE) of the predictor on an n x n grid (study Fig. 12). Returns axes and the map
+    indexed [i_axis1, i_axis0]."""
+    axes = grid_axes(model.lo, model.hi, n)
+    a0, a1 = np.meshgrid(axes[0], axes[1])
+    pts = np.column_stack([a0.ravel(), a1.ravel()])
+    return axes, np.sqrt(model.mse(pts)).reshape(a0.shape)
