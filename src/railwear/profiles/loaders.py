@@ -1,0 +1,435 @@
+"""Loaders for measured and tabulated wheel/rail profiles.
+
+Every loader returns a :class:`~railwear.profiles.base.WheelProfile` or
+:class:`~railwear.profiles.base.RailProfile` in side-local SI coordinates (docs/nomenclature.md,
+``railwear.profiles.base``): wheel (s, f), s = 0 at the taping line, negative toward the flange,
+f positive = larger radius; rail (u, h) in the rail's own (un-inclined) axes, u negative toward
+the gauge side, h positive up. The shape and size checks are those of the profile classes;
+here every error is prefixed with the file it comes from (and the line where there is one).
+
+Formats
+-------
+**SIMPACK profile files** ``.prw`` (wheel) / ``.prr`` (rail) (contact-facts.md 1.3): blocks
+``header.begin ... header.end`` (keys ``version``, ``type`` = 0 rail / 1 wheel) and
+``spline.begin ... spline.end`` with processing keys and a ``point.begin ... point.end`` block
+of "y z [weight]" lines; ``!`` starts a comment. Keys used (all optional):
+
+* ``units.len.f`` = l[User]/l[m] (1000: the file is in mm; default 1), ``units.ang.f`` =
+  a[User]/a[rad] (default 1);
+* ``shift.y``, ``shift.z`` (file length unit), ``rotate`` (file angle unit),
+  ``bound.y.min/max``, ``bound.z.min/max`` (active only when min < max), ``point.dist.min``,
+  ``mirror.y``, ``mirror.z`` (1: y -> -y, z -> -z), ``inversion`` (1: reverse the point order).
+
+They are applied in the order SIMPACK numbers them in its file comments: minimum point
+distance, shift (y += shift.y, z += shift.z), rotation about x (y' = y cos a - z sin a,
+z' = y sin a + z cos a: a right-hand rotation about x in the file's y-z axes; **assumed**, both
+reference files have rotate = 0), bounds, mirror, inversion, then units. In SIMPACK the point
+order orients the curve; railwear knows the material side from the kind, so a result listed
+with y decreasing (as MBench_S1002_v3 after mirror.y and inversion) is simply reversed; a
+result that is not monotone in y is an error. ``approx.smooth`` (SIMPACK's smoothing spline)
+is not applied: the profile classes interpolate the points.
+After processing, SIMPACK axes are z **down**: a wheel maps to (s, f) = (y, z) (larger radius =
+further down) and a rail to (u, h) = (y, -z). The Manchester benchmark wheel
+``MBench_S1002_v3.prw`` lists y from +70 (flange back) to -60 with ``mirror.y = 1`` and
+``inversion = 1``, so s = -y_file and f = F(S) of the S1002 definition.
+
+**Two-column text/CSV** (:func:`load_two_column`): one "y z" pair per line, separated by
+whitespace, commas or semicolons (extra columns ignored); lines starting with ``#``, ``!``,
+``%`` or ``//`` are comments, non-numeric lines before the first data line are a header.
+The unit ('mm' or 'm') must be given. By default the columns are taken to be railwear's own
+side-local coordinates, y -> s (wheel) or u (rail), z -> f (wheel, + = larger radius) or h
+(rail, + = up); ``mirror_y``/``mirror_z`` flip an axis and ``y_offset``/``z_offset`` (file
+units, added after mirroring) move the origin. A file listed with y decreasing is reversed.
+
+EN 15302 reference profiles (shared/reference/en15302; the orientation worked out from the
+data and checked in tests/profiles/test_loaders.py):
+
+* ``RUIC519A/B/H/I.dat`` wheels: y = S already (-70 at the flange back, 0 at the taping line,
+  increasing toward the field side), z = -F (z up = smaller radius):
+  ``load_two_column(p, "wheel", "mm", mirror_z=True)``.
+* ``SUIC519A.dat`` rail: y lateral with the gauge side negative, z up, origin at a surface point
+  (z(0) = 0, crown 0.49 mm higher at y = 14.33 mm): the profile is given **inclined**, in track
+  axes. Un-rotating by atan(1/20) makes the head symmetric within 0.04 mm over +-20 mm (1:40
+  leaves millimetres): ``load_two_column(p, "rail", "mm", rail_inclination=20)``.
+
+Rails given already inclined (``rail_inclination=N`` for 1:N): the points are rotated back
+about the highest point of the inclined profile by atan(1/N) (u' = u cos t + h sin t,
+h' = -u sin t + h cos t: the inclined top lies on the field side of the axis) and then moved
+so that the highest point of the upright profile is (u, h) = (0, 0), which for a symmetric new
+rail is its axis of symmetry and crown (MBench_UIC60_v3 at 1:40: the inclined top is 7.49 mm
+field-side of the axis, contact-facts 1.2).
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from pathlib import Path
+
+import numpy as np
+from scipy.interpolate import CubicSpline
+
+from railwear.errors import InputError, require_choice, require_range
+from railwear.profiles.base import RailProfile, WheelProfile
+
+__all__ = ["load_simpack", "load_two_column", "load_profile", "uncant_rail_points"]
+
+_KINDS = ("wheel", "rail")
+_UNITS = {"mm": 1e-3, "m": 1.0}
+_COMMENT_PREFIXES = ("#", "!", "%", "//")
+_SPLIT = re.compile(r"[,;\s]+")
+
+
+# ----------------------------------------------------------------------------------------------
+# helpers
+
+
+def _read_text(path: Path) -> str:
+    if not path.exists():
+        raise InputError(f"{path}: profile file not found")
+    if path.is_dir():
+        raise InputError(f"{path}: is a directory, not a profile file")
+    try:
+        text = path.read_text(encoding="utf-8", errors="replace")
+    except OSError as exc:
+        raise InputError(f"{path}: cannot read the profile file ({exc.strerror})") from None
+    if not text.strip():
+        raise InputError(f"{path}: the profile file is empty")
+    return text
+
+
+def _strip_comment(line: str) -> str:
+    """Drop a ``!`` comment, ignoring ``!`` inside single-quoted strings."""
+    quoted = False
+    for i, ch in enumerate(line):
+        if ch == "'":
+            quoted = not quoted
+        elif ch == "!" and not quoted:
+            return line[:i]
+    return line
+
+
+def _numbers(fields: list[str]) -> list[float] | None:
+    try:
+        return [float(f) for f in fields]
+    except ValueError:
+        return None
+
+
+def _spline_top(u: np.ndarray, h: np.ndarray) -> tuple[float, float]:
+    """Highest point of the cubic spline through (u, h), u strictly increasing (to ~1e-8 m)."""
+    spline = CubicSpline(u, h)
+    j = int(np.argmax(h))
+    uu = np.linspace(u[max(j - 2, 0)], u[min(j + 2, u.size - 1)], 4001)
+    k = int(np.argmax(spline(uu)))
+    return float(uu[k]), float(spline(uu[k]))
+
+
+def uncant_rail_points(
+    u: np.ndarray, h: np.ndarray, inclination: float
+) -> tuple[np.ndarray, np.ndarray, float]:
+    """Rotate an inclined rail head (u, h) [m] back to upright by t = atan(1/inclination).
+
+    Rotation about the highest point of the inclined profile (u' = u cos t + h sin t,
+    h' = -u sin t + h cos t; u negative = gauge side, h up: the inclined top lies field-side of
+    the axis), then a shift so that the highest point of the upright profile is at (0, 0).
+    Returns (u, h, shift) with ``shift`` [m] the position of the upright top (the rail axis of
+    a symmetric rail) relative to the inclined top, measured along the upright u axis
+    (60E1 at 1:40: -300 mm * sin(atan(1/40)) = -7.50 mm). Tops are located on cubic splines
+    through the points, not just at the highest sample. If the rotated points are not
+    single-valued in u they are returned unshifted (shift NaN) for the profile class to reject.
+    """
+    t = math.atan(1.0 / inclination)
+    if np.all(np.diff(u) > 0.0):
+        u_top, h_top = _spline_top(u, h)
+    else:
+        i = int(np.argmax(h))
+        u_top, h_top = float(u[i]), float(h[i])
+    du, dh = u - u_top, h - h_top
+    ur = du * math.cos(t) + dh * math.sin(t)
+    hr = -du * math.sin(t) + dh * math.cos(t)
+    if not np.all(np.diff(ur) > 0.0):
+        return ur, hr, math.nan
+    u0, h0 = _spline_top(ur, hr)
+    return ur - u0, hr - h0, u0
+
+
+def _make_profile(
+    path: Path, kind: str, x_m: np.ndarray, z_m: np.ndarray, name: str, source: str,
+    rail_inclination: float | None,
+) -> WheelProfile | RailProfile:
+    try:
+        if kind == "wheel":
+            if rail_inclination is not None:
+                raise InputError("rail_inclination applies to rail profiles only")
+            return WheelProfile(x_m, z_m, name=name, source=source)
+        if rail_inclination is not None:
+            n = require_range("rail_inclination (1:N)", rail_inclination, 5.0, 1000.0,
+                              hint="e.g. 40 for 1:40, 20 for 1:20")
+            if x_m.size >= 3:
+                x_m, z_m, _shift = uncant_rail_points(x_m, z_m, n)
+                source += f"; rotated back from 1:{n:g} about the top"
+        return RailProfile(x_m, z_m, name=name, source=source)
+    except InputError as exc:
+        raise InputError(f"{path}: {exc}") from None
+
+
+# ----------------------------------------------------------------------------------------------
+# SIMPACK .prw / .prr
+
+
+def _parse_simpack(path: Path, text: str) -> tuple[dict[str, str], dict[str, str], np.ndarray]:
+    header: dict[str, str] = {}
+    spline: dict[str, str] = {}
+    points: list[tuple[float, float]] = []
+    block = ""
+    seen_points = False
+    for lineno, raw in enumerate(text.splitlines(), start=1):
+        line = _strip_comment(raw).strip()
+        if not line:
+            continue
+        low = line.lower()
+        if low in ("header.begin", "spline.begin", "point.begin"):
+            if low == "point.begin":
+                if block != "spline":
+                    raise InputError(f"{path}, line {lineno}: point.begin outside a spline block")
+                seen_points = True
+            block = low.split(".")[0]
+            continue
+        if low in ("header.end", "spline.end", "point.end"):
+            want = low.split(".")[0]
+            if block != want:
+                raise InputError(f"{path}, line {lineno}: {low} without a matching {want}.begin")
+            block = "spline" if want == "point" else ""
+            continue
+        if block == "point":
+            vals = _numbers(line.split())
+            if vals is None or len(vals) not in (2, 3):
+                raise InputError(
+                    f"{path}, line {lineno}: expected 'y z [weight]' numbers in the point block, "
+                    f"got {raw.strip()!r}"
+                )
+            if not (math.isfinite(vals[0]) and math.isfinite(vals[1])):
+                raise InputError(f"{path}, line {lineno}: non-finite coordinate {raw.strip()!r}")
+            points.append((vals[0], vals[1]))
+        elif block in ("header", "spline"):
+            if "=" not in line:
+                raise InputError(
+                    f"{path}, line {lineno}: expected 'key = value' in the {block} block, "
+                    f"got {raw.strip()!r}"
+                )
+            key, value = (s.strip() for s in line.split("=", 1))
+            (header if block == "header" else spline)[key.lower()] = value.strip("'\"")
+    if block:
+        raise InputError(f"{path}: the file ends inside a {block} block ({block}.end missing)")
+    if not seen_points:
+        raise InputError(
+            f"{path}: no point block (point.begin ... point.end inside spline.begin ... "
+            "spline.end): not a SIMPACK profile file?"
+        )
+    if not points:
+        raise InputError(f"{path}: the point block is empty")
+    return header, spline, np.array(points, dtype=float)
+
+
+def _key_float(path: Path, table: dict[str, str], key: str, default: float) -> float:
+    if key not in table:
+        return default
+    try:
+        v = float(table[key])
+    except ValueError:
+        raise InputError(f"{path}: {key} = {table[key]!r} is not a number") from None
+    if not math.isfinite(v):
+        raise InputError(f"{path}: {key} = {table[key]!r} is not finite")
+    return v
+
+
+def _key_flag(path: Path, table: dict[str, str], key: str) -> bool:
+    v = _key_float(path, table, key, 0.0)
+    if v not in (0.0, 1.0):
+        raise InputError(f"{path}: {key} = {table[key]!r}; expected 0 or 1")
+    return v == 1.0
+
+
+def load_simpack(
+    path: str | Path, kind: str | None = None, *, rail_inclination: float | None = None
+) -> WheelProfile | RailProfile:
+    """Load a SIMPACK ``.prw``/``.prr`` profile (module docstring for keys and conventions).
+
+    ``kind`` ('wheel'/'rail') defaults to the header's ``type`` (1 wheel, 0 rail), else the
+    suffix; a ``kind`` that contradicts ``type`` is an error. ``rail_inclination`` (N of 1:N)
+    for rail files given already inclined, like the Manchester benchmark's MBench_UIC60_v3.prr
+    (N = 40).
+    """
+    p = Path(path)
+    text = _read_text(p)
+    header, spl, pts = _parse_simpack(p, text)
+    file_kind: str | None = None
+    if "type" in header:
+        t = header["type"].strip()
+        if t not in ("0", "1"):
+            raise InputError(f"{p}: header type = {t!r}; expected 0 (rail) or 1 (wheel)")
+        file_kind = "wheel" if t == "1" else "rail"
+    if kind is not None:
+        require_choice("kind", kind, _KINDS)
+        if file_kind is not None and kind != file_kind:
+            raise InputError(
+                f"{p}: the header says type = {header['type']} ({file_kind} profile), but a "
+                f"{kind} profile was asked for"
+            )
+    else:
+        kind = file_kind or {".prw": "wheel", ".prr": "rail"}.get(p.suffix.lower())
+        if kind is None:
+            raise InputError(
+                f"{p}: no header type and no .prw/.prr suffix: give kind='wheel' or 'rail'"
+            )
+
+    len_f = _key_float(p, spl, "units.len.f", 1.0)
+    ang_f = _key_float(p, spl, "units.ang.f", 1.0)
+    if len_f <= 0.0 or ang_f <= 0.0:
+        raise InputError(f"{p}: units.len.f = {len_f:g}, units.ang.f = {ang_f:g}; must be > 0")
+    y, z = pts[:, 0].copy(), pts[:, 1].copy()
+    dmin = _key_float(p, spl, "point.dist.min", 0.0)
+    if dmin > 0.0:
+        keep = [0]
+        for i in range(1, y.size):
+            if math.hypot(y[i] - y[keep[-1]], z[i] - z[keep[-1]]) >= dmin:
+                keep.append(i)
+        y, z = y[keep], z[keep]
+    y += _key_float(p, spl, "shift.y", 0.0)
+    z += _key_float(p, spl, "shift.z", 0.0)
+    rot = _key_float(p, spl, "rotate", 0.0) / ang_f
+    if rot != 0.0:
+        c, s = math.cos(rot), math.sin(rot)
+        y, z = y * c - z * s, y * s + z * c
+    for axis, arr in (("y", y), ("z", z)):
+        lo = _key_float(p, spl, f"bound.{axis}.min", 1.0)
+        hi = _key_float(p, spl, f"bound.{axis}.max", 0.0)
+        if lo < hi:
+            m = (arr >= lo) & (arr <= hi)
+            y, z = y[m], z[m]
+    if _key_flag(p, spl, "mirror.y"):
+        y = -y
+    if _key_flag(p, spl, "mirror.z"):
+        z = -z
+    if _key_flag(p, spl, "inversion"):
+        y, z = y[::-1], z[::-1]
+    y, z = y / len_f, z / len_f
+    if y.size > 1 and np.all(np.diff(y) < 0.0):
+        y, z = y[::-1], z[::-1]  # the point order only orients the curve in SIMPACK
+    src = f"SIMPACK profile {p.name}"
+    if spl.get("comment"):
+        src += f" ({spl['comment']})"
+    if kind == "wheel":
+        return _make_profile(p, kind, y, z, p.name, src, rail_inclination)
+    return _make_profile(p, kind, y, -z, p.name, src, rail_inclination)
+
+
+# ----------------------------------------------------------------------------------------------
+# two-column text / CSV
+
+
+def _parse_two_column(path: Path, text: str) -> np.ndarray:
+    rows: list[tuple[float, float]] = []
+    for lineno, raw in enumerate(text.splitlines(), start=1):
+        line = raw.strip()
+        if not line or line.startswith(_COMMENT_PREFIXES):
+            continue
+        fields = [f for f in _SPLIT.split(line) if f]
+        vals = _numbers(fields)
+        if vals is None:
+            if not rows:
+                continue  # header line before the data
+            raise InputError(f"{path}, line {lineno}: non-numeric line {raw.strip()!r}")
+        if len(vals) < 2:
+            raise InputError(f"{path}, line {lineno}: expected two numbers (y z), got {line!r}")
+        if not (math.isfinite(vals[0]) and math.isfinite(vals[1])):
+            raise InputError(f"{path}, line {lineno}: non-finite coordinate {line!r}")
+        rows.append((vals[0], vals[1]))
+    if not rows:
+        raise InputError(f"{path}: no numeric data lines (two columns y z expected)")
+    return np.array(rows, dtype=float)
+
+
+def load_two_column(
+    path: str | Path,
+    kind: str,
+    unit: str,
+    *,
+    mirror_y: bool = False,
+    mirror_z: bool = False,
+    y_offset: float = 0.0,
+    z_offset: float = 0.0,
+    rail_inclination: float | None = None,
+) -> WheelProfile | RailProfile:
+    """Load a two-column (y, z) text/CSV profile (module docstring for format and options).
+
+    ``kind``: 'wheel' or 'rail'; ``unit``: 'mm' or 'm' (required: a measured file says nothing
+    about its unit). Default orientation = railwear's side-local coordinates; ``mirror_y`` /
+    ``mirror_z`` flip an axis, ``y_offset``/``z_offset`` [file unit] are added after mirroring;
+    ``rail_inclination`` (N of 1:N) for rails given inclined.
+    """
+    p = Path(path)
+    require_choice("kind", kind, _KINDS)
+    if unit not in _UNITS:
+        raise InputError(f"unit: {unit!r} is not one of 'mm', 'm' (the unit of the file {p})")
+    yo = require_range("y_offset", y_offset, None, None, unit)
+    zo = require_range("z_offset", z_offset, None, None, unit)
+    data = _parse_two_column(p, _read_text(p))
+    y, z = data[:, 0], data[:, 1]
+    if mirror_y:
+        y = -y
+    if mirror_z:
+        z = -z
+    y, z = y + yo, z + zo
+    if y.size > 1 and np.all(np.diff(y) < 0.0):
+        y, z = y[::-1], z[::-1]
+    scale = _UNITS[unit]
+    src = f"two-column file {p.name} ({unit}" + (", y mirrored" if mirror_y else "") + (
+        ", z mirrored" if mirror_z else "") + ")"
+    return _make_profile(p, kind, y * scale, z * scale, p.name, src, rail_inclination)
+
+
+# ----------------------------------------------------------------------------------------------
+# names or paths
+
+_WHEEL_NAMES = ("s1002",)
+_RAIL_NAMES = ("uic60e1", "60e1", "uic60")
+
+
+def load_profile(spec: str | Path, kind: str, **options) -> WheelProfile | RailProfile:
+    """A profile by name or by file.
+
+    * Names (case-insensitive): ``"S1002"`` (wheel; options passed to
+      :func:`railwear.profiles.standard.s1002_wheel`), ``"UIC60E1"``, ``"60E1"`` or ``"UIC60"``
+      (rail; options to :func:`railwear.profiles.standard.uic60e1_rail`).
+    * Paths: ``.prw``/``.prr`` -> :func:`load_simpack` (option ``rail_inclination``), anything
+      else -> :func:`load_two_column` (options ``unit`` (required), ``mirror_y``, ``mirror_z``,
+      ``y_offset``, ``z_offset``, ``rail_inclination``).
+    """
+    require_choice("kind", kind, _KINDS)
+    if isinstance(spec, str):
+        key = spec.strip().lower()
+        if key in _WHEEL_NAMES or key in _RAIL_NAMES:
+            is_wheel = key in _WHEEL_NAMES
+            if (kind == "wheel") != is_wheel:
+                raise InputError(
+                    f"profile {spec!r} is a {'wheel' if is_wheel else 'rail'} profile, but a "
+                    f"{kind} profile was asked for"
+                )
+            from railwear.profiles import standard  # lazy: keep loaders importable alone
+
+            return standard.s1002_wheel(**options) if is_wheel else standard.uic60e1_rail(**options)
+    p = Path(spec)
+    if not p.exists():
+        raise InputError(
+            f"{p}: profile file not found (and not a known profile name: S1002, UIC60E1, 60E1)"
+        )
+    if p.suffix.lower() in (".prw", ".prr"):
+        unknown = set(options) - {"rail_inclination"}
+        if unknown:
+            raise InputError(f"{p}: options {sorted(unknown)} do not apply to SIMPACK files")
+        return load_simpack(p, kind, **options)
+    if "unit" not in options:
+        raise InputError(f"{p}: give unit='mm' or unit='m' for a two-column profile file")
+    return load_two_column(p, kind, **options)
