@@ -120,11 +120,12 @@ def _strip_fastsim(
 
 
 @njit(cache=True)
-def _fastrip_core(
+def _fastrip_maps(
     a: float, b: float, fn: float, g_mod: float, nu: float, mu: float,
     xi: float, eta: float, phi: float, nx: int, ny: int,
     store: bool, maps: np.ndarray,
 ) -> tuple[float, float, float]:
+    """Strip-by-strip FaStrip that also fills ``maps`` when ``store`` (non-hot path)."""
     if fn <= 0.0:
         if store:
             maps[:] = 0.0
@@ -235,6 +236,173 @@ def _fastrip_core(
 
 
 @njit(cache=True)
+def _fastrip_fast(
+    a: float, b: float, fn: float, g_mod: float, nu: float, mu: float,
+    xi: float, eta: float, phi: float, nx: int, ny: int,
+) -> tuple[float, float, float]:
+    """Forces-only FaStrip: same steps and arithmetic as :func:`_fastrip_maps`, with the
+    FASTSIM march run over all strips at once (elements outside, strips inside, SIMD) and the
+    slip-cell integrals accumulated during the march."""
+    if fn <= 0.0:
+        return 0.0, 0.0, 0.0
+    pi = math.pi
+    aob = a / b
+    c11, c22, c23, _ = kalker_coefficients(aob, nu)
+    l1, l2, l3 = flexibilities(a, b, g_mod, nu)
+    lw = weighted_flexibility(l1, l2, l3, a, b, xi, eta, phi)
+    p0 = 1.5 * fn / (pi * a * b)
+    fn_mod = fn
+    if aob < 1.0:
+        fn_mod = (1.0 + (1.0 - aob) ** 4) * fn
+    pmod = 2.0 * fn_mod / (pi * a * b)
+    mp0 = mu * p0
+    xs = -g_mod * 4.0 * (1.0 - nu) * c11 * xi / (2.0 * mp0 * pi * pi)
+    es = -g_mod * 4.0 * (1.0 - nu) * c22 * eta / (2.0 * mp0 * pi * pi)
+    ps = -g_mod * 3.0 * math.sqrt(a * b) * c23 * phi / (2.0 * mp0 * pi)
+    dy = 2.0 * b / ny
+    inv_nx = 1.0 / nx
+    work = np.zeros((17, ny))  # one allocation, rows are per-strip vectors
+    yv = work[0]
+    ajv = work[1]
+    bpar = work[2]
+    wx = work[3]
+    we = work[4]
+    wp = work[5]
+    u0v = work[6]
+    c0v = work[7]
+    m0v = work[8]
+    kapv = work[9]
+    lamv = work[10]
+    kkv = work[11]
+    px = work[12]
+    py = work[13]
+    sx = work[14]
+    sy = work[15]
+    sm = work[16]
+    u_first = 1.0 - inv_nx
+    for j in range(ny):
+        y = -b + (j + 0.5) * dy
+        rr = max(0.0, 1.0 - (y / b) ** 2)
+        aj = a * math.sqrt(rr)
+        yv[j] = y
+        ajv[j] = aj
+        bpar[j] = mu * pmod * rr
+        # step 4: three flexibilities unless the first element already slips
+        dq0 = aj * inv_nx
+        xm0 = aj * (1.0 - 0.5 * inv_nx)
+        t0x = dq0 * (xi / l1 - y * phi / l3)
+        t0y = dq0 * (eta / l2 + xm0 * phi / l3)
+        b0 = bpar[j] * (1.0 - u_first * u_first)
+        if t0x * t0x + t0y * t0y > b0 * b0:
+            wx[j] = (xi - y * phi) / lw
+            we[j] = eta / lw
+            wp[j] = phi / lw
+        else:
+            wx[j] = xi / l1 - y * phi / l3
+            we[j] = eta / l2
+            wp[j] = phi / l3
+        # step 5: strip theory
+        xe = xs - ps * y / a
+        full = True
+        d = 0.0
+        den = 1.0 - ps * ps
+        if den > 0.0:
+            arg = es * es + den * xe * xe
+            if arg >= 0.0:
+                d = (math.sqrt(arg) + es * ps) / den * a / (1.0 - nu)
+                full = d < 0.0 or d >= aj
+        kap = 0.0
+        lam = 0.0
+        lamp = 0.0
+        if full:
+            u0v[j] = 1.0
+            c0v[j] = 0.25 * pi
+            m0v[j] = 0.0
+        else:
+            x0 = 2.0 * d - aj
+            nn = math.sqrt(xe * xe + (es + ps * d / a) ** 2)
+            if nn > 0.0:
+                kap = xe / nn
+                lam = (es + ps * d / a) / nn
+                lamp = lam - ps
+            u0 = x0 / aj
+            c0 = _circ(u0)
+            m0 = _circ_mom(u0)
+            u0v[j] = u0
+            c0v[j] = c0
+            m0v[j] = m0
+            big = aj * aj * (0.25 * pi - c0)
+            big_m = aj ** 3 * (0.0 - m0)
+            rad = aj - d
+            small = 0.5 * pi * rad * rad
+            k = mp0 / a
+            sx[j] = k * kap * (big - small)
+            sy[j] = k * (lam * big - lamp * small)
+            sm[j] = k * (lam * big_m - lamp * d * small) - y * k * kap * (big - small)
+        kapv[j] = kap
+        lamv[j] = lam
+        kkv[j] = mp0 / a * aj * aj
+    # march (FASTSIM directions) with the slip-cell integrals of mu p_n
+    u_prev = 1.0
+    cu_hi = 0.25 * pi
+    cm_hi = 0.0
+    for i in range(nx):
+        u = 1.0 - (2.0 * i + 1.0) * inv_nx
+        u_lo = 1.0 - 2.0 * (i + 1.0) * inv_nx
+        u_hi = 1.0 - 2.0 * i * inv_nx
+        cu_lo = _circ(u_lo)
+        cm_lo = _circ_mom(u_lo)
+        du = u_prev - u
+        um = 0.5 * (u_prev + u)
+        shp = 1.0 - u * u
+        for j in range(ny):
+            aj = ajv[j]
+            dq = aj * du
+            tx = px[j] - dq * wx[j]
+            ty = py[j] - dq * (we[j] + aj * um * wp[j])
+            bound = bpar[j] * shp
+            tabs = math.sqrt(tx * tx + ty * ty)
+            fac = bound / max(max(tabs, bound), 1e-300)
+            px[j] = tx * fac
+            py[j] = ty * fac
+            inv = 1.0 / max(tabs, 1e-300)
+            ux = tx * inv if tabs > 0.0 else kapv[j]
+            uy = ty * inv if tabs > 0.0 else lamv[j]
+            u0 = u0v[j]
+            in_slip = u_lo < u0
+            whole = u_hi <= u0
+            cint = (cu_hi if whole else c0v[j]) - cu_lo
+            mint = (cm_hi if whole else m0v[j]) - cm_lo
+            f_cell = kkv[j] * cint if in_slip else 0.0
+            m_cell = kkv[j] * aj * mint if in_slip else 0.0
+            sx[j] += f_cell * ux
+            sy[j] += f_cell * uy
+            sm[j] += m_cell * uy - yv[j] * f_cell * ux
+        u_prev = u
+        cu_hi = cu_lo
+        cm_hi = cm_lo
+    fx = 0.0
+    fy = 0.0
+    mz = 0.0
+    for j in range(ny):
+        fx += sx[j] * dy
+        fy += sy[j] * dy
+        mz += sm[j] * dy
+    return fx, fy, mz
+
+
+@njit(cache=True)
+def _fastrip_core(
+    a: float, b: float, fn: float, g_mod: float, nu: float, mu: float,
+    xi: float, eta: float, phi: float, nx: int, ny: int,
+    store: bool, maps: np.ndarray,
+) -> tuple[float, float, float]:
+    if store:
+        return _fastrip_maps(a, b, fn, g_mod, nu, mu, xi, eta, phi, nx, ny, True, maps)
+    return _fastrip_fast(a, b, fn, g_mod, nu, mu, xi, eta, phi, nx, ny)
+
+
+@njit(cache=True)
 def _circle_int(xl: float, xr: float, rad: float, cen: float) -> float:
     """int_{xl}^{xr} sqrt(rad^2 - (x - cen)^2) dx (zero outside the circle)."""
     if rad <= 0.0 or xr <= xl:
@@ -308,8 +476,7 @@ def fastrip_forces(
     Same inputs and units as :func:`railwear.contact.fastsim.fastsim_forces` (no bound option:
     FaStrip uses the Hertzian pressure in the slip area). Compiled; no input checks.
     """
-    dummy = np.empty((N_MAPS, 1, 1))
-    return _fastrip_core(a, b, fn, g_mod, nu, mu, xi, eta, phi, nx, ny, False, dummy)
+    return _fastrip_fast(a, b, fn, g_mod, nu, mu, xi, eta, phi, nx, ny)
 
 
 @njit(cache=True)
@@ -322,10 +489,9 @@ def fastrip_forces_many(
     fx = np.empty(n)
     fy = np.empty(n)
     mz = np.empty(n)
-    dummy = np.empty((N_MAPS, 1, 1))
     for k in range(n):
-        fx[k], fy[k], mz[k] = _fastrip_core(a[k], b[k], fn[k], g_mod[k], nu[k], mu[k], xi[k],
-                                            eta[k], phi[k], nx, ny, False, dummy)
+        fx[k], fy[k], mz[k] = _fastrip_fast(a[k], b[k], fn[k], g_mod[k], nu[k], mu[k], xi[k],
+                                            eta[k], phi[k], nx, ny)
     return fx, fy, mz
 
 
@@ -370,7 +536,8 @@ def fastrip_reference(
             slips = np.zeros(nx, bool)
             for i, x in enumerate(xc):
                 dq, xm = x_prev - x, 0.5 * (x_prev + x)
-                t = np.array([px - dq * (xi / f1 - y * phi / f3), py - dq * (eta / f2 + xm * phi / f3)])
+                t = np.array([px - dq * (xi / f1 - y * phi / f3),
+                              py - dq * (eta / f2 + xm * phi / f3)])
                 bound = mu * pmod * max(0.0, 1 - (y / b) ** 2 - (x / a) ** 2)
                 n = np.hypot(*t)
                 slips[i] = n > bound

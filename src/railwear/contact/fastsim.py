@@ -84,11 +84,12 @@ def _pressure_scale(a: float, b: float, fn: float, nx: int, ny: int, elliptic: b
 
 
 @njit(cache=True)
-def _fastsim_core(
+def _fastsim_maps(
     a: float, b: float, fn: float, g_mod: float, nu: float, mu: float,
     xi: float, eta: float, phi: float, nx: int, ny: int, elliptic: bool,
     store: bool, maps: np.ndarray,
 ) -> tuple[float, float, float]:
+    """Strip-by-strip march that also fills ``maps`` when ``store`` (non-hot path)."""
     if fn <= 0.0:
         if store:
             maps[:] = 0.0
@@ -162,6 +163,85 @@ def _fastsim_core(
 
 
 @njit(cache=True)
+def _fastsim_fast(
+    a: float, b: float, fn: float, g_mod: float, nu: float, mu: float,
+    xi: float, eta: float, phi: float, nx: int, ny: int, elliptic: bool,
+) -> tuple[float, float, float]:
+    """Forces-only march: elements of a row (x) outside, strips (y) inside, so that the
+    independent strips advance together (SIMD). Same arithmetic as :func:`_fastsim_maps`."""
+    if fn <= 0.0:
+        return 0.0, 0.0, 0.0
+    l1, l2, l3 = flexibilities(a, b, g_mod, nu)
+    kp = _pressure_scale(a, b, fn, nx, ny, elliptic)
+    dy = 2.0 * b / ny
+    inv_nx = 1.0 / nx
+    work = np.zeros((9, ny))  # one allocation, rows are per-strip vectors
+    yv = work[0]
+    ajv = work[1]
+    bnd = work[2]
+    wx = work[3]
+    px = work[4]
+    py = work[5]
+    sx = work[6]
+    sy = work[7]
+    sm = work[8]
+    for j in range(ny):
+        y = -b + (j + 0.5) * dy
+        r = math.sqrt(max(0.0, 1.0 - (y / b) ** 2))
+        yv[j] = y
+        ajv[j] = a * r
+        bnd[j] = mu * kp * (r if elliptic else r * r)
+        wx[j] = xi / l1 - y * phi / l3
+    eta_l = eta / l2
+    phi_l = phi / l3
+    u_prev = 1.0
+    for i in range(nx):
+        u = 1.0 - (2.0 * i + 1.0) * inv_nx
+        du = u_prev - u
+        um = 0.5 * (u_prev + u)
+        if elliptic:
+            shp = math.sqrt(max(0.0, 1.0 - u * u))
+        else:
+            shp = 1.0 - u * u
+        for j in range(ny):
+            aj = ajv[j]
+            dq = aj * du
+            tx = px[j] - dq * wx[j]
+            ty = py[j] - dq * (eta_l + aj * um * phi_l)
+            bound = bnd[j] * shp
+            tabs = math.sqrt(tx * tx + ty * ty)
+            fac = bound / max(max(tabs, bound), 1e-300)
+            p1 = tx * fac
+            p2 = ty * fac
+            px[j] = p1
+            py[j] = p2
+            sx[j] += p1
+            sy[j] += p2
+            sm[j] += aj * u * p2 - yv[j] * p1
+        u_prev = u
+    fx = 0.0
+    fy = 0.0
+    mz = 0.0
+    for j in range(ny):
+        da = 2.0 * ajv[j] * inv_nx * dy
+        fx += sx[j] * da
+        fy += sy[j] * da
+        mz += sm[j] * da
+    return fx, fy, mz
+
+
+@njit(cache=True)
+def _fastsim_core(
+    a: float, b: float, fn: float, g_mod: float, nu: float, mu: float,
+    xi: float, eta: float, phi: float, nx: int, ny: int, elliptic: bool,
+    store: bool, maps: np.ndarray,
+) -> tuple[float, float, float]:
+    if store:
+        return _fastsim_maps(a, b, fn, g_mod, nu, mu, xi, eta, phi, nx, ny, elliptic, True, maps)
+    return _fastsim_fast(a, b, fn, g_mod, nu, mu, xi, eta, phi, nx, ny, elliptic)
+
+
+@njit(cache=True)
 def fastsim_forces(
     a: float, b: float, fn: float, g_mod: float, nu: float, mu: float,
     xi: float, eta: float, phi: float, nx: int, ny: int, elliptic_bound: bool,
@@ -173,9 +253,7 @@ def fastsim_forces(
     Compiled kernel; no input checks (use :func:`fastsim_solution` or
     :func:`railwear.contact.kalker.check_patch` at user boundaries). Model: module docstring.
     """
-    dummy = np.empty((N_MAPS, 1, 1))
-    return _fastsim_core(a, b, fn, g_mod, nu, mu, xi, eta, phi, nx, ny, elliptic_bound,
-                         False, dummy)
+    return _fastsim_fast(a, b, fn, g_mod, nu, mu, xi, eta, phi, nx, ny, elliptic_bound)
 
 
 @njit(cache=True)
@@ -189,10 +267,9 @@ def fastsim_forces_many(
     fx = np.empty(n)
     fy = np.empty(n)
     mz = np.empty(n)
-    dummy = np.empty((N_MAPS, 1, 1))
     for k in range(n):
-        fx[k], fy[k], mz[k] = _fastsim_core(a[k], b[k], fn[k], g_mod[k], nu[k], mu[k], xi[k],
-                                            eta[k], phi[k], nx, ny, elliptic_bound, False, dummy)
+        fx[k], fy[k], mz[k] = _fastsim_fast(a[k], b[k], fn[k], g_mod[k], nu[k], mu[k], xi[k],
+                                            eta[k], phi[k], nx, ny, elliptic_bound)
     return fx, fy, mz
 
 

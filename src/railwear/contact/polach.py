@@ -143,7 +143,8 @@ def polach_reference(
         k_spin = 1 + 6.3 * (1 - math.exp(-a / b))
         e_psi = 8.0 / 3.0 * g_mod * b * math.sqrt(a * b) / (q * mu) * c23 * abs(eta_c) / k_spin
         delta = (e_psi**2 - 1) / (e_psi**2 + 1)
-        k_m = abs(e_psi) * (delta**3 / 3 - delta**2 / 2 + 1 / 6) - math.sqrt((1 - delta**2) ** 3) / 3
+        k_m = (abs(e_psi) * (delta**3 / 3 - delta**2 / 2 + 1 / 6)
+               - math.sqrt((1 - delta**2) ** 3) / 3)
         fy += 9 / 16 * a * q * mu * k_spin * k_m * phi / s_c
     return fx, fy, 0.0
 

@@ -228,7 +228,8 @@ def _check_many(arrs, nx, ny) -> None:
             check_patch(*(arr[k] for arr in arrs))
         except InputError as exc:
             raise InputError(f"patch {k}: {exc}") from None
-        raise InputError(f"patch {k}: invalid input {dict(zip(names, (r[k] for r in arrs)))}")
+        values = {nm: float(r[k]) for nm, r in zip(names, arrs, strict=True)}
+        raise InputError(f"patch {k}: invalid input {values}")
     check_patch(a[0], b[0], fn[0], g[0], v[0], m[0], x[0], e[0], p[0], nx, ny)
 
 
