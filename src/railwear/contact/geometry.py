@@ -471,7 +471,7 @@ class WheelsetOnTrack:
     wheel_radius_left_m: float = 0.460
     wheel_radius_right_m: float | None = None
     flange_back_s_m: float = -0.070
-    wheel_step_m: float = 5e-5
+    wheel_step_m: float = 1e-4
     sides: tuple = field(init=False, repr=False)
 
     def __post_init__(self) -> None:

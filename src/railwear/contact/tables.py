@@ -23,9 +23,9 @@ and the normal approach delta_n,k = delta_v,k cos(angle_k) (locally parallel sur
 goes into the Hertz force-approach law with the curvatures of the candidate. The right wheel uses
 its own table (or the left one when both sides are equal) with y -> -y, phi -> -phi.
 
-Interpolation: bilinear in (y, phi) when the four surrounding nodes hold the same candidates
-(same count, wheel positions within 2 mm); otherwise the nearest node is used, so a candidate
-never blends with a different one across a contact jump. The gap at a candidate at distance s
+Interpolation (:func:`table_lookup`): the candidates of the nearest node, each matched by wheel
+position with the candidates of the four surrounding nodes and interpolated bilinearly in
+(y, phi); a contact never blends with a different one across a contact jump. The gap at a candidate at distance s
 from the taping point varies by about s dphi between roll nodes, linearly, so the bilinear
 interpolation error is of order |s| dphi^2 / 8 (below 0.05 um for 2.5 mrad), far below the
 penetrations of 20-150 um of wheel-rail contact.
@@ -80,9 +80,30 @@ def _build(s, f, f1, f2, r0, y_tape, ry0, rdy, rz, rz1, rz2, ys, rolls, prominen
 
 
 @njit(cache=True)
+def _match(data, count, j, i, s_ref):
+    """Index of the candidate at node (j, i) closest to wheel position s_ref, -1 if none lies
+    within 2 mm (a different contact)."""
+    best = -1
+    bd = 2e-3
+    for m in range(count[j, i]):
+        d = abs(data[j, i, m, 1] - s_ref)
+        if d < bd:
+            bd = d
+            best = m
+    return best
+
+
+@njit(cache=True)
 def table_lookup(data, count, y0, dy, roll0, droll, y, roll, out):
     """Contact candidates at (y, roll) from a contact table; returns their count, -1 if (y, roll)
-    lies outside the table. ``out`` is (NC, N_FIELDS). Compiled; ~0.1 us per call."""
+    lies outside the table. ``out`` is (NC, N_FIELDS). Compiled.
+
+    The candidates are those of the nearest node; each is matched by wheel position (within
+    2 mm) with the candidates of the four surrounding nodes and interpolated bilinearly. A corner
+    where the same contact does not exist (a contact jump between the nodes) is filled from the
+    others (parallelogram rule for one missing corner, linear along an edge for two), so a
+    contact never blends with a different one and stays interpolated in both directions.
+    """
     nr, ny = count.shape
     ty = (y - y0) / dy
     tr = (roll - roll0) / droll
@@ -96,31 +117,45 @@ def table_lookup(data, count, y0, dy, roll0, droll, y, roll, out):
         j = nr - 2
     wy = ty - i
     wr = tr - j
-    n = count[j, i]
-    same = (count[j, i + 1] == n and count[j + 1, i] == n and count[j + 1, i + 1] == n)
-    if same:
-        for k in range(n):
-            s0 = data[j, i, k, 1]
-            if (abs(data[j, i + 1, k, 1] - s0) > 2e-3 or abs(data[j + 1, i, k, 1] - s0) > 2e-3
-                    or abs(data[j + 1, i + 1, k, 1] - s0) > 2e-3):
-                same = False
-                break
-    if same:
-        w00 = (1.0 - wy) * (1.0 - wr)
-        w01 = wy * (1.0 - wr)
-        w10 = (1.0 - wy) * wr
-        w11 = wy * wr
-        for k in range(n):
-            for q in range(data.shape[3]):
-                out[k, q] = (w00 * data[j, i, k, q] + w01 * data[j, i + 1, k, q]
-                             + w10 * data[j + 1, i, k, q] + w11 * data[j + 1, i + 1, k, q])
-        return n
     ii = i + 1 if wy >= 0.5 else i
     jj = j + 1 if wr >= 0.5 else j
     n = count[jj, ii]
+    nf = data.shape[3]
     for k in range(n):
-        for q in range(data.shape[3]):
-            out[k, q] = data[jj, ii, k, q]
+        sk = data[jj, ii, k, 1]
+        m00 = _match(data, count, j, i, sk)
+        m01 = _match(data, count, j, i + 1, sk)
+        m10 = _match(data, count, j + 1, i, sk)
+        m11 = _match(data, count, j + 1, i + 1, sk)
+        for q in range(nf):
+            base = data[jj, ii, k, q]
+            v00 = data[j, i, m00, q] if m00 >= 0 else math.nan
+            v01 = data[j, i + 1, m01, q] if m01 >= 0 else math.nan
+            v10 = data[j + 1, i, m10, q] if m10 >= 0 else math.nan
+            v11 = data[j + 1, i + 1, m11, q] if m11 >= 0 else math.nan
+            # fill one missing corner by the parallelogram rule
+            if math.isnan(v00) and not (math.isnan(v01) or math.isnan(v10) or math.isnan(v11)):
+                v00 = v01 + v10 - v11
+            elif math.isnan(v01) and not (math.isnan(v00) or math.isnan(v10)
+                                          or math.isnan(v11)):
+                v01 = v00 + v11 - v10
+            elif math.isnan(v10) and not (math.isnan(v00) or math.isnan(v01)
+                                          or math.isnan(v11)):
+                v10 = v00 + v11 - v01
+            elif math.isnan(v11) and not (math.isnan(v00) or math.isnan(v01)
+                                          or math.isnan(v10)):
+                v11 = v01 + v10 - v00
+            # two or more missing: copy along the edges from the available corners
+            if math.isnan(v00):
+                v00 = v10 if not math.isnan(v10) else (v01 if not math.isnan(v01) else base)
+            if math.isnan(v01):
+                v01 = v11 if not math.isnan(v11) else v00
+            if math.isnan(v10):
+                v10 = v00
+            if math.isnan(v11):
+                v11 = v01 if not math.isnan(v01) else v10
+            out[k, q] = ((1.0 - wr) * ((1.0 - wy) * v00 + wy * v01)
+                         + wr * ((1.0 - wy) * v10 + wy * v11))
     return n
 
 
@@ -169,16 +204,19 @@ class ContactTable:
 
 def build_contact_table(geometry: WheelsetOnTrack, side: int, *,
                         y_max_m: float | None = None, dy_m: float = 5e-5,
-                        roll_max_rad: float = 0.015, droll_rad: float = 0.0025,
+                        roll_max_rad: float = 0.010, droll_rad: float = 0.001,
                         n_candidates: int = 4, window_m: float = 1e-3,
                         prominence_m: float = 5e-6) -> ContactTable:
     """Tabulate the contact candidates of wheel ``side`` (0 left, 1 right) of ``geometry``.
 
-    The lateral range is +-``y_max_m`` (default: the larger of 15 mm and half the flangeway
-    play + 6 mm, so that flange contact is inside the table for any gauge), step ``dy_m``.
+    The lateral range of the taping point is +-``y_max_m``, step ``dy_m``; by default the larger
+    of 15 mm and half the flangeway play + 6 mm (flange contact inside the table for any gauge),
+    plus r0 roll_max, the lateral shift of the taping point that the largest roll adds.
     """
+    sd = geometry.sides[side]
     if y_max_m is None:
-        y_max_m = max(0.015, 0.5 * geometry.flangeway_play_m() + 0.006)
+        y_max_m = (max(0.015, 0.5 * geometry.flangeway_play_m() + 0.006)
+                   + sd.r0 * math.sin(roll_max_rad))
     require_range("y_max_m", y_max_m, 1e-3, 0.05, "m")
     require_range("dy_m", dy_m, 1e-6, 1e-3, "m")
     require_range("roll_max_rad", roll_max_rad, 0.0, 0.05, "rad")
@@ -188,7 +226,6 @@ def build_contact_table(geometry: WheelsetOnTrack, side: int, *,
     nr = max(int(round(2 * roll_max_rad / droll_rad)) + 1, 2)
     rolls = -roll_max_rad + droll_rad * np.arange(nr) if roll_max_rad > 0 else np.array(
         [-droll_rad / 2, droll_rad / 2])
-    sd = geometry.sides[side]
     data = np.full((nr, ny, n_candidates, N_FIELDS), np.nan)
     count = np.zeros((nr, ny), np.int64)
     _build(sd.wheel.s, sd.wheel.f, sd.wheel.f1, sd.wheel.f2, sd.r0, sd.y_tape,

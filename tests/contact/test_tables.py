@@ -1,0 +1,97 @@
+"""Elastic contact tables: the compiled lookup against the direct contact search, coverage of
+the lateral range for wide gauges, and the table coordinates (taping point)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from railwear.contact.geometry import (
+    F_ANGLE,
+    F_GAP,
+    F_S,
+    WheelsetOnTrack,
+    parse_rail_inclination,
+)
+from railwear.contact.tables import build_wheelset_tables, table_lookup, taping_point
+from railwear.profiles.standard import s1002_wheel, uic60e1_rail
+
+
+@pytest.fixture(scope="module")
+def setup():
+    geo = WheelsetOnTrack(s1002_wheel(), uic60e1_rail(), gauge_m=1.435,
+                          rail_inclination_rad=parse_rail_inclination("1:40"))
+    return geo, build_wheelset_tables(geo)
+
+
+def test_table_covers_15_mm_at_0_05_mm(setup):
+    geo, (left, right) = setup
+    assert right is left  # identical sides share one table
+    lo, hi = left.y_range
+    assert lo <= -0.015 and hi >= 0.015
+    assert left.dy == pytest.approx(5e-5)
+    assert np.all(left.count >= 1)  # every node has at least one candidate
+
+
+def test_lookup_matches_direct_search(setup):
+    """At random wheelset states (y in +-12 mm, roll in +-8 mrad, height in +-0.2 mm) the
+    looked-up lowest gap matches a direct fine search (wheel sampled every 0.02 mm): 99 % of the
+    states within 0.5 um, all within 25 um (the few worst lie at contact jumps inside a table
+    cell); typical penetrations are 20-150 um. The position on the wheel agrees within 0.1 mm
+    for 99 % of the states (the tread contact of S1002 on 60E1 is near-conformal, so its
+    position is sensitive)."""
+    geo, (table, _) = setup
+    fine = WheelsetOnTrack(s1002_wheel(), uic60e1_rail(), gauge_m=1.435,
+                           rail_inclination_rad=parse_rail_inclination("1:40"), wheel_step_m=2e-5)
+    sd = geo.sides[0]
+    rng = np.random.default_rng(7)
+    gap_err, s_err = [], []
+    for _ in range(600):
+        y = rng.uniform(-0.012, 0.012)
+        phi = rng.uniform(-0.008, 0.008)
+        dz = rng.uniform(-2e-4, 2e-4)
+        direct = fine.candidates(0, y, dz, phi)
+        y_rel, z_rel = taping_point(y, dz + sd.r0, phi, sd.y_tape, sd.r0)
+        tab = table.lookup(y_rel, phi)
+        i, j = np.argmin(direct[:, F_GAP]), np.argmin(tab[:, F_GAP])
+        if abs(direct[i, F_S] - tab[j, F_S]) < 2e-3:  # the same contact (not across a jump)
+            gap_err.append(abs(direct[i, F_GAP] - (tab[j, F_GAP] + z_rel)))
+            s_err.append(abs(direct[i, F_S] - tab[j, F_S]))
+    assert len(gap_err) > 580
+    assert np.percentile(gap_err, 99) < 5e-7
+    assert max(gap_err) < 2.5e-5
+    assert np.percentile(s_err, 99) < 1e-4
+
+
+def test_mirror_for_right_wheel(setup):
+    """The right wheel reads the same table with y -> -y, roll -> -roll (side-local frame)."""
+    geo, (table, _) = setup
+    sd = geo.sides[1]
+    y, phi = 0.004, 0.0003
+    direct = geo.candidates(1, y, 0.0, phi)
+    y_rel, z_rel = taping_point(-y, sd.r0, -phi, sd.y_tape, sd.r0)
+    tab = table.lookup(y_rel, -phi)
+    assert (tab[:, F_GAP] + z_rel).min() == pytest.approx(direct[:, F_GAP].min(), abs=5e-7)
+
+
+def test_wide_gauge_table_reaches_flange_contact():
+    geo = WheelsetOnTrack(s1002_wheel(), uic60e1_rail(), gauge_m=1.460,
+                          rail_inclination_rad=parse_rail_inclination("1:20"))
+    left, _ = build_wheelset_tables(geo)
+    play = geo.flangeway_play_m()
+    assert left.y_range[1] >= 0.5 * play + 0.005
+    # just past half the play the flange (steep contact angle) is among the candidates
+    far = left.lookup(0.5 * play + 5e-4, 0.0)
+    assert np.max(np.abs(far[:, F_ANGLE])) > math.radians(55)
+
+
+def test_lookup_outside_table_reports(setup):
+    _, (table, _) = setup
+    out = np.empty((table.data.shape[2], table.data.shape[3]))
+    n = table_lookup(table.data, table.count, table.y0, table.dy, table.roll0, table.droll,
+                     1.0, 0.0, out)
+    assert n == -1
+    with pytest.raises(ValueError, match="outside the table"):
+        table.lookup(0.5, 0.0)
