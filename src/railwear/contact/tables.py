@@ -25,10 +25,14 @@ its own table (or the left one when both sides are equal) with y -> -y, phi -> -
 
 Interpolation (:func:`table_lookup`): the candidates of the nearest node, each matched by wheel
 position with the candidates of the four surrounding nodes and interpolated bilinearly in
-(y, phi); a contact never blends with a different one across a contact jump. The gap at a candidate at distance s
-from the taping point varies by about s dphi between roll nodes, linearly, so the bilinear
-interpolation error is of order |s| dphi^2 / 8 (below 0.05 um for 2.5 mrad), far below the
-penetrations of 20-150 um of wheel-rail contact.
+(y, phi); a contact never blends with a different one across a contact jump.
+
+Accuracy (tests/contact/test_tables.py, S1002 on 60E1 1:40): against a direct search with the
+wheel sampled every 0.02 mm, 99 % of random states (y +-12 mm, roll +-8 mrad) have the lowest
+gap within 0.5 um and all within 25 um (the worst at contact jumps inside a table cell), to be
+compared with penetrations of 20-150 um. The residual error comes from the roll interpolation
+at near-conformal tread contact: the lowest gap is curved in roll by about 1/(2B) (B the
+lateral Hertz curvature), hence the 1 mrad roll step.
 """
 
 from __future__ import annotations
