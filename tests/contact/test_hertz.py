@@ -148,9 +148,10 @@ def test_zero_force_is_point_contact(e_star: float) -> None:
 
 def test_kernel_matches_reference(e_star: float) -> None:
     """Compiled kernel vs scipy reference over B/A in [1e-3, 1e3] (61 log-spaced ratios, both
-    directions): required < 1e-6 relative (brief); we hold it to 1e-10 (AGM + Illinois reach
-    round-off, ~1e-15)."""
-    for ba in np.logspace(-3, 3, 61):
+    directions), plus 1e-8 and 1e8 where the kernel's fitted starting bracket no longer holds
+    and it falls back to the wide one: required < 1e-6 relative (brief); we hold it to 1e-10
+    (AGM + Illinois reach round-off: measured worst 2e-13 over B/A in [1e-8, 1e8])."""
+    for ba in [*np.logspace(-3, 3, 61), 1e-8, 1e8]:
         A, B = 1.3, 1.3 * ba
         ref = hz.hertz_contact(A, B, 70e3, e_star)
         a, b, d, p0 = hz.hertz_kernel_fn(A, B, 70e3, e_star)

@@ -35,8 +35,9 @@ Two implementations are kept side by side:
   contact patch per time step from other numba code. They evaluate K and E by the
   arithmetic-geometric mean (K = pi / (2 AGM(1, g)), E = K (1 - sum 2^(n-1) c_n^2), Abramowitz &
   Stegun 17.6), which gives K - E and E - g^2 K without cancellation, and solve for g by the
-  Illinois (modified regula falsi) method on ln g; they agree with the reference to ~1e-12
-  relative (test ``test_kernel_matches_reference``). Kernels do not validate their input.
+  Illinois (modified regula falsi) method on ln g from a fitted starting bracket; they agree
+  with the reference to ~1e-13 relative (test ``test_kernel_matches_reference``; ~1.2 us per
+  call, ``benchmarks/bench_hertz.py``). Kernels do not validate their input.
 """
 
 from __future__ import annotations
@@ -292,22 +293,15 @@ def _log_ratio_nb(u: float) -> float:
     return math.log(g * g * s / (m - s))
 
 
-@njit(cache=True)
-def hertz_kernel_shape(a_curv: float, b_curv: float) -> tuple[float, float, float]:
-    """Compiled twin of :func:`hertz_shape`: (g, K, E) from A, B > 0 [1/m] (no input checks).
+# Starting guess for u = ln g: u ~ ln(r) * P(ln(1 - ln r)), a degree-5 least-squares fit made
+# once to the reference solution over r = min(A,B)/max(A,B) in [1e-6, 1] (exact limit 2/3 at
+# r = 1); worst error in u 0.0027. Only the starting bracket depends on it, not the result.
+_GUESS = (-0.00090709, 0.00996846, -0.03202662, 0.02201717, -0.00735675, 0.66695958)
 
-    Solves ln(ratio(g)) = ln(min(A,B)/max(A,B)) for u = ln g by the Illinois method, bracket
-    u in [ln r, ln r / 2] (the solution satisfies r < g < sqrt(r)).
-    """
-    r = min(a_curv, b_curv) / max(a_curv, b_curv)
-    if r >= 1.0 - 1e-14:
-        h = 0.5 * math.pi
-        return 1.0, h, h
-    lr = math.log(r)
-    u0 = lr * (1.0 + 1e-12)
-    u1 = 0.5 * lr
-    f0 = _log_ratio_nb(u0) - lr
-    f1 = _log_ratio_nb(u1) - lr
+
+@njit(cache=True)
+def _illinois(lr: float, u0: float, u1: float, f0: float, f1: float) -> float:
+    """Root of ln(ratio(e^u)) = lr by the Illinois method on a sign-changing bracket."""
     side = 0
     u = u1
     for _ in range(100):
@@ -323,8 +317,39 @@ def hertz_kernel_shape(a_curv: float, b_curv: float) -> tuple[float, float, floa
             if side == 1:
                 f1 *= 0.5
             side = 1
-        if abs(u1 - u0) < 1e-15 * (1.0 + abs(u)) or f == 0.0:
+        if abs(f) < 1e-15 or abs(u1 - u0) < 1e-14:
             break
+    return u
+
+
+@njit(cache=True)
+def hertz_kernel_shape(a_curv: float, b_curv: float) -> tuple[float, float, float]:
+    """Compiled twin of :func:`hertz_shape`: (g, K, E) from A, B > 0 [1/m] (no input checks).
+
+    Solves ln(ratio(g)) = ln(min(A,B)/max(A,B)) for u = ln g by the Illinois method, starting
+    from a tight bracket (+-0.01) around a fitted guess, falling back to the always valid
+    bracket u in [ln r, ln r / 2] (the solution satisfies r < g < sqrt(r)).
+    """
+    r = min(a_curv, b_curv) / max(a_curv, b_curv)
+    if r >= 1.0 - 1e-14:
+        h = 0.5 * math.pi
+        return 1.0, h, h
+    lr = math.log(r)
+    x = math.log(1.0 - lr)
+    p = 0.0
+    for c in _GUESS:
+        p = p * x + c
+    ug = lr * p
+    u0 = ug - 0.01
+    u1 = min(ug + 0.01, -1e-300)
+    f0 = _log_ratio_nb(u0) - lr
+    f1 = _log_ratio_nb(u1) - lr
+    if not (f0 < 0.0 < f1):
+        u0 = lr * (1.0 + 1e-12)
+        u1 = 0.5 * lr
+        f0 = _log_ratio_nb(u0) - lr
+        f1 = _log_ratio_nb(u1) - lr
+    u = _illinois(lr, u0, u1, f0, f1)
     g = math.exp(u)
     k_int, e_int, _s = _agm_k_e(g)
     return g, k_int, e_int
