@@ -186,6 +186,19 @@ def test_bad_input_messages(y, dr, amp, message: str) -> None:
     assert message in str(exc.value)
 
 
+def test_outside_nan_mode(reference_dir: Path) -> None:
+    """outside='nan': amplitudes that do not fit give NaN instead of an error, the others the
+    same numbers as the default mode (bit-identical: same code path)."""
+    y, dr, _ben = _load_case(reference_dir, "E5")
+    amps = np.array([2e-3, 5e-3, 6e-3, 7.5e-3, 20e-3])
+    t = equivalent_conicity(y, dr, amps, outside="nan")
+    assert np.isnan(t[2:]).all()
+    assert t[0] == equivalent_conicity(y, dr, 2e-3)[0]
+    assert t[1] == equivalent_conicity(y, dr, 5e-3)[0]
+    with pytest.raises(InputError, match="outside: 'skip' is not one of 'raise', 'nan'"):
+        equivalent_conicity(y, dr, amps, outside="skip")
+
+
 def test_bad_geometry_keywords() -> None:
     y = np.linspace(-1e-2, 1e-2, 21)
     with pytest.raises(InputError, match=r"r0_m \(nominal rolling radius\): 460 m is outside"):

@@ -57,7 +57,7 @@ import math
 import numpy as np
 from scipy.optimize import brentq
 
-from railwear.errors import InputError, require_range
+from railwear.errors import InputError, require_choice, require_range
 
 __all__ = ["equivalent_conicity", "kinematic_wavelength"]
 
@@ -80,7 +80,8 @@ class _DeltaR:
 
 
 def _validate(
-    y_m: np.ndarray, delta_r_m: np.ndarray, amplitudes_m: np.ndarray | float
+    y_m: np.ndarray, delta_r_m: np.ndarray, amplitudes_m: np.ndarray | float,
+    check_span: bool = True,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     y = np.asarray(y_m, dtype=float)
     dr = np.asarray(delta_r_m, dtype=float)
@@ -108,7 +109,8 @@ def _validate(
     span = y[-1] - y[0]
     for a in amp:
         require_range(
-            "amplitude (amplitudes_m)", a, 0.0, 0.5 * span, "m", lo_open=True,
+            "amplitude (amplitudes_m)", a, 0.0, 0.5 * span if check_span else None, "m",
+            lo_open=True,
             hint=f"half the width of the delta_r domain [{y[0] * 1e3:.4g}, {y[-1] * 1e3:.4g}] mm",
         )
     return y, dr, amp
@@ -208,9 +210,10 @@ def _half_wavelength_integral(f: _DeltaR, y1: float, y2: float, n_theta: int) ->
 
 
 def _wavelengths(
-    y_m, delta_r_m, amplitudes_m, y_eq_m, n_theta: int
+    y_m, delta_r_m, amplitudes_m, y_eq_m, n_theta: int, outside: str
 ) -> tuple[np.ndarray, np.ndarray]:
-    y, dr, amp = _validate(y_m, delta_r_m, amplitudes_m)
+    require_choice("outside", outside, ("raise", "nan"))
+    y, dr, amp = _validate(y_m, delta_r_m, amplitudes_m, check_span=outside == "raise")
     n_theta = int(require_range("n_theta", n_theta, 16, 10**6))
     f = _DeltaR(y, dr)
     if y_eq_m is None:
@@ -220,7 +223,16 @@ def _wavelengths(
     n_scan = max(400, 4 * y.size)
     integral = np.empty(amp.size)
     for k, a in enumerate(amp):
-        y1, y2 = _window(f, float(a), y_eq, n_scan)
+        if 2.0 * a > y[-1] - y[0]:  # only reachable with outside='nan' (validated otherwise)
+            integral[k] = math.nan
+            continue
+        try:
+            y1, y2 = _window(f, float(a), y_eq, n_scan)
+        except InputError:
+            if outside == "raise":
+                raise
+            integral[k] = math.nan
+            continue
         integral[k] = _half_wavelength_integral(f, y1, y2, n_theta)
     return amp, integral
 
@@ -234,6 +246,7 @@ def equivalent_conicity(
     e0_m: float = 0.75,
     y_eq_m: float | None = None,
     n_theta: int = 4000,
+    outside: str = "raise",
 ) -> np.ndarray:
     """Equivalent conicity tan(gamma_e) [-] at each amplitude y-hat (EN 15302, Annex B method).
 
@@ -251,18 +264,20 @@ def equivalent_conicity(
     y_eq_m : centring position [m] to oscillate about when Delta r has several zero crossings
         (default: the stable crossing nearest y = 0).
     n_theta : quadrature nodes of the wavelength integral.
+    outside : 'raise' (default): an amplitude whose oscillation does not fit inside the domain
+        raises :class:`InputError`; 'nan': it gives NaN (for sweeps over many amplitudes).
 
     Returns an array of tan(gamma_e) (0 where Delta r vanishes over the whole oscillation, NaN
     where no single oscillation of that amplitude exists). Raises :class:`InputError` for a
-    malformed Delta r function or an amplitude outside its domain.
+    malformed Delta r function or (with ``outside='raise'``) an amplitude outside its domain.
     """
     require_range("r0_m (nominal rolling radius)", r0_m, 0.1, 1.0, "m")
     require_range("e0_m (half distance between contact points)", e0_m, 0.3, 1.0, "m")
-    amp, integral = _wavelengths(y_m, delta_r_m, amplitudes_m, y_eq_m, n_theta)
+    amp, integral = _wavelengths(y_m, delta_r_m, amplitudes_m, y_eq_m, n_theta, outside)
     # lambda = 2 sqrt(e0 r0) I  =>  tan g_e = e0 r0 (2 pi / lambda)^2 = (pi / I)^2
     with np.errstate(divide="ignore", invalid="ignore"):
         out = np.where(np.isinf(integral), 0.0, (math.pi / integral) ** 2)
-    return out
+    return out  # NaN integrals (no single oscillation / outside the domain) stay NaN
 
 
 def kinematic_wavelength(
@@ -274,6 +289,7 @@ def kinematic_wavelength(
     e0_m: float,
     y_eq_m: float | None = None,
     n_theta: int = 4000,
+    outside: str = "raise",
 ) -> np.ndarray:
     """Wavelength [m] of the wheelset's kinematic oscillation at each amplitude.
 
@@ -282,5 +298,5 @@ def kinematic_wavelength(
     """
     r0 = require_range("r0_m (nominal rolling radius)", r0_m, 0.1, 1.0, "m")
     e0 = require_range("e0_m (half distance between contact points)", e0_m, 0.3, 1.0, "m")
-    _amp, integral = _wavelengths(y_m, delta_r_m, amplitudes_m, y_eq_m, n_theta)
+    _amp, integral = _wavelengths(y_m, delta_r_m, amplitudes_m, y_eq_m, n_theta, outside)
     return 2.0 * math.sqrt(e0 * r0) * integral
