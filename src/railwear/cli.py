@@ -20,6 +20,7 @@ from railwear.errors import InputError
 COMMAND_MODULES: list[str] = [
     "railwear.contact.cli",
     "railwear.study.cli",
+    "railwear.contact.creep_cli",
 ]
 
 
