@@ -177,6 +177,64 @@ def test_load_profile_by_name() -> None:
         load_profile("60E1", "wheel")
 
 
+def test_load_profile_name_options() -> None:
+    pytest.importorskip("railwear.profiles.standard")
+    w = load_profile("S1002", "wheel", step_mm=0.5)
+    assert w.s.size == 261  # (60 + 70) / 0.5 + 1
+    with pytest.raises(InputError, match=r"profile 'S1002': options \['unit'\] are not all"):
+        load_profile("S1002", "wheel", unit="mm")
+
+
+def test_reference_files_of_the_wrong_kind(reference_dir: Path) -> None:
+    prr = reference_dir / "profiles" / "MBench_UIC60_v3.prr"
+    with pytest.raises(InputError, match=r"the header says type = 0 \(rail profile\), but a wheel"):
+        load_simpack(prr, "wheel")
+    with pytest.raises(InputError, match=r"the header says type = 1 \(wheel profile\), but a rail"):
+        load_profile(reference_dir / "profiles" / "MBench_S1002_v3.prw", "rail")
+    # an EN 15302 wheel read as a rail, and the rail read as a wheel: the shape checks say so
+    with pytest.raises(InputError, match=r"RUIC519A.dat: rail profile 'RUIC519A.dat': head width "
+                                         r"135 mm is outside"):
+        load_two_column(reference_dir / "en15302" / "RUIC519A.dat", "rail", "mm")
+    with pytest.raises(InputError, match=r"SUIC519A.dat: wheel profile 'SUIC519A.dat': flange "
+                                         r"height -0.00227 mm over the taping line is outside"):
+        load_two_column(reference_dir / "en15302" / "SUIC519A.dat", "wheel", "mm")
+
+
+def test_simpack_processing_keys(tmp_path: Path) -> None:
+    """shift, rotate (in degrees via units.ang.f), mirror.z, bounds, point.dist.min and units
+    in metres, applied in the documented order, undo a transformed copy of a known wheel.
+    This pins railwear's reading of the keys (the reference files use none of them, so it is
+    checked for self-consistency, not against SIMPACK itself). Tolerance 1e-12 m (round-off)."""
+    s, f = _coned_wheel_mm()
+    alpha = 0.3  # degrees
+    a = math.radians(alpha)
+    # file content = inverse of the processing: y_f, z_f such that
+    # mirror_z(rotate(shift(y_f, z_f))) = (s, f) in mm, then written in metres
+    zs = -f  # undo mirror.z
+    ys = s
+    # undo the rotation: rotate by -a
+    yr = ys * math.cos(-a) - zs * math.sin(-a)
+    zr = ys * math.sin(-a) + zs * math.cos(-a)
+    yf, zf = yr - 5.0, zr + 2.0  # undo shift.y = +5, shift.z = -2 (mm)
+    extra = [(yf[0] - 40.0, zf[0]), (yf[0] - 39.9999, zf[0])]  # cut by bound.y.min
+    lines = [f"{(u) / 1e3:.15e} {(v) / 1e3:.15e}" for u, v in extra]
+    lines += [f"{u / 1e3:.15e} {v / 1e3:.15e} 1.0" for u, v in zip(yf, zf, strict=True)]
+    head = (
+        "header.begin\n type = 1\nheader.end\nspline.begin\n"
+        f" shift.y = {5.0 / 1e3}\n shift.z = {-2.0 / 1e3}\n"
+        f" rotate = {alpha}\n units.ang.f = {180 / math.pi}\n"
+        f" bound.y.min = {-0.0705}\n bound.y.max = {0.0605}\n"
+        " point.dist.min = 1e-6\n mirror.z = 1\n units.len.f = 1\n"
+        " comment = 'synthetic ! not a comment'\n"
+    )
+    p = tmp_path / "keys.prw"
+    p.write_text(head + "point.begin\n" + "\n".join(lines) + "\npoint.end\nspline.end\n")
+    w = load_simpack(p)
+    np.testing.assert_allclose(w.s, s * 1e-3, atol=1e-12)
+    np.testing.assert_allclose(w.f, f * 1e-3, atol=1e-12)
+    assert "synthetic ! not a comment" in w.source
+
+
 def test_load_profile_by_path(reference_dir: Path) -> None:
     w = load_profile(reference_dir / "profiles" / "MBench_S1002_v3.prw", "wheel")
     assert isinstance(w, WheelProfile)

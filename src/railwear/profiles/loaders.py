@@ -419,7 +419,14 @@ def load_profile(spec: str | Path, kind: str, **options) -> WheelProfile | RailP
                 )
             from railwear.profiles import standard  # lazy: keep loaders importable alone
 
-            return standard.s1002_wheel(**options) if is_wheel else standard.uic60e1_rail(**options)
+            make = standard.s1002_wheel if is_wheel else standard.uic60e1_rail
+            try:
+                return make(**options)
+            except TypeError:
+                raise InputError(
+                    f"profile {spec!r}: options {sorted(options)} are not all accepted by "
+                    f"railwear.profiles.standard.{make.__name__}"
+                ) from None
     p = Path(spec)
     if not p.exists():
         raise InputError(
