@@ -1,0 +1,176 @@
+"""Co-moving flexible track under one wheelset: rail and sleeper masses on fastener and ballast.
+
+Model (the study's Figure 5 topology, "two rails, discrete sleepers and a ground", with the
+fastener between rail and sleeper and the ballast between sleeper and ground, Table 1; the
+co-moving variant of vehicle-facts.md §5.7, as GENSYS' "moving mass" track and SIMPACK's
+co-moving track): under every wheelset, travelling with it,
+
+- a left and a right **rail mass** with lateral and vertical freedoms (y_rL, z_rL, y_rR, z_rR),
+  lateral mass m_ry and vertical mass m_rz = the co-moving rail masses of
+  :meth:`railwear.vehicle.parameters.TrackParameters.effective_rail_mass_kg`;
+- one **sleeper** with lateral, vertical and roll freedoms (y_s, z_s, phi_s), mass m_s and roll
+  inertia I_s;
+- per rail seat (lateral position +-b, b = 0.75 m) a **fastener** spring-damper (k_fy, c_fy,
+  k_fz, c_fz) between rail and sleeper, and a **ballast** spring-damper (k_by, c_by, k_bz, c_bz)
+  between the sleeper under that seat and the ground.
+
+State layout (7 coordinates, track frame of docs/nomenclature.md, y left, z up, roll positive
+lifting the left side; displacements from the static equilibrium under the track's own weight,
+so gravity of the track masses does not appear)::
+
+    index  0     1     2     3     4    5    6
+    q    = y_rL  z_rL  y_rR  z_rR  y_s  z_s  phi_s
+
+Sleeper point under the left seat moves by (y_s, z_s + b phi_s), under the right seat by
+(y_s, z_s - b phi_s) (small angles; the roll's lateral effect at the seat height is neglected).
+Fastener force on the left rail: F = -k_f (q_rail - q_seat) - c_f (qd_rail - qd_seat) per
+direction; the sleeper receives the reaction; the ballast acts at the seats on the sleeper with
+-k_b (seat displacement) - c_b (seat velocity) in each direction. Wheel-rail contact forces are
+added by the caller to the rail coordinates (generalised forces on indices 0-3).
+
+Source of the values: src/railwear/data/track_flexible.toml (study Table 1 and cited
+estimates). Not modelled: discrete sleeper passing (the co-moving masses see a smeared support;
+a beam on discrete supports would add the 0.6 m sleeper-passing excitation, 23.6 Hz at 51 km/h,
+vehicle-facts.md §5.7), rail roll/torsion.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numba import njit
+
+from railwear.vehicle.parameters import TrackParameters, load_track
+
+__all__ = ["N_TRACK_DOF", "ComovingTrack", "comoving_track_forces",
+           "comoving_track_forces_reference"]
+
+N_TRACK_DOF = 7
+#: Names of the coordinates, in state order.
+TRACK_DOF_NAMES = ("y_rail_left", "z_rail_left", "y_rail_right", "z_rail_right", "y_sleeper",
+                   "z_sleeper", "phi_sleeper")
+#: Order of the packed parameter array of :func:`comoving_track_forces`.
+PARAM_NAMES = ("k_fy", "k_fz", "c_fy", "c_fz", "k_by", "k_bz", "c_by", "c_bz", "b_seat_m")
+
+
+@dataclass(frozen=True)
+class ComovingTrack:
+    """Masses (7,), packed parameters (9,) and matrices of the co-moving track model.
+
+    Build with :meth:`from_parameters`. ``mass`` is the diagonal of the mass matrix [kg, kg m^2]
+    in state order; ``params`` the packed array in :data:`PARAM_NAMES` order [N/m, N s/m, m].
+    """
+
+    mass: np.ndarray
+    params: np.ndarray
+    source: str
+
+    @classmethod
+    def from_parameters(cls, p: TrackParameters | None = None,
+                        seat_semispacing_m: float = 0.75) -> ComovingTrack:
+        """From a :class:`TrackParameters` set (default: the bundled study Table 1 set)."""
+        p = load_track() if p is None else p
+        my = p.effective_rail_mass_kg("lateral")
+        mz = p.effective_rail_mass_kg("vertical")
+        mass = np.array([my, mz, my, mz, p.sleeper_mass_kg, p.sleeper_mass_kg,
+                         p.sleeper_roll_inertia_kgm2])
+        params = np.array([p.fastener_lateral_stiffness_N_per_m,
+                           p.fastener_vertical_stiffness_N_per_m,
+                           p.fastener_lateral_damping_Ns_per_m,
+                           p.fastener_vertical_damping_Ns_per_m,
+                           p.ballast_lateral_stiffness_N_per_m,
+                           p.ballast_vertical_stiffness_N_per_m,
+                           p.ballast_lateral_damping_Ns_per_m,
+                           p.ballast_vertical_damping_Ns_per_m,
+                           seat_semispacing_m])
+        return cls(mass, params, p.name)
+
+    def matrices(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(M, K, C) 7x7 with M q'' + C q' + K q = F_ext (readable form of the model)."""
+        kfy, kfz, cfy, cfz, kby, kbz, cby, cbz, b = self.params
+        return np.diag(self.mass), _stiffness(kfy, kfz, kby, kbz, b), _stiffness(cfy, cfz, cby,
+                                                                                 cbz, b)
+
+    def static_deflection(self, f_ext: np.ndarray) -> np.ndarray:
+        """Static displacement q [m, rad] under generalised forces f_ext (7,) [N, N m]."""
+        _, k, _ = self.matrices()
+        return np.linalg.solve(k, np.asarray(f_ext, dtype=np.float64))
+
+    def natural_frequencies_hz(self) -> np.ndarray:
+        """Undamped natural frequencies [Hz], ascending."""
+        m, k, _ = self.matrices()
+        w2 = np.linalg.eigvals(np.linalg.solve(m, k)).real
+        return np.sort(np.sqrt(np.maximum(w2, 0.0))) / (2.0 * np.pi)
+
+
+def _stiffness(kfy, kfz, kby, kbz, b):
+    """Assemble the 7x7 matrix of fastener (kfy, kfz) and ballast (kby, kbz) springs."""
+    k = np.zeros((7, 7))
+    # each fastener links a rail coordinate to the seat point: lateral (rail y, y_s) and
+    # vertical (rail z, z_s +- b phi_s). Seat vectors g: seat displacement = g . q
+    for rail_y, rail_z, sign in ((0, 1, 1.0), (2, 3, -1.0)):
+        gy = np.zeros(7)
+        gy[rail_y], gy[4] = 1.0, -1.0
+        gz = np.zeros(7)
+        gz[rail_z], gz[5], gz[6] = 1.0, -1.0, -sign * b
+        k += kfy * np.outer(gy, gy) + kfz * np.outer(gz, gz)
+        by = np.zeros(7)
+        by[4] = 1.0
+        bz = np.zeros(7)
+        bz[5], bz[6] = 1.0, sign * b
+        k += kby * np.outer(by, by) + kbz * np.outer(bz, bz)
+    return k
+
+
+def comoving_track_forces_reference(q: np.ndarray, qd: np.ndarray,
+                                    track: ComovingTrack) -> np.ndarray:
+    """Generalised internal forces -K q - C qd (7,) [N, N m] of the matrices (reference)."""
+    _, k, c = track.matrices()
+    return -k @ np.asarray(q, dtype=np.float64) - c @ np.asarray(qd, dtype=np.float64)
+
+
+@njit(cache=True)
+def comoving_track_forces(q, qd, params, out):
+    """Compiled internal forces of the co-moving track, written into ``out`` (7,).
+
+    ``q``, ``qd`` (7,) state and rates in :data:`TRACK_DOF_NAMES` order; ``params`` (9,) in
+    :data:`PARAM_NAMES` order. Same law as :func:`comoving_track_forces_reference`; the caller
+    adds the contact forces and divides by the masses.
+    """
+    kfy = params[0]
+    kfz = params[1]
+    cfy = params[2]
+    cfz = params[3]
+    kby = params[4]
+    kbz = params[5]
+    cby = params[6]
+    cbz = params[7]
+    b = params[8]
+    for r in range(N_TRACK_DOF):
+        out[r] = 0.0
+    for side in range(2):
+        iy = 2 * side
+        iz = iy + 1
+        sign = 1.0 if side == 0 else -1.0
+        # fastener, lateral: rail y vs sleeper y
+        dy = q[iy] - q[4]
+        vy = qd[iy] - qd[4]
+        fy = -kfy * dy - cfy * vy
+        out[iy] += fy
+        out[4] -= fy
+        # fastener, vertical: rail z vs seat z_s + sign b phi_s
+        dz = q[iz] - (q[5] + sign * b * q[6])
+        vz = qd[iz] - (qd[5] + sign * b * qd[6])
+        fz = -kfz * dz - cfz * vz
+        out[iz] += fz
+        out[5] -= fz
+        out[6] -= sign * b * fz
+        # ballast under the seat
+        fby = -kby * q[4] - cby * qd[4]
+        out[4] += fby
+        zs = q[5] + sign * b * q[6]
+        vs = qd[5] + sign * b * qd[6]
+        fbz = -kbz * zs - cbz * vs
+        out[5] += fbz
+        out[6] += sign * b * fbz
