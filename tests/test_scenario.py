@@ -75,6 +75,8 @@ def test_rail_inclination_parsing():
         ("creep", "kalker", r"creep: 'kalker' is not one of 'fastsim', 'fast'"),
         ("irregularities", "erri-medium", r"irregularities: 'erri-medium' is neither one of"),
         ("vehicle", "y32", r"vehicle: 'y32' is neither a bundled parameter set"),
+        ("track", "slab", r"track: 'slab' is neither a bundled track set \('track_flexible', "
+                          r"'rigid'\)"),
         ("seed", -1, r"seed: -1 is outside the allowed range"),
         ("seed", 1.5, r"seed: expected a non-negative integer, got 1.5"),
     ],

@@ -58,6 +58,7 @@ CREEP_MODES = ("fastsim", "fast")
 CURVE_DIRECTIONS = ("left", "right")
 MEASURED_ZONES = ("curve", "all")
 BUNDLED_VEHICLES = ("sgnss_y25",)
+BUNDLED_TRACKS = ("track_flexible", "rigid")
 
 _INCLINATION_RE = re.compile(r"^\s*1\s*:\s*(\d+(?:\.\d+)?)\s*$")
 
@@ -121,6 +122,8 @@ class Scenario:
     - ``creep`` ``"fastsim"`` (reference) or ``"fast"`` (sweeps).
     - ``wheel``, ``rail`` profile names or paths; ``vehicle`` parameter-set name or TOML path.
     - ``friction_coefficient`` mu [-] wheel-rail (study Table 1: 0.35).
+    - ``track`` flexible-track parameter set: ``"track_flexible"`` (study Table 1, co-moving
+      rail and sleeper masses), ``"rigid"``, or a TOML path.
     - ``measured_zone`` where the wear number is averaged: ``"curve"`` (the circular curve) or
       ``"all"`` (the whole simulated track, as the study's eq. 11 divides by s_t).
     """
@@ -148,6 +151,7 @@ class Scenario:
     irregularity_min_wavelength_m: float = 1.0
     irregularity_max_wavelength_m: float = 150.0
     measured_zone: str = "curve"
+    track: str = "track_flexible"
 
     # ------------------------------------------------------------------ validation
     def __post_init__(self) -> None:
@@ -196,7 +200,7 @@ class Scenario:
         require_choice("creep", self.creep, CREEP_MODES)
         require_choice("curve_direction", self.curve_direction, CURVE_DIRECTIONS)
         require_choice("measured_zone", self.measured_zone, MEASURED_ZONES)
-        for name in ("wheel", "rail", "vehicle", "irregularities"):
+        for name in ("wheel", "rail", "vehicle", "irregularities", "track"):
             v = getattr(self, name)
             if not isinstance(v, str) or not v.strip():
                 raise InputError(f"{name}: expected a non-empty name or path, got {v!r}")
@@ -211,6 +215,11 @@ class Scenario:
             raise InputError(
                 f"vehicle: {self.vehicle!r} is neither a bundled parameter set "
                 f"({', '.join(map(repr, BUNDLED_VEHICLES))}) nor an existing TOML file"
+            )
+        if self.track not in BUNDLED_TRACKS and not Path(self.track).is_file():
+            raise InputError(
+                f"track: {self.track!r} is neither a bundled track set "
+                f"({', '.join(map(repr, BUNDLED_TRACKS))}) nor an existing TOML file"
             )
         lo = require_range("irregularity_min_wavelength_m", self.irregularity_min_wavelength_m,
                            0.1, 1000.0, "m")
@@ -319,7 +328,7 @@ class Scenario:
         """Read a TOML file: the fields at top level or in a ``[scenario]`` table.
 
         ``radius_m = inf`` (TOML's infinity) or ``"inf"`` gives straight track. A relative
-        ``irregularities`` or ``vehicle`` path is resolved against the TOML file's folder.
+        ``irregularities``, ``vehicle`` or ``track`` path is resolved against the file's folder.
         """
         p = Path(path)
         try:
@@ -333,7 +342,7 @@ class Scenario:
             data = data["scenario"]
         data = dict(data)
         for key, keywords in (("irregularities", IRREGULARITY_KEYWORDS),
-                              ("vehicle", BUNDLED_VEHICLES)):
+                              ("vehicle", BUNDLED_VEHICLES), ("track", BUNDLED_TRACKS)):
             v = data.get(key)
             if isinstance(v, str) and v not in keywords and not Path(v).is_absolute():
                 cand = p.parent / v
