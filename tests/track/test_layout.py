@@ -111,3 +111,10 @@ def test_compiled_lookup_matches_reference():
 def test_bad_sample_step():
     with pytest.raises(InputError, match=r"dx_m: -1.0 must be a positive number of metres"):
         _layout().sample(-1.0)
+
+
+def test_rail_shift_from_table_gauge():
+    lay = _layout()  # 1.435 m straight, 1.440 m on the curve
+    left, right = lay.rail_lateral_shift_m(np.array([0.0, 600.0]), 1.440)
+    np.testing.assert_allclose(left, [-0.0025, 0.0], atol=1e-15)
+    np.testing.assert_allclose(right, [0.0025, 0.0], atol=1e-15)

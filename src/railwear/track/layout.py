@@ -179,6 +179,18 @@ class TrackLayout:
             out[j] = cum[i] + 0.5 * (ks[i] + kx) * (xc - xs[i]) + ks[-1] * (xv - xc)
         return out
 
+    def rail_lateral_shift_m(self, x_m: np.ndarray | float, table_gauge_m: float
+                             ) -> tuple[np.ndarray, np.ndarray]:
+        """Lateral shifts (left, right) [m] of the rails from a contact table's gauge.
+
+        Contact tables are computed at one gauge G_table; where the layout's gauge differs (the
+        straight lead-in, the widening ramp) the rails stand wider by dG = G(x) - G_table, half
+        on each side: the left rail moves by +dG/2 (to the left), the right by -dG/2. Add these
+        to the irregularity's y_L, y_R.
+        """
+        dg = self.gauge(x_m) - table_gauge_m
+        return 0.5 * dg, -0.5 * dg
+
     def in_measured_zone(self, x_m: np.ndarray) -> np.ndarray:
         """Boolean mask of the measured zone (start <= x <= end)."""
         x = np.asarray(x_m, dtype=np.float64)
