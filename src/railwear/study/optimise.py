@@ -15,8 +15,8 @@ particle beats an infeasible one; two infeasible ones compare by total violation
 - :func:`optimal_line`: for each value of the line variable (the gauge) on a fine line, PSO over
   the other variable (superelevation): the study's Fig. 13.
 - :func:`optimum`: PSO over the whole design space.
-- :func:`brute_force_line`, :func:`brute_force_optimum`: the same problems on a dense grid of
-  the same surrogate, to check PSO (agreement within 0.5 % in the objective).
+- Both are checked against the same problem on a dense grid of the same surrogate (agreement
+  within 0.5 % in the objective, :data:`AGREEMENT_REL`).
 - :func:`optimal_region`: the layouts within a margin of the optimum that meet every constraint
   with a margin.
 
@@ -42,7 +42,8 @@ class SurrogateProblem:
     """Objective and normalised constraints evaluated on Kriging models.
 
     ``constraints``: list of (label, response model, limit) where limit is a number or the
-    Kriging model of the limit response.
+    Kriging model of the limit response. Any object with ``predict(x) -> array`` serves as a
+    model (the tests use exact analytic functions).
     """
 
     objective: KrigingModel
@@ -60,7 +61,7 @@ class SurrogateProblem:
             return np.zeros((x.shape[0], 0))
         cols = []
         for _, model, limit in self.constraints:
-            lim = limit.predict(x) if isinstance(limit, KrigingModel) else np.full(len(x), limit)
+            lim = limit.predict(x) if hasattr(limit, "predict") else np.full(len(x), limit)
             cols.append(model.predict(x) / lim - 1.0)
         return np.column_stack(cols)
 
@@ -71,8 +72,13 @@ class SurrogateProblem:
 
 
 def _pso(problem: SurrogateProblem, free: Sequence[int], fixed: dict[int, float], *,
-         pop_size: int, n_gen: int, seed: int) -> tuple[np.ndarray, float, bool]:
-    """pymoo PSO over the ``free`` coordinates; returns (x full, f, feasible)."""
+         pop_size: int, n_gen: int, seed: int,
+         box: tuple[np.ndarray, np.ndarray] | None = None) -> tuple[np.ndarray, float, bool]:
+    """pymoo PSO over the ``free`` coordinates; returns (x full, f, feasible).
+
+    The search space is always the full box [lo, hi]; ``box`` only restricts where the initial
+    swarm is drawn (:func:`_initial_swarm`).
+    """
     from pymoo.algorithms.soo.nonconvex.pso import PSO
     from pymoo.core.problem import Problem
     from pymoo.optimize import minimize
@@ -99,8 +105,10 @@ def _pso(problem: SurrogateProblem, free: Sequence[int], fixed: dict[int, float]
             if n_con:
                 out["G"] = problem.g(x)
 
-    res = minimize(_P(), PSO(pop_size=pop_size), ("n_gen", n_gen), seed=int(seed),
-                   verbose=False)
+    lo_b, hi_b = box if box is not None else (problem.lo[free], problem.hi[free])
+    x0 = _initial_swarm(problem, full, lo_b, hi_b, pop_size, seed)
+    res = minimize(_P(), PSO(pop_size=pop_size, sampling=x0), ("n_gen", n_gen),
+                   seed=int(seed), verbose=False)
     if res.X is not None:
         xb = full(np.atleast_2d(res.X))
         return xb[0], float(problem.f(xb)[0]), True
@@ -109,6 +117,24 @@ def _pso(problem: SurrogateProblem, free: Sequence[int], fixed: dict[int, float]
     v = problem.violation(X)
     i = int(np.argmin(v))
     return X[i], float(problem.f(X[i:i + 1])[0]), False
+
+
+def _initial_swarm(problem: SurrogateProblem, full: Any, lo: np.ndarray, hi: np.ndarray,
+                   pop_size: int, seed: int, factor: int = 10) -> np.ndarray:
+    """Elitist initial swarm: the ``pop_size`` best of ``factor * pop_size`` Latin-hypercube
+    points in [lo, hi] (seeded), ranked feasibility first (violation, then objective)."""
+    from scipy.stats import qmc
+
+    u = qmc.LatinHypercube(len(lo), rng=np.random.default_rng(seed)).random(factor * pop_size)
+    cand = lo + u * (hi - lo)
+    X = full(cand)
+    order = np.lexsort((problem.f(X), problem.violation(X)))
+    return cand[order[:pop_size]]
+
+
+def _better(a: tuple[np.ndarray, float, bool], b: tuple[np.ndarray, float, bool]) -> bool:
+    """Feasibility first, then the objective."""
+    return (not a[2], a[1]) < (not b[2], b[1])
 
 
 def _best_on(problem: SurrogateProblem, X: np.ndarray) -> tuple[np.ndarray, float, bool]:
@@ -122,53 +148,92 @@ def _best_on(problem: SurrogateProblem, X: np.ndarray) -> tuple[np.ndarray, floa
     return X[i], float(f[i]), False
 
 
+def _checked(problem: SurrogateProblem, free: list[int], fixed: dict[int, float],
+             grid: np.ndarray, *, pop_size: int, n_gen: int, seed: int, swarms: int
+             ) -> dict[str, Any]:
+    """PSO (``swarms`` independent seeded swarms, best kept), checked on the dense ``grid``.
+
+    PSO can settle in a basin other than the surrogate's best one when minima are nearly equal
+    (Branin: 5 of 10 seeds, measured). If the grid's best beats PSO by more than
+    :data:`AGREEMENT_REL`, one more swarm is started around the grid's best point (initial
+    swarm drawn within +-5 % of the range around it) and kept if better; ``restarted`` says so.
+    The reported ``rel_diff`` compares the final PSO result with the grid.
+    """
+    best = None
+    for k in range(swarms):
+        r = _pso(problem, free, fixed, pop_size=pop_size, n_gen=n_gen, seed=seed + k)
+        if best is None or _better(r, best):
+            best = r
+    assert best is not None
+    bf = _best_on(problem, grid)
+    restarted = False
+    first_f = best[1]
+    if bf[2] and (not best[2] or rel_diff(best[1], bf[1]) > AGREEMENT_REL):
+        lo_f, hi_f = problem.lo[free], problem.hi[free]
+        half = 0.05 * (hi_f - lo_f)
+        c = bf[0][free]
+        r = _pso(problem, free, fixed, pop_size=pop_size, n_gen=n_gen, seed=seed + swarms,
+                 box=(np.maximum(lo_f, c - half), np.minimum(hi_f, c + half)))
+        restarted = True
+        if _better(r, best):
+            best = r
+    d = rel_diff(best[1], bf[1]) if best[2] and bf[2] else None
+    agree = (d is not None and d <= AGREEMENT_REL) or (not best[2] and not bf[2])
+    return {"x": best[0], "f": best[1], "feasible": best[2], "first_pass_f": first_f,
+            "restarted": restarted,
+            "bruteforce": {"x": bf[0], "f": bf[1], "feasible": bf[2]},
+            "rel_diff": d, "agree": bool(agree)}
+
+
 def optimal_line(problem: SurrogateProblem, line_index: int, var_index: int,
                  line_values: np.ndarray, *, pop_size: int = 20, n_gen: int = 40,
-                 seed: int = 1) -> list[dict[str, Any]]:
-    """For each value of coordinate ``line_index``, PSO over coordinate ``var_index``.
+                 seed: int = 1, bruteforce_points: int = 4001) -> list[dict[str, Any]]:
+    """For each value of coordinate ``line_index``, PSO over coordinate ``var_index``, checked
+    against ``bruteforce_points`` equally spaced values of it (see :func:`_checked`).
 
-    Returns [{"line": value, "x": optimum, "f": objective, "feasible": bool}].
+    Returns [{"line", "x", "f", "feasible", "bruteforce": {...}, "rel_diff", "agree", ...}].
     """
+    grid = np.linspace(problem.lo[var_index], problem.hi[var_index], bruteforce_points)
     out = []
     for v in line_values:
-        x, f, feas = _pso(problem, [var_index], {line_index: float(v)}, pop_size=pop_size,
-                          n_gen=n_gen, seed=seed)
-        out.append({"line": float(v), "x": float(x[var_index]), "f": f, "feasible": feas})
-    return out
-
-
-def brute_force_line(problem: SurrogateProblem, line_index: int, var_index: int,
-                     line_values: np.ndarray, n_points: int) -> list[dict[str, Any]]:
-    """The line problem on ``n_points`` equally spaced values of the free coordinate."""
-    grid = np.linspace(problem.lo[var_index], problem.hi[var_index], n_points)
-    out = []
-    for v in line_values:
-        X = np.empty((n_points, 2))
+        X = np.empty((bruteforce_points, len(problem.lo)))
         X[:, var_index] = grid
         X[:, line_index] = v
-        x, f, feas = _best_on(problem, X)
-        out.append({"line": float(v), "x": float(x[var_index]), "f": f, "feasible": feas})
+        r = _checked(problem, [var_index], {line_index: float(v)}, X, pop_size=pop_size,
+                     n_gen=n_gen, seed=seed, swarms=1)
+        r["line"] = float(v)
+        r["x"] = float(r["x"][var_index])
+        r["bruteforce"]["x"] = float(r["bruteforce"]["x"][var_index])
+        out.append(r)
     return out
 
 
-def optimum(problem: SurrogateProblem, *, pop_size: int = 40, n_gen: int = 80, seed: int = 1
-            ) -> dict[str, Any]:
-    """PSO over the whole design space: {"x": [...], "f", "feasible"}."""
-    x, f, feas = _pso(problem, range(len(problem.lo)), {}, pop_size=pop_size, n_gen=n_gen,
-                      seed=seed)
-    return {"x": x.tolist(), "f": f, "feasible": feas}
-
-
-def brute_force_optimum(problem: SurrogateProblem, n_per_axis: int) -> dict[str, Any]:
-    """The optimum on a dense grid of ``n_per_axis`` points per axis (d <= 3)."""
+def optimum(problem: SurrogateProblem, *, pop_size: int = 40, n_gen: int = 80, seed: int = 1,
+            swarms: int = 4, bruteforce_points: int = 301) -> dict[str, Any]:
+    """PSO over the whole design space, checked on a dense grid of ``bruteforce_points`` per
+    axis (d <= 3; no check for higher d)."""
     d = len(problem.lo)
-    if d > 3:
-        return {"x": None, "f": None, "feasible": None, "note": "not computed for d > 3"}
-    axes = [np.linspace(a, b, n_per_axis) for a, b in zip(problem.lo, problem.hi, strict=True)]
-    mesh = np.meshgrid(*axes, indexing="ij")
-    X = np.column_stack([m.ravel() for m in mesh])
-    x, f, feas = _best_on(problem, X)
-    return {"x": x.tolist(), "f": f, "feasible": feas}
+    if d <= 3:
+        axes = [np.linspace(a, b, bruteforce_points)
+                for a, b in zip(problem.lo, problem.hi, strict=True)]
+        mesh = np.meshgrid(*axes, indexing="ij")
+        grid = np.column_stack([m.ravel() for m in mesh])
+    else:
+        grid = np.empty((0, d))
+    if len(grid) == 0:
+        best = None
+        for k in range(swarms):
+            r = _pso(problem, range(d), {}, pop_size=pop_size, n_gen=n_gen, seed=seed + k)
+            if best is None or _better(r, best):
+                best = r
+        assert best is not None
+        return {"x": best[0].tolist(), "f": best[1], "feasible": best[2], "restarted": False,
+                "first_pass_f": best[1], "bruteforce": None, "rel_diff": None, "agree": None}
+    r = _checked(problem, list(range(d)), {}, grid, pop_size=pop_size, n_gen=n_gen,
+                 seed=seed, swarms=swarms)
+    r["x"] = r["x"].tolist()
+    r["bruteforce"]["x"] = r["bruteforce"]["x"].tolist()
+    return r
 
 
 def rel_diff(a: float, b: float) -> float:

@@ -228,7 +228,7 @@ def analyse(spec: StudySpec, plan: list[dict[str, Any]], store: CaseStore, out: 
     limits_seen: dict[str, list[float]] = {}
     optima: list[tuple[dict[str, Any], dict[str, float]]] = []
     fit_t: dict[str, dict[str, float]] = {}
-    t_line = t_opt = t_bf = t_maps = 0.0
+    t_line = t_opt = t_maps = 0.0
     models_by_level: dict[str, dict[str, KrigingModel]] = {}
 
     for li, level in enumerate(spec.factor_levels()):
@@ -307,32 +307,31 @@ def analyse(spec: StudySpec, plan: list[dict[str, Any]], store: CaseStore, out: 
             line_vals = np.linspace(lo[il], hi[il], o["line_points"])
             t0 = time.perf_counter()
             line = opt.optimal_line(problem, il, iv, line_vals, pop_size=o["pop_size"],
-                                    n_gen=o["n_gen"], seed=seed)
+                                    n_gen=o["n_gen"], seed=seed,
+                                    bruteforce_points=o["bruteforce_points"])
             t_line += time.perf_counter() - t0
-            t0 = time.perf_counter()
-            bf = opt.brute_force_line(problem, il, iv, line_vals, o["bruteforce_points"])
-            t_bf += time.perf_counter() - t0
             worst = 0.0
-            for a, b in zip(line, bf, strict=True):
-                d = opt.rel_diff(a["f"], b["f"]) if a["feasible"] and b["feasible"] else 0.0
-                worst = max(worst, abs(d)) if a["feasible"] == b["feasible"] else float("inf")
+            for a in line:
+                b = a["bruteforce"]
+                if a["rel_diff"] is not None:
+                    worst = max(worst, abs(a["rel_diff"]))
+                elif a["feasible"] != b["feasible"]:
+                    worst = float("inf")
                 optimal_line.append({
                     line_var: _r(a["line"]), opt_var: _r(a["x"]), spec.objective: _r(a["f"]),
                     "feasible": bool(a["feasible"]), "level": label, **dict(level),
                     "bruteforce": {opt_var: _r(b["x"]), spec.objective: _r(b["f"]),
-                                   "feasible": bool(b["feasible"])}})
+                                   "feasible": bool(b["feasible"])},
+                    "pso_restarted": bool(a["restarted"])})
             checks["optimal_line"][label] = {
                 "max_rel_diff_vs_bruteforce": _r(worst) if np.isfinite(worst) else "inf",
-                "agree": bool(worst <= opt.AGREEMENT_REL)}
+                "agree": bool(all(a["agree"] for a in line)),
+                "n_restarted": int(sum(a["restarted"] for a in line))}
         t0 = time.perf_counter()
-        po = opt.optimum(problem, pop_size=2 * o["pop_size"], n_gen=2 * o["n_gen"], seed=seed)
+        po = opt.optimum(problem, pop_size=2 * o["pop_size"], n_gen=2 * o["n_gen"], seed=seed,
+                         swarms=o["swarms"], bruteforce_points=o["bruteforce_points_2d"])
         t_opt += time.perf_counter() - t0
-        t0 = time.perf_counter()
-        bo = opt.brute_force_optimum(problem, o["bruteforce_points_2d"])
-        t_bf += time.perf_counter() - t0
-        d = None
-        if bo["f"] is not None and po["feasible"] and bo["feasible"]:
-            d = opt.rel_diff(po["f"], bo["f"])
+        bo = po["bruteforce"] or {"x": None, "f": None, "feasible": None}
         x_opt = np.array([po["x"]])
         lvl_opt = {
             "level": label, **dict(level), **{k: _r(v) for k, v in _values(spec, po["x"]).items()},
@@ -345,8 +344,8 @@ def analyse(spec: StudySpec, plan: list[dict[str, Any]], store: CaseStore, out: 
                            spec.objective: _r(bo["f"]), "feasible": bo["feasible"]},
             "simulated": None}
         checks["optimum"][label] = {
-            "rel_diff_vs_bruteforce": _r(d),
-            "agree": None if d is None else bool(abs(d) <= opt.AGREEMENT_REL)}
+            "rel_diff_vs_bruteforce": _r(po["rel_diff"]), "agree": po["agree"],
+            "pso_first_pass": _r(po["first_pass_f"]), "pso_restarted": po["restarted"]}
         optimum_by_level[label] = lvl_opt
         optima.append((level, _values(spec, po["x"])))
         # maps, region
@@ -362,7 +361,7 @@ def analyse(spec: StudySpec, plan: list[dict[str, Any]], store: CaseStore, out: 
             for r, m in models.items():
                 arrays[f"mean__{r}"] = m.predict(pts).reshape(a0.shape)
                 arrays[f"rmse__{r}"] = np.sqrt(m.mse(pts)).reshape(a0.shape)
-            reg = opt.optimal_region(problem, po["f"] if po["feasible"] else float(bo["f"]),
+            reg = opt.optimal_region(problem, po["f"],
                                      margin=o["region_margin"],
                                      constraint_margin=o["constraint_margin"], n=n)
             arrays["region"] = reg["mask"]
@@ -407,7 +406,6 @@ def analyse(spec: StudySpec, plan: list[dict[str, Any]], store: CaseStore, out: 
                                           default=0.0)
     timings["optimal_line"] = t_line
     timings["optimum_pso"] = t_opt
-    timings["bruteforce"] = t_bf
     timings["maps"] = t_maps
 
     constraints_out = []

@@ -13,7 +13,7 @@ Layout (every table optional except ``[study]`` and ``[variables]``)::
     [[constraints]] response, and max = number or max_from = "RESPONSE" (a limit per case)
     [surrogate]    hyper_opt, n_start, map_points
     [optimisation] line_variable, variable, line_points, pop_size, n_gen, bruteforce_points,
-                   bruteforce_points_2d, region_margin, constraint_margin, seed
+                   bruteforce_points_2d, region_margin, constraint_margin, seed, swarms
     [[validation]] case = {...}, reference = {...}, surrogate_reference = {...}, source
     [[comparison]] name, case = {...}, reference = {...}, source
     [quick]        a partial study file deep-merged over this one by ``--quick``
@@ -54,7 +54,7 @@ SECTIONS: dict[str, tuple[str, ...]] = {
     "surrogate": ("hyper_opt", "n_start", "map_points"),
     "optimisation": ("line_variable", "variable", "line_points", "pop_size", "n_gen",
                      "bruteforce_points", "bruteforce_points_2d", "region_margin",
-                     "constraint_margin", "seed"),
+                     "constraint_margin", "seed", "swarms"),
     "validation": ("case", "reference", "surrogate_reference", "source"),
     "comparison": ("name", "case", "reference", "source"),
     "quick": (),
@@ -410,6 +410,7 @@ def study_from_dict(data: dict[str, Any], *, base_dir: str | Path = ".",
         "constraint_margin": require_range("optimisation.constraint_margin",
                                            op.get("constraint_margin", 0.10), 0.0, 0.99),
         "seed": _int("optimisation.seed", op.get("seed", seed), 0, 2**63 - 1),
+        "swarms": _int("optimisation.swarms", op.get("swarms", 4), 1, 100),
     }
 
     validation = _case_list(data, "validation", variables, factors, responses)

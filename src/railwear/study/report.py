@@ -1,0 +1,391 @@
+"""``railwear study report DIR``: a self-contained HTML page and PNG figures of a study.
+
+Per discrete-factor level (rail inclination): the maps of every modelled response (the study's
+Fig. 10/11: inner tread, outer tread, outer flange, total wear number, Y/Q, lateral force), the
+RMSE map of the objective (Fig. 12), the optimal line and region on the objective map (Fig. 13);
+then the validation table (Table 2), the optimum with its brute-force check and re-simulation,
+the normal-vs-optimised comparison (Table 3) with the wear distribution over the wheel profile
+(Fig. 14, only when the comparison cases carry a contact-patch history), the failed cases and
+the provenance of every number (case keys, versions, seeds, study hash).
+
+The report only reads the study folder (summary.json, maps_*.npz, cases.sqlite, history/);
+nothing is recomputed except the wear distribution from stored patch histories.
+"""
+
+from __future__ import annotations
+
+import base64
+import html
+import json
+import pickle
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from railwear.study.pipeline import read_summary
+from railwear.study.store import STORE_NAME, CaseStore
+
+LABELS = {
+    "wear_inner_tread_N": "inner tread wear number [N]",
+    "wear_outer_tread_N": "outer tread wear number [N]",
+    "wear_outer_flange_N": "outer flange wear number [N]",
+    "wear_number_N": "total wear number [N]",
+    "max_Y_over_Q": "max derailment quotient Y/Q [-]",
+    "max_sum_Y_2m_kN": "max lateral force sum-Y 2 m [kN]",
+    "sum_Y_limit_kN": "lateral force limit 10 + P0/3 [kN]",
+    "superelevation_m": "superelevation S [m]",
+    "gauge_m": "gauge G [m]",
+}
+
+_CSS = """body{font-family:sans-serif;max-width:1200px;margin:auto;padding:1em;color:#222}
+table{border-collapse:collapse;margin:.5em 0 1.5em}td,th{border:1px solid #bbb;padding:2px 6px;
+font-size:90%;text-align:right}th{background:#eee}td.l,th.l{text-align:left}
+img{max-width:100%}.note{color:#a33}.small{font-size:85%;color:#555}"""
+
+
+def _label(name: str) -> str:
+    return LABELS.get(name, name)
+
+
+def _fmt(x: Any, nd: int = 4) -> str:
+    if x is None:
+        return "-"
+    if isinstance(x, bool):
+        return "yes" if x else "no"
+    if isinstance(x, int | float):
+        return f"{x:.{nd}g}"
+    return html.escape(str(x))
+
+
+def _table(header: list[str], rows: list[list[Any]], left: int = 1) -> str:
+    h = "".join(f"<th class='l'>{html.escape(c)}</th>" if i < left else
+                f"<th>{html.escape(c)}</th>" for i, c in enumerate(header))
+    body = []
+    for r in rows:
+        body.append("<tr>" + "".join(
+            f"<td class='l'>{_fmt(c)}</td>" if i < left else f"<td>{_fmt(c)}</td>"
+            for i, c in enumerate(r)) + "</tr>")
+    return f"<table><tr>{h}</tr>{''.join(body)}</table>"
+
+
+def _img(path: Path) -> str:
+    data = base64.b64encode(path.read_bytes()).decode()
+    return f"<p><img alt='{html.escape(path.name)}' src='data:image/png;base64,{data}'></p>"
+
+
+# --------------------------------------------------------------------------- figures
+def _plt() -> Any:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def plot_maps(maps: dict[str, np.ndarray], responses: list[str], variables: list[str],
+              title: str, out_png: Path) -> Path:
+    """Filled contour maps of the surrogate of each (non-constant) response (Fig. 10/11)."""
+    plt = _plt()
+    shown = [r for r in responses if f"mean__{r}" in maps
+             and np.ptp(maps[f"mean__{r}"]) > 1e-12 * max(1.0, np.max(np.abs(maps[f"mean__{r}"])))]
+    n = max(1, len(shown))
+    ncol = 3 if n > 4 else min(n, 2)
+    nrow = int(np.ceil(n / ncol))
+    fig, axs = plt.subplots(nrow, ncol, figsize=(5.0 * ncol, 3.9 * nrow), squeeze=False)
+    for ax in axs.ravel()[n:]:
+        ax.axis("off")
+    a0, a1 = maps["axis0"], maps["axis1"]
+    for ax, r in zip(axs.ravel(), shown, strict=False):
+        cs = ax.contourf(a0, a1, maps[f"mean__{r}"], levels=20, cmap="viridis")
+        fig.colorbar(cs, ax=ax)
+        tr = maps["train"]
+        if len(tr):
+            ax.plot(tr[:, 0], tr[:, 1], ".", color="w", ms=2, alpha=0.6)
+        ax.set_title(_label(r), fontsize=10)
+        ax.set_xlabel(_label(variables[0]))
+        ax.set_ylabel(_label(variables[1]))
+    fig.suptitle(title)
+    fig.tight_layout()
+    fig.savefig(out_png, dpi=90)
+    plt.close(fig)
+    return out_png
+
+
+def plot_rmse(maps: dict[str, np.ndarray], response: str, variables: list[str], title: str,
+              out_png: Path) -> Path:
+    """sqrt(MSE) of the objective's predictor over the design space (Fig. 12)."""
+    plt = _plt()
+    fig, ax = plt.subplots(figsize=(6, 4.5))
+    z = maps[f"rmse__{response}"]
+    cs = ax.contourf(maps["axis0"], maps["axis1"], z, levels=20, cmap="magma")
+    fig.colorbar(cs, ax=ax, label=f"RMSE of {_label(response)}")
+    tr = maps["train"]
+    if len(tr):
+        ax.plot(tr[:, 0], tr[:, 1], "+", color="c", ms=4)
+    ax.set_xlabel(_label(variables[0]))
+    ax.set_ylabel(_label(variables[1]))
+    ax.set_title(title)
+    fig.tight_layout()
+    fig.savefig(out_png, dpi=90)
+    plt.close(fig)
+    return out_png
+
+
+def plot_optimal(maps: dict[str, np.ndarray], response: str, variables: list[str], title: str,
+                 out_png: Path) -> Path:
+    """Objective map with the infeasible area, the optimal region, the optimal line and the
+    optimum (Fig. 13)."""
+    plt = _plt()
+    fig, ax = plt.subplots(figsize=(6.5, 4.8))
+    a0, a1 = maps["axis0"], maps["axis1"]
+    cs = ax.contourf(a0, a1, maps[f"mean__{response}"], levels=20, cmap="viridis")
+    fig.colorbar(cs, ax=ax, label=_label(response))
+    feas = maps["feasible"].astype(float)
+    if feas.min() < 0.5:
+        ax.contourf(a0, a1, feas, levels=[-0.5, 0.5], colors="none", hatches=["//"])
+        ax.contour(a0, a1, feas, levels=[0.5], colors="k", linewidths=1.0)
+    reg = maps["region"].astype(float)
+    if reg.max() > 0.5:
+        ax.contourf(a0, a1, reg, levels=[0.5, 1.5], colors=["w"], alpha=0.35)
+        ax.contour(a0, a1, reg, levels=[0.5], colors="w", linewidths=1.5)
+    line = maps["line"]
+    if len(line):
+        ok = maps["line_feasible"]
+        ax.plot(line[:, 0], line[:, 1], "-", color="r", lw=1.5, label="optimal line (PSO)")
+        if np.any(~ok):
+            ax.plot(line[~ok, 0], line[~ok, 1], "x", color="r", label="no feasible layout")
+    o = maps["optimum"]
+    ax.plot([o[0]], [o[1]], "*", color="gold", mec="k", ms=14, label="optimum")
+    ax.set_xlabel(_label(variables[0]))
+    ax.set_ylabel(_label(variables[1]))
+    ax.set_title(title)
+    ax.legend(fontsize=8, loc="best")
+    fig.tight_layout()
+    fig.savefig(out_png, dpi=90)
+    plt.close(fig)
+    return out_png
+
+
+# --------------------------------------------------------------------------- Fig. 14
+#: Fields of a contact-patch history (per wheel side) that railwear.contact.wear needs.
+PATCH_FIELDS = ("wheel_s_m", "contact_angle_rad", "a_m", "b_m", "fn_n", "xi", "eta",
+                "phi_per_m", "mu", "distance_m")
+
+
+def _get(obj: Any, name: str) -> Any:
+    if isinstance(obj, dict):
+        return obj.get(name)
+    return getattr(obj, name, None)
+
+
+def wear_distribution_figure(histories: dict[str, Any], out_png: Path
+                             ) -> tuple[Path | None, str]:
+    """Wear distribution over the wheel profile of the leading wheelset (study Fig. 14).
+
+    ``histories``: {case name: contact-patch history of the leading wheelset}, each history
+    holding per side (``left``/``right`` items or attributes) the arrays of
+    :data:`PATCH_FIELDS` and, at the top or per side, ``g_pa``, ``nu``, ``wheel_radius_m``.
+    The depth is computed by :func:`railwear.contact.wear.wear_distribution` (Hertz-FaStrip-
+    USFD). Returns (figure path or None, a note saying what was drawn or why not).
+    Called only when the comparison cases carry a patch history.
+    """
+    try:
+        from railwear.contact.wear import wear_distribution
+    except ImportError as exc:
+        return None, f"railwear.contact.wear.wear_distribution is not available ({exc})"
+    plt = _plt()
+    fig, axs = plt.subplots(1, 2, figsize=(11, 4), sharey=True)
+    drawn = []
+    for name, hist in histories.items():
+        for ax, side in zip(axs, ("left", "right"), strict=True):
+            h = _get(hist, side)
+            if h is None:
+                continue
+            missing = [f for f in PATCH_FIELDS if _get(h, f) is None]
+            mat = {k: _get(h, k) if _get(h, k) is not None else _get(hist, k)
+                   for k in ("g_pa", "nu", "wheel_radius_m")}
+            missing += [k for k, v in mat.items() if v is None]
+            if missing:
+                plt.close(fig)
+                return None, (f"patch history of {name!r} lacks {', '.join(missing)}; "
+                              "wear distribution not drawn")
+            s = np.asarray(_get(h, "wheel_s_m"), float)
+            edges = np.linspace(min(-0.07, s.min() - 0.01), max(0.06, s.max() + 0.01), 131)
+            wd = wear_distribution(edges, *(np.asarray(_get(h, f), float) for f in PATCH_FIELDS),
+                                   g_pa=float(mat["g_pa"]), nu=float(mat["nu"]),
+                                   wheel_radius_m=float(mat["wheel_radius_m"]), side=side)
+            ax.plot(wd.s_centres_m * 1e3, wd.depth_mm * 1e3, label=name)
+            ax.set_title(f"{side} wheel")
+            ax.set_xlabel("wheel coordinate S [mm] (flange toward negative S)")
+            drawn.append(f"{name} {side}")
+    axs[0].set_ylabel("wear depth [um]")
+    for ax in axs:
+        ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(out_png, dpi=90)
+    plt.close(fig)
+    if not drawn:
+        return None, "the patch histories hold no left/right wheel data"
+    return out_png, "drawn for " + ", ".join(drawn)
+
+
+# --------------------------------------------------------------------------- the page
+def write_report(folder: str | Path) -> Path:
+    """Write ``DIR/report/index.html`` (figures embedded) and the PNGs beside it."""
+    folder = Path(folder)
+    s = read_summary(folder)
+    out = folder / "report"
+    out.mkdir(exist_ok=True)
+    variables = [v["name"] for v in s["variables"]]
+    obj = s["objective"]
+    parts: list[str] = []
+    title = f"railwear layout study: {s['study']}" + (" (quick)" if s.get("quick") else "")
+    parts.append(f"<h1>{html.escape(title)}</h1>")
+    prov = s["provenance"]
+    parts.append(
+        f"<p>{s['n_cases']} cases ({s['n_done']} done, {s['n_failed']} failed, "
+        f"{s['n_pending']} pending); evaluator <b>{html.escape(prov['evaluator']['evaluator'])}"
+        f"</b>; objective {html.escape(_label(obj))}; constraints: "
+        + (", ".join(html.escape(c["label"] or f"{c['response']} <= "
+                                 f"{c['max'] if c['max'] is not None else c['max_from']}")
+                     for c in s["constraints"]) or "none")
+        + f". Sampling: {html.escape(json.dumps(s['sampling']))}.</p>")
+    if prov["evaluator"]["evaluator"] != "simulation":
+        parts.append("<p class='note'>These numbers are not from the vehicle simulation: the "
+                     f"evaluator is {html.escape(prov['evaluator']['evaluator'])!s}.</p>")
+
+    # surrogate quality
+    rows = []
+    for r, q in s["surrogate"].items():
+        for lv, b in q["by_level"].items():
+            rows.append([r, lv, b["n_points"], b["loo_rmse"], b["loo_nrmse"],
+                         b["validation_max_rel_error"],
+                         None if b["theta"] is None else ", ".join(f"{t:.3g}" for t in b["theta"]),
+                         s["timings_s"]["fit"].get(lv, {}).get(r)])
+    parts.append("<h2>Kriging surrogates</h2><p class='small'>SMT KRG, constant trend, "
+                 "squared-exponential correlation, theta by maximum likelihood on inputs "
+                 "normalised to the unit square. LOO: leave-one-out residuals at the fitted "
+                 "theta (Dubrule 1983); NRMSE = RMSE / range of the data.</p>")
+    parts.append(_table(["response", "level", "points", "LOO RMSE", "LOO NRMSE",
+                         "validation max |rel. error|", "theta", "fit time [s]"], rows, 2))
+
+    # maps per level
+    for m in s.get("maps", []):
+        lv = m["level"]
+        arrs = dict(np.load(folder / m["file"]))
+        idx = m["file"].split("_")[1].split(".")[0]
+        parts.append(f"<h2>Level {html.escape(lv)}</h2>")
+        f1 = plot_maps(arrs, s["responses"], variables, f"surrogate maps, {lv}",
+                       out / f"maps_{idx}.png")
+        f2 = plot_rmse(arrs, obj, variables, f"RMSE of the {obj} surrogate, {lv}",
+                       out / f"rmse_{idx}.png")
+        f3 = plot_optimal(arrs, obj, variables, f"optimal line and region, {lv}",
+                          out / f"optimal_{idx}.png")
+        parts.append(_img(f1) + _img(f2) + _img(f3))
+        reg = s["optimal_region"].get(lv)
+        if reg:
+            parts.append(f"<p>Optimal region ({html.escape(reg['definition'])}): "
+                         f"{_fmt(100 * (reg['fraction_of_design_space'] or 0), 3)} % of the "
+                         f"design space; bounding box {html.escape(json.dumps(reg['box']))}.</p>")
+        line = [p for p in s["optimal_line"] if p["level"] == lv]
+        if line:
+            lvar = s["optimisation"]["line_variable"]
+            ovar = s["optimisation"]["variable"]
+            step = max(1, len(line) // 11)
+            rows = [[p[lvar], p[ovar], p[obj], p["feasible"], p["bruteforce"][ovar],
+                     p["bruteforce"][obj]] for p in line[::step]]
+            chk = s["checks"]["optimal_line"].get(lv, {})
+            parts.append(f"<h3>Optimal line (PSO per {html.escape(lvar)}, every {step}. point)"
+                         f"</h3><p>Largest PSO vs brute-force difference "
+                         f"{_fmt(chk.get('max_rel_diff_vs_bruteforce'))} (agree within 0.5 %: "
+                         f"{_fmt(chk.get('agree'))}).</p>")
+            parts.append(_table([lvar, ovar, obj, "feasible", f"{ovar} (grid)", f"{obj} (grid)"],
+                                rows, 0))
+
+    # optimum
+    parts.append("<h2>Optimum</h2>")
+    rows = []
+    for lv, o in s["optimum"].get("by_level", {}).items():
+        sim = (o.get("simulated") or {}).get(obj)
+        rows.append([lv, *[o.get(v) for v in variables], o.get(obj), o.get("feasible"),
+                     o["bruteforce"].get(obj), s["checks"]["optimum"].get(lv, {}).get("agree"),
+                     sim, (o.get("surrogate_vs_simulated_rel") or {}).get(obj), o.get("key")])
+    parts.append(_table(["level", *variables, f"{obj} (surrogate)", "feasible",
+                         f"{obj} (grid)", "PSO = grid", f"{obj} (re-simulated)",
+                         "surrogate vs simulated", "case key"], rows, 1))
+
+    # validation (Table 2)
+    if s["validation"]:
+        rows = []
+        for v in s["validation"]:
+            r = v["responses"].get(obj, {})
+            rows.append([v["level"], *[v.get(k) for k in variables], r.get("surrogate"),
+                         r.get("simulated"), r.get("rel_error"), r.get("surrogate_reference"),
+                         r.get("reference"), v["status"], v["key"]])
+        parts.append("<h2>Validation at held-out layouts (study Table 2)</h2>")
+        parts.append(_table(["level", *variables, "surrogate", "simulated", "rel. error",
+                             "study KSM", "study SIMPACK", "status", "case key"], rows, 1))
+
+    # comparison (Table 3)
+    hist_cases: dict[str, Any] = {}
+    if s["comparison"]:
+        names = [c["name"] for c in s["comparison"]]
+        rows = []
+        for r in s["responses"]:
+            row: list[Any] = [r]
+            for c in s["comparison"]:
+                row += [c["responses"][r]["simulated"], c["responses"][r]["reference"]]
+            rows.append(row)
+        header = ["response"]
+        for n in names:
+            header += [f"{n}: railwear", f"{n}: study"]
+        parts.append("<h2>Normal vs optimised layout (study Table 3)</h2>")
+        parts.append("<p>" + "; ".join(
+            html.escape(f"{c['name']}: " + ", ".join(f"{k} = {c.get(k)}" for k in variables)
+                        + f" ({c['level']}), case {c['key']}, {c['status']}")
+            for c in s["comparison"]) + "</p>")
+        parts.append(_table(header, rows, 1))
+        for c in s["comparison"]:
+            if c.get("history_file") and (folder / c["history_file"]).is_file():
+                hist_cases[c["name"]] = folder / c["history_file"]
+    o = s["optimum"]
+    if o.get("history_file") and (folder / o["history_file"]).is_file():
+        hist_cases["optimum"] = folder / o["history_file"]
+    parts.append("<h3>Wear distribution over the wheel profile (study Fig. 14)</h3>")
+    if hist_cases:
+        histories = {n: pickle.loads(p.read_bytes()) for n, p in hist_cases.items()}
+        fig, note = wear_distribution_figure(histories, out / "wear_distribution.png")
+        parts.append((_img(fig) if fig else "") + f"<p class='small'>{html.escape(note)}</p>")
+    else:
+        parts.append("<p class='note'>Not available: the comparison cases carry no "
+                     "contact-patch history (the evaluator provides none, e.g. an analytic "
+                     "problem, imported CSV results or a simulator without patch output).</p>")
+
+    # failures
+    if s["failed_cases"]:
+        rows = [[f["key"], f["role"], f["level"], json.dumps(f["values"]), f["error"]]
+                for f in s["failed_cases"]]
+        parts.append("<h2>Failed cases</h2>" + _table(["key", "role", "level", "values",
+                                                       "error"], rows, 5))
+
+    # provenance
+    parts.append("<h2>Provenance</h2>")
+    parts.append(f"<pre>{html.escape(json.dumps(prov, indent=1))}</pre>")
+    parts.append(f"<p>Timings [s]: <code>{html.escape(json.dumps(s['timings_s']))}</code>; "
+                 f"runner <code>{html.escape(json.dumps(s.get('runner')))}</code>.</p>")
+    if (folder / STORE_NAME).is_file():
+        with CaseStore(folder) as store:
+            runs = store.runs()
+        parts.append(_table(["run", "started (UTC)", "cases computed", "command"],
+                            [[r["run_id"], r["started_utc"], r["n_computed"], r["command"]]
+                             for r in runs], 2))
+    parts.append("<p class='small'>Every simulated number above is a case of "
+                 f"{STORE_NAME} (key = hash of the full scenario, evaluator and railwear "
+                 "version); plan.json lists the role of each key.</p>")
+    page = (f"<!doctype html><html><head><meta charset='utf-8'><title>{html.escape(title)}"
+            f"</title><style>{_CSS}</style></head><body>{''.join(parts)}</body></html>")
+    index = out / "index.html"
+    index.write_text(page)
+    return index
