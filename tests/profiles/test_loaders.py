@@ -98,19 +98,23 @@ def test_mbench_rail_uncanted_is_symmetric_60e1(
     assert float(r.height(0.0)) == pytest.approx(0.0, abs=1e-12)
     assert float(r.height(0.0, 1)) == pytest.approx(0.0, abs=1e-6)  # slope at the crown
     raw = load_simpack(reference_dir / "profiles" / "MBench_UIC60_v3.prr")
-    _u, _h, shift = uncant_rail_points(raw.u, raw.h, 40.0)
-    assert shift == pytest.approx(-300e-3 * math.sin(math.atan(1 / 40)), abs=1e-6)
+    for axis in ("symmetry", "top"):
+        _u, _h, shift = uncant_rail_points(raw.u, raw.h, 40.0, axis)
+        assert shift == pytest.approx(-300e-3 * math.sin(math.atan(1 / 40)), abs=1e-6)
     # crown R300: depth at u = 10.5 mm is 0.184 mm (contact-facts 1.2 tangent point), 1 um
     assert float(r.height(10.5e-3)) == pytest.approx(-0.184e-3, abs=1e-6)
 
 
 def test_mbench_rail_matches_standard_60e1(mbench_rail_upright: RailProfile) -> None:
-    """Against the lead's 60E1 arcs over the head (|u| < 36 mm): the facts' circle fits have
-    residuals 4e-7 mm, so a few um covers fit constants printed to 3 decimals; we require 5 um
+    """Against the lead's 60E1 arcs: the facts' circle fits have residuals 4e-7 mm; on the
+    crown and shoulders (|u| < 30 mm) we require 0.1 um (measured 0.045 um), over the whole
+    head (|u| < 36 mm, into the R13 corners where the sampled spline is coarser) 5 um
     (measured 3.8 um)."""
     standard = pytest.importorskip("railwear.profiles.standard")
     s = standard.uic60e1_rail()
     r = mbench_rail_upright
+    m = np.abs(r.u) < 30e-3
+    assert np.max(np.abs(r.h[m] - s.height(r.u[m]))) < 1e-7
     m = np.abs(r.u) < 36e-3
     assert np.max(np.abs(r.h[m] - s.height(r.u[m]))) < 5e-6
 
@@ -144,18 +148,25 @@ def test_en15302_wheel_a_close_to_s1002_on_the_flange(reference_dir: Path) -> No
 
 
 def test_en15302_rail(reference_dir: Path) -> None:
-    """SUIC519A.dat: z up, gauge side negative, given inclined at (about) 1:20. As given the
-    highest point is 14.33 mm field-side of y = 0; un-rotated by atan(1/20) the head is
-    symmetric to 0.05 mm over +-20 mm (measured 0.040 mm; at 1:40 it would be millimetres) and
-    the crown sits at (0, 0). The rail is not symmetric to micrometres: Rail A is not exactly
-    the 60E1 head (see the loaders module docstring)."""
+    """SUIC519A.dat: z up, gauge side negative, given inclined 1:20. As given the highest point
+    is 14.33 mm field-side of y = 0. Un-rotated by atan(1/20) and centred on its symmetry axis,
+    the head is symmetric within 10 um over +-30 mm (measured 5.7 um: the file has 5-6 digits)
+    and matches the 60E1 arcs within 5 um (measured 3.5 um), crown at (0, 0). Centring on the
+    highest point instead leaves it ~0.08 mm off 60E1 (the flat R300 crown's top is
+    ill-conditioned), and 1:40 leaves millimetres of asymmetry."""
     path = reference_dir / "en15302" / "SUIC519A.dat"
     raw = load_two_column(path, "rail", "mm")
     assert raw.u[np.argmax(raw.h)] == pytest.approx(14.3325e-3, abs=1e-7)
     up = load_two_column(path, "rail", "mm", rail_inclination=20)
-    q = np.linspace(0.0, 20e-3, 401)
-    assert np.max(np.abs(up.height(q) - up.height(-q))) < 0.05e-3
+    q = np.linspace(0.0, 30e-3, 601)
+    assert np.max(np.abs(up.height(q) - up.height(-q))) < 10e-6
     assert float(up.height(0.0)) == pytest.approx(0.0, abs=1e-12)
+    standard = pytest.importorskip("railwear.profiles.standard")
+    e1 = standard.uic60e1_rail()
+    m = np.abs(up.u) < 30e-3
+    assert np.max(np.abs(up.h[m] - e1.height(up.u[m]))) < 5e-6
+    top = load_two_column(path, "rail", "mm", rail_inclination=20, rail_axis="top")
+    assert np.max(np.abs(top.h[m] - e1.height(top.u[m]))) > 50e-6
     at40 = load_two_column(path, "rail", "mm", rail_inclination=40)
     assert np.max(np.abs(at40.height(q) - at40.height(-q))) > 1e-3
 
@@ -409,6 +420,13 @@ def test_error_messages(tmp_path: Path) -> None:
         with pytest.raises(InputError) as exc:
             call()
         assert message in str(exc.value), (message, str(exc.value))
+
+
+def test_rail_axis_choice(reference_dir: Path) -> None:
+    with pytest.raises(InputError, match=r"MBench_UIC60_v3.prr: rail_axis: 'centre' is not one "
+                                         r"of 'symmetry', 'top'"):
+        load_simpack(reference_dir / "profiles" / "MBench_UIC60_v3.prr", rail_inclination=40,
+                     rail_axis="centre")
 
 
 def test_rail_inclination_range(reference_dir: Path) -> None:

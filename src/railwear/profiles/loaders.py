@@ -48,16 +48,18 @@ data and checked in tests/profiles/test_loaders.py):
   increasing toward the field side), z = -F (z up = smaller radius):
   ``load_two_column(p, "wheel", "mm", mirror_z=True)``.
 * ``SUIC519A.dat`` rail: y lateral with the gauge side negative, z up, origin at a surface point
-  (z(0) = 0, crown 0.49 mm higher at y = 14.33 mm): the profile is given **inclined**, in track
-  axes. Un-rotating by atan(1/20) makes the head symmetric within 0.04 mm over +-20 mm (1:40
-  leaves millimetres): ``load_two_column(p, "rail", "mm", rail_inclination=20)``.
+  (z(0) = 0, crown 0.49 mm higher at y = 14.33 mm): the profile is given **inclined 1:20**, in
+  track axes; it is the 60E1 head at 1:20 (a fit of angle and offset to the 60E1 arcs gives
+  1:19.98 and 2 um residuals): ``load_two_column(p, "rail", "mm", rail_inclination=20)``.
 
 Rails given already inclined (``rail_inclination=N`` for 1:N): the points are rotated back
 about the highest point of the inclined profile by atan(1/N) (u' = u cos t + h sin t,
 h' = -u sin t + h cos t: the inclined top lies on the field side of the axis) and then moved
-so that the highest point of the upright profile is (u, h) = (0, 0), which for a symmetric new
-rail is its axis of symmetry and crown (MBench_UIC60_v3 at 1:40: the inclined top is 7.49 mm
-field-side of the axis, contact-facts 1.2).
+so that the rail axis is at u = 0 with h = 0 there (:func:`uncant_rail_points`). The axis is
+found, by default (``rail_axis="symmetry"``), as the line of best symmetry of the upright head,
+or (``rail_axis="top"``) as its highest point. For MBench_UIC60_v3 at 1:40 both give the axis
+7.50 mm gauge-side of the inclined top (contact-facts 1.2: 7.49 mm) and a head symmetric to
+0.01 um; for the tabulated SUIC519A the flat crown's top is 0.13 mm off the symmetry axis.
 """
 
 from __future__ import annotations
@@ -68,6 +70,7 @@ from pathlib import Path
 
 import numpy as np
 from scipy.interpolate import CubicSpline
+from scipy.optimize import minimize_scalar
 
 from railwear.errors import InputError, require_choice, require_range
 from railwear.profiles.base import RailProfile, WheelProfile
@@ -125,20 +128,47 @@ def _spline_top(u: np.ndarray, h: np.ndarray) -> tuple[float, float]:
     return float(uu[k]), float(spline(uu[k]))
 
 
+def _symmetry_axis(u: np.ndarray, h: np.ndarray, u_top: float) -> float:
+    """Lateral position [m] about which h(u) is most nearly symmetric, near ``u_top``.
+
+    Minimises the mean square of h(c + q) - h(c - q) over q in [0, Q] (Q: the half-width
+    available on both sides of the top, less 0.2 mm) for c within +-3 mm of the top. The
+    steep shoulders make this well conditioned, unlike the highest point of a flat R300
+    crown, which micrometre noise in a tabulated file moves by a tenth of a millimetre.
+    """
+    spline = CubicSpline(u, h)
+    q_max = min(u_top - u[0], u[-1] - u_top) - 0.2e-3
+    if q_max < 5e-3:
+        return u_top
+    q = np.linspace(0.0, q_max, 1201)
+
+    def asym(c: float) -> float:
+        lo = np.clip(c - q, u[0], u[-1])
+        hi = np.clip(c + q, u[0], u[-1])
+        return float(np.mean((spline(hi) - spline(lo)) ** 2))
+
+    res = minimize_scalar(asym, bounds=(u_top - 3e-3, u_top + 3e-3), method="bounded",
+                          options={"xatol": 1e-10})
+    return float(res.x)
+
+
 def uncant_rail_points(
-    u: np.ndarray, h: np.ndarray, inclination: float
+    u: np.ndarray, h: np.ndarray, inclination: float, axis: str = "symmetry"
 ) -> tuple[np.ndarray, np.ndarray, float]:
     """Rotate an inclined rail head (u, h) [m] back to upright by t = atan(1/inclination).
 
     Rotation about the highest point of the inclined profile (u' = u cos t + h sin t,
     h' = -u sin t + h cos t; u negative = gauge side, h up: the inclined top lies field-side of
-    the axis), then a shift so that the highest point of the upright profile is at (0, 0).
-    Returns (u, h, shift) with ``shift`` [m] the position of the upright top (the rail axis of
-    a symmetric rail) relative to the inclined top, measured along the upright u axis
-    (60E1 at 1:40: -300 mm * sin(atan(1/40)) = -7.50 mm). Tops are located on cubic splines
-    through the points, not just at the highest sample. If the rotated points are not
-    single-valued in u they are returned unshifted (shift NaN) for the profile class to reject.
+    the axis), then a shift that puts the rail axis at u = 0 and the surface there at h = 0.
+    The axis is, with ``axis="symmetry"`` (default), the line about which the upright head is
+    most nearly symmetric (:func:`_symmetry_axis`), or with ``axis="top"`` the highest point of
+    the upright profile (the same for a new symmetric rail; the top of a flat crown is
+    ill-conditioned for noisy tabulated points). Returns (u, h, shift), ``shift`` [m] the
+    position of the axis relative to the inclined top along the upright u axis (60E1 at 1:40:
+    -300 mm * sin(atan(1/40)) = -7.50 mm). If the rotated points are not single-valued in u
+    they are returned unshifted (shift NaN) for the profile class to reject.
     """
+    require_choice("rail_axis", axis, ("symmetry", "top"))
     t = math.atan(1.0 / inclination)
     if np.all(np.diff(u) > 0.0):
         u_top, h_top = _spline_top(u, h)
@@ -150,13 +180,16 @@ def uncant_rail_points(
     hr = -du * math.sin(t) + dh * math.cos(t)
     if not np.all(np.diff(ur) > 0.0):
         return ur, hr, math.nan
-    u0, h0 = _spline_top(ur, hr)
+    u0, _h0 = _spline_top(ur, hr)
+    if axis == "symmetry":
+        u0 = _symmetry_axis(ur, hr, u0)
+    h0 = float(CubicSpline(ur, hr)(u0))
     return ur - u0, hr - h0, u0
 
 
 def _make_profile(
     path: Path, kind: str, x_m: np.ndarray, z_m: np.ndarray, name: str, source: str,
-    rail_inclination: float | None,
+    rail_inclination: float | None, rail_axis: str = "symmetry",
 ) -> WheelProfile | RailProfile:
     try:
         if kind == "wheel":
@@ -167,8 +200,8 @@ def _make_profile(
             n = require_range("rail_inclination (1:N)", rail_inclination, 5.0, 1000.0,
                               hint="e.g. 40 for 1:40, 20 for 1:20")
             if x_m.size >= 3:
-                x_m, z_m, _shift = uncant_rail_points(x_m, z_m, n)
-                source += f"; rotated back from 1:{n:g} about the top"
+                x_m, z_m, _shift = uncant_rail_points(x_m, z_m, n, rail_axis)
+                source += f"; rotated back from 1:{n:g}, axis by {rail_axis}"
         return RailProfile(x_m, z_m, name=name, source=source)
     except InputError as exc:
         raise InputError(f"{path}: {exc}") from None
@@ -252,7 +285,8 @@ def _key_flag(path: Path, table: dict[str, str], key: str) -> bool:
 
 
 def load_simpack(
-    path: str | Path, kind: str | None = None, *, rail_inclination: float | None = None
+    path: str | Path, kind: str | None = None, *, rail_inclination: float | None = None,
+    rail_axis: str = "symmetry",
 ) -> WheelProfile | RailProfile:
     """Load a SIMPACK ``.prw``/``.prr`` profile (module docstring for keys and conventions).
 
@@ -322,7 +356,7 @@ def load_simpack(
         src += f" ({spl['comment']})"
     if kind == "wheel":
         return _make_profile(p, kind, y, z, p.name, src, rail_inclination)
-    return _make_profile(p, kind, y, -z, p.name, src, rail_inclination)
+    return _make_profile(p, kind, y, -z, p.name, src, rail_inclination, rail_axis)
 
 
 # ----------------------------------------------------------------------------------------------
@@ -361,6 +395,7 @@ def load_two_column(
     y_offset: float = 0.0,
     z_offset: float = 0.0,
     rail_inclination: float | None = None,
+    rail_axis: str = "symmetry",
 ) -> WheelProfile | RailProfile:
     """Load a two-column (y, z) text/CSV profile (module docstring for format and options).
 
@@ -387,7 +422,8 @@ def load_two_column(
     scale = _UNITS[unit]
     src = f"two-column file {p.name} ({unit}" + (", y mirrored" if mirror_y else "") + (
         ", z mirrored" if mirror_z else "") + ")"
-    return _make_profile(p, kind, y * scale, z * scale, p.name, src, rail_inclination)
+    return _make_profile(p, kind, y * scale, z * scale, p.name, src, rail_inclination,
+                         rail_axis)
 
 
 # ----------------------------------------------------------------------------------------------
@@ -403,9 +439,10 @@ def load_profile(spec: str | Path, kind: str, **options) -> WheelProfile | RailP
     * Names (case-insensitive): ``"S1002"`` (wheel; options passed to
       :func:`railwear.profiles.standard.s1002_wheel`), ``"UIC60E1"``, ``"60E1"`` or ``"UIC60"``
       (rail; options to :func:`railwear.profiles.standard.uic60e1_rail`).
-    * Paths: ``.prw``/``.prr`` -> :func:`load_simpack` (option ``rail_inclination``), anything
-      else -> :func:`load_two_column` (options ``unit`` (required), ``mirror_y``, ``mirror_z``,
-      ``y_offset``, ``z_offset``, ``rail_inclination``).
+    * Paths: ``.prw``/``.prr`` -> :func:`load_simpack` (options ``rail_inclination``,
+      ``rail_axis``), anything else -> :func:`load_two_column` (options ``unit`` (required),
+      ``mirror_y``, ``mirror_z``, ``y_offset``, ``z_offset``, ``rail_inclination``,
+      ``rail_axis``).
     """
     require_choice("kind", kind, _KINDS)
     if isinstance(spec, str):
@@ -433,7 +470,7 @@ def load_profile(spec: str | Path, kind: str, **options) -> WheelProfile | RailP
             f"{p}: profile file not found (and not a known profile name: S1002, UIC60E1, 60E1)"
         )
     if p.suffix.lower() in (".prw", ".prr"):
-        unknown = set(options) - {"rail_inclination"}
+        unknown = set(options) - {"rail_inclination", "rail_axis"}
         if unknown:
             raise InputError(f"{p}: options {sorted(unknown)} do not apply to SIMPACK files")
         return load_simpack(p, kind, **options)
