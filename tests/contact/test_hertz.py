@@ -179,6 +179,11 @@ def test_pressure_distribution_integrates_to_fn() -> None:
     assert float(hz.hertz_pressure(0.0, 0.0, a, b, fn)) == pytest.approx(
         3 * fn / (2 * math.pi * a * b), rel=1e-14)
     assert float(hz.hertz_pressure(a * 1.01, 0.0, a, b, fn)) == 0.0
+    # compiled twin, same formula: round-off only
+    for i in range(0, n, 37):
+        for j in range(0, n, 41):
+            assert hz.hertz_kernel_pressure(X[i, j], Y[i, j], a, b, fn) == pytest.approx(
+                p[i, j], rel=1e-14, abs=1e-6)
 
 
 @pytest.mark.parametrize(

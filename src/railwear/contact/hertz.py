@@ -64,6 +64,7 @@ __all__ = [
     "hertz_kernel_shape",
     "hertz_kernel_fn",
     "hertz_kernel_approach",
+    "hertz_kernel_pressure",
 ]
 
 
@@ -405,3 +406,12 @@ def hertz_kernel_approach(
         a_m, b_m = minor, major
     p0 = 3.0 * fn / (2.0 * math.pi * a_m * b_m)
     return a_m, b_m, fn, p0
+
+
+@njit(cache=True)
+def hertz_kernel_pressure(x_m: float, y_m: float, a_m: float, b_m: float, fn_n: float) -> float:
+    """Compiled twin of :func:`hertz_pressure` at one point [Pa] (no input checks; a, b > 0)."""
+    q = 1.0 - (x_m / a_m) ** 2 - (y_m / b_m) ** 2
+    if q <= 0.0:
+        return 0.0
+    return 3.0 * fn_n / (2.0 * math.pi * a_m * b_m) * math.sqrt(q)
