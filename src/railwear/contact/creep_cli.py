@@ -12,7 +12,6 @@ convention (force on the wheel, opposing the slip): ``{"Fx_N", "Fy_N", "Mz_Nm", 
 
 from __future__ import annotations
 
-import argparse
 import json
 import sys
 

@@ -7,6 +7,11 @@ limit reproduces the linear theory for Fx and Fy:
 
     L1 = 8a/(3 C11 G),  L2 = 8a/(3 C22 G),  L3 = pi a sqrt(a/b)/(4 C23 G)    [m/Pa]
 
+blended towards the single weighted flexibility L as the creepage grows (CONTACT's M = 3
+scheme, :func:`railwear.contact.kalker.blended_flexibilities`): with three different
+flexibilities the sliding traction would point along (xi/L1, eta/L2) instead of against the
+slip (xi, eta).
+
 Rigid slip (Kalker's convention, docs/nomenclature.md): w_x = xi - phi y, w_y = eta + phi x.
 Material enters the patch at the **leading edge x = +a(y)**, a(y) = a sqrt(1 - y^2/b^2), and
 leaves at x = -a(y). Marching from the leading edge (p = 0 there) over a rolled step dq, the
@@ -47,7 +52,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from numba import njit
 
-from railwear.contact.kalker import check_patch, flexibilities, weighted_flexibility
+from railwear.contact.kalker import blended_flexibilities, check_patch
 
 #: rows of the ``maps`` work array filled when ``store`` is set
 MAP_X, MAP_PX, MAP_PY, MAP_PN, MAP_SX, MAP_SY, MAP_SLIP = 0, 1, 2, 3, 4, 5, 6
@@ -94,8 +99,7 @@ def _fastsim_maps(
         if store:
             maps[:] = 0.0
         return 0.0, 0.0, 0.0
-    l1, l2, l3 = flexibilities(a, b, g_mod, nu)
-    lw = weighted_flexibility(l1, l2, l3, a, b, xi, eta, phi)
+    l1, l2, l3, lw = blended_flexibilities(a, b, fn, g_mod, nu, mu, xi, eta, phi)
     kp = _pressure_scale(a, b, fn, nx, ny, elliptic)
     dy = 2.0 * b / ny
     fx = 0.0
@@ -171,7 +175,7 @@ def _fastsim_fast(
     independent strips advance together (SIMD). Same arithmetic as :func:`_fastsim_maps`."""
     if fn <= 0.0:
         return 0.0, 0.0, 0.0
-    l1, l2, l3 = flexibilities(a, b, g_mod, nu)
+    l1, l2, l3, _ = blended_flexibilities(a, b, fn, g_mod, nu, mu, xi, eta, phi)
     kp = _pressure_scale(a, b, fn, nx, ny, elliptic)
     dy = 2.0 * b / ny
     inv_nx = 1.0 / nx
@@ -278,11 +282,9 @@ def fastsim_reference(
     xi: float, eta: float, phi: float, nx: int, ny: int, elliptic_bound: bool,
 ) -> tuple[float, float, float]:
     """Readable NumPy reference of :func:`fastsim_forces`: all strips marched at once."""
-    from railwear.contact.kalker import flexibilities as flex
-
     if fn <= 0.0:
         return 0.0, 0.0, 0.0
-    l1, l2, l3 = flex.py_func(a, b, g_mod, nu)
+    l1, l2, l3, _ = blended_flexibilities.py_func(a, b, fn, g_mod, nu, mu, xi, eta, phi)
     dy = 2.0 * b / ny
     y = -b + (np.arange(ny) + 0.5) * dy  # strip centres
     r = np.sqrt(1.0 - (y / b) ** 2)

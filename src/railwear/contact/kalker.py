@@ -283,6 +283,33 @@ def weighted_flexibility(
     return (abs(xi) * l1 + abs(eta) * l2 + c * abs(phi) * l3) / den
 
 
+@njit(cache=True)
+def blended_flexibilities(
+    a: float, b: float, fn: float, g_mod: float, nu: float, mu: float,
+    xi: float, eta: float, phi: float,
+) -> tuple[float, float, float, float]:
+    """FASTSIM flexibilities blended from three (small creepage) to one (large creepage).
+
+    CONTACT's M = 3 scheme (Vollebregt & Voltr 2023; contact-facts.md 4.1): weight
+    w = min(1, f_crp/3), f_crp = sqrt(xi^2 + eta^2)/sqrt(xi_ch^2 + eta_ch^2),
+    xi_ch = mu Fn/(c^2 G C11), eta_ch = mu Fn/(c^2 G C22); L_k <- (1 - w) L_k + w L with L the
+    single weighted flexibility. Small creepage keeps the three flexibilities (linear theory
+    reproduced for combined creepages); large creepage uses one, so that the sliding traction
+    opposes the rigid slip. Returns (L1, L2, L3, L) [m/Pa].
+    """
+    l1, l2, l3 = flexibilities(a, b, g_mod, nu)
+    lw = weighted_flexibility(l1, l2, l3, a, b, xi, eta, phi)
+    c11, c22, _, _ = kalker_coefficients(a / b, nu)
+    c2g = a * b * g_mod
+    xch = mu * fn / (c2g * c11)
+    ech = mu * fn / (c2g * c22)
+    den = math.sqrt(xch * xch + ech * ech)
+    if den <= 0.0:
+        return l1, l2, l3, lw
+    w = min(1.0, math.sqrt(xi * xi + eta * eta) / den / 3.0)
+    return (1.0 - w) * l1 + w * lw, (1.0 - w) * l2 + w * lw, (1.0 - w) * l3 + w * lw, lw
+
+
 # --------------------------------------------------------------------------------------------
 # Input checks shared by the creep models (user-facing entry points, not the kernels)
 # --------------------------------------------------------------------------------------------
@@ -320,7 +347,9 @@ def check_patch(
     for name, n in (("nx", nx), ("ny", ny)):
         if n is None:
             continue
-        if isinstance(n, bool) or int(n) != n:
+        if isinstance(n, bool):
             raise InputError(f"{name}: expected an integer number of grid cells, got {n!r}")
-        require_range(name, n, 1, 1000)
+        nv = require_range(name, n, 1, 1000)
+        if int(nv) != nv:
+            raise InputError(f"{name}: expected an integer number of grid cells, got {n!r}")
     return a, b, fn, g, v, m, x, e, p
