@@ -1,0 +1,94 @@
+"""Kriging surrogate: agreement with SMT, leave-one-out formula, accuracy on Branin."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from scipy.linalg import cho_factor, cho_solve
+
+from railwear.errors import InputError
+from railwear.study.evaluators import branin
+from railwear.study.sampling import full_grid, latin_hypercube, scale
+from railwear.study.surrogate import NUGGET, KrigingModel, rmse_map
+
+LO = np.array([-5.0, 0.0])
+HI = np.array([10.0, 15.0])
+
+
+def _branin_data(levels: int):
+    x = scale(full_grid([levels, levels]), LO, HI)
+    return x, np.array([branin(*p) for p in x])
+
+
+@pytest.fixture(scope="module")
+def branin11():
+    x, y = _branin_data(11)
+    return KrigingModel.fit("f", x, y, LO, HI)
+
+
+def test_numpy_predictor_equals_smt(branin11):
+    """Our beta + r^T gamma equals SMT's predict_values. Tolerance 1e-7 of the data range:
+    both evaluate the same formula; gamma is large on an ill-conditioned R (cond ~1e15), so
+    the sums differ in the last digits by summation order."""
+    xt = np.random.default_rng(5).random((500, 2)) * (HI - LO) + LO
+    d = np.abs(branin11.predict(xt) - branin11.predict_smt(xt))
+    assert np.max(d) <= 1e-7 * np.ptp(branin11.y)
+
+
+def test_branin_held_out_error_small(branin11):
+    """11 x 11 grid of Branin: RMSE on 2000 random points below 0.1 % of the range.
+    (surrogate-facts.md 5.2 measured RMSE 2.6e-4 with 100 LHS points, range ~300; a 121-point
+    grid is a little denser; measured here 3.8e-3 / 307 = 1.2e-5 relative, 0.1 % leaves margin
+    for other SMT versions.)"""
+    xt = np.random.default_rng(123).random((2000, 2)) * (HI - LO) + LO
+    e = branin11.predict(xt) - np.array([branin(*p) for p in xt])
+    assert np.sqrt(np.mean(e**2)) < 1e-3 * np.ptp(branin11.y)
+
+
+def test_loo_closed_form_equals_refitting_without_each_point():
+    """Dubrule's closed form vs. explicitly dropping each point and predicting it (same theta,
+    GLS constant trend re-estimated). A well-conditioned case (cond(R) ~1e7) so that the
+    explicit solves are accurate; tolerance 1e-9 of the data range."""
+    x = latin_hypercube(30, 2, seed=3)
+    y = np.sin(6 * x[:, 0]) * np.cos(4 * x[:, 1]) + x[:, 0]
+    m = KrigingModel.fit("g", x, y, np.zeros(2), np.ones(2))
+    e = m.loo_residuals()
+    xs = m._standardised(m.x_unit)
+    brute = []
+    for i in range(len(y)):
+        k = np.arange(len(y)) != i
+        a = xs[k]
+        R = np.exp(-((a[:, None] - a[None]) ** 2) @ m.theta) + NUGGET * np.eye(len(a))
+        r = np.exp(-((a - xs[i]) ** 2) @ m.theta)
+        c = cho_factor(R)
+        w = cho_solve(c, np.ones(len(a)))
+        beta = (w @ y[k]) / w.sum()
+        brute.append(y[i] - (beta + r @ cho_solve(c, y[k] - beta)))
+    assert np.max(np.abs(e - np.array(brute))) < 1e-9 * np.ptp(y)
+    assert m.loo_rmse() == pytest.approx(np.sqrt(np.mean(np.array(brute) ** 2)), rel=1e-6)
+
+
+def test_mse_vanishes_at_sites_and_grows_away(branin11):
+    """Interpolating Kriging: MSE ~0 at the design sites (nugget-level), positive between them,
+    largest RMSE not at a site (study Fig. 12: errors between points, larger at the edges)."""
+    assert np.max(branin11.mse(scale(full_grid([11, 11]), LO, HI))) < 1e-6
+    mid = np.array([[-5 + 0.75, 0.75]])  # centre of a grid cell
+    assert branin11.mse(mid)[0] > 1e-6
+    axes, z = rmse_map(branin11, 41)
+    assert z.shape == (41, 41) and np.all(z >= 0)
+
+
+def test_constant_response_gets_an_exact_constant_model():
+    x = latin_hypercube(10, 2, seed=1)
+    m = KrigingModel.fit("limit", x, np.full(10, 74.9), np.zeros(2), np.ones(2))
+    assert m.constant == 74.9
+    assert np.all(m.predict(np.array([[0.3, 0.9]])) == 74.9)
+    assert np.all(m.loo_residuals() == 0) and np.all(m.mse(x) == 0)
+
+
+def test_bad_training_sets():
+    x = np.array([[0.1, 0.2], [0.1, 0.2], [0.5, 0.5]])
+    with pytest.raises(InputError, match="surrogate f: repeated design sites"):
+        KrigingModel.fit("f", x, np.array([1.0, 2.0, 3.0]), np.zeros(2), np.ones(2))
+    with pytest.raises(InputError, match="surrogate f: at least 2 finished cases"):
+        KrigingModel.fit("f", x[:1], np.array([1.0]), np.zeros(2), np.ones(2))
