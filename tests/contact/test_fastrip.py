@@ -1,0 +1,141 @@
+"""FaStrip (railwear.contact.fastrip): limits, invariants, reference agreement, maps.
+
+Limits: Kalker's linear theory (contact-facts.md 3.2) and Coulomb saturation; FaStrip's strip
+theory is built so that its small-creepage limit is the linear theory for xi, eta and phi.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from railwear.contact.fastrip import (
+    _fastrip_maps,
+    fastrip_forces,
+    fastrip_forces_many,
+    fastrip_reference,
+    fastrip_solution,
+)
+from railwear.contact.kalker import linear_forces
+from railwear.errors import InputError
+
+G, NU, MU, FN = 8.0e10, 0.28, 0.3, 8.0e4
+SHAPES = [(6e-3, 4e-3), (3e-3, 9e-3), (9e-3, 2e-3), (5e-3, 5e-3)]
+
+
+def test_zero_creepage_zero_force():
+    assert fastrip_forces(6e-3, 4e-3, FN, G, NU, MU, 0.0, 0.0, 0.0, 20, 20) == (0.0, 0.0, 0.0)
+
+
+@pytest.mark.parametrize("a, b", SHAPES)
+def test_small_creepage_reproduces_linear_theory(a, b):
+    """Within 1 % of the linear theory for xi, eta, phi on 20 x 20 (the x-integrals are exact;
+    the y strip sum of a_j ~ sqrt(1 - y^2/b^2) leaves ~ 0.4 %)."""
+    for cr, comp in (((1e-7, 0, 0), 0), ((0, 1e-7, 0), 1), ((0, 0, 1e-5), 1)):
+        got = fastrip_forces(a, b, FN, G, NU, MU, *cr, 20, 20)
+        lin = linear_forces(a, b, G, NU, *cr)
+        assert got[comp] == pytest.approx(lin[comp], rel=1e-2)
+        assert got[1 - comp] == pytest.approx(0.0, abs=1e-9 * abs(lin[comp]))
+
+
+@pytest.mark.parametrize("a, b", SHAPES)
+def test_large_creepage_saturates_at_mu_fn(a, b):
+    """|F| = mu Fn within 0.5 % (the y strip sum of the Hertz pressure is +0.13 % at ny = 20)."""
+    for cr in ((0.5, 0.0, 0.0), (0.0, -0.5, 0.0), (0.3, 0.4, 0.0), (0.05, -0.05, 1.0)):
+        fx, fy, _ = fastrip_forces(a, b, FN, G, NU, MU, *cr, 20, 20)
+        assert np.hypot(fx, fy) == pytest.approx(MU * FN, rel=5e-3)
+
+
+def test_forces_are_odd_in_the_creepages():
+    rng = np.random.default_rng(8)
+    for _ in range(10):
+        cr = rng.uniform(-4e-3, 4e-3, 3) * np.array([1, 1, 500])
+        f1 = np.array(fastrip_forces(6e-3, 4e-3, FN, G, NU, MU, *cr, 20, 20))
+        f2 = np.array(fastrip_forces(6e-3, 4e-3, FN, G, NU, MU, *(-cr), 20, 20))
+        np.testing.assert_allclose(f2, -f1, rtol=1e-12, atol=1e-9)
+
+
+def test_spin_gives_lateral_force_with_linear_theory_sign():
+    for phi in (0.01, 0.5, 3.0, 20.0):
+        fy = fastrip_forces(6e-3, 4e-3, FN, G, NU, MU, 0.0, 0.0, phi, 20, 20)[1]
+        assert fy < 0.0
+
+
+def test_compiled_matches_reference():
+    """Fast kernel (closed-form integrals, strips vectorised) = maps kernel (strip by strip) to
+    1e-10; the NumPy reference (midpoint rule on 4000 sub-points per strip) to 2e-4 (its own
+    quadrature error, largest where the adhesion-zone difference of square roots is steep)."""
+    rng = np.random.default_rng(13)
+    maps = np.zeros((7, 14, 12))
+    for _ in range(12):
+        a, b = rng.uniform(2e-3, 9e-3, 2)
+        fn = rng.uniform(1e4, 1e5)
+        cr = rng.uniform(-5e-3, 5e-3, 3) * np.array([1, 1, 400])
+        f = np.array(fastrip_forces(a, b, fn, G, NU, MU, *cr, 12, 14))
+        m = _fastrip_maps(a, b, fn, G, NU, MU, *cr, 12, 14, True, maps)
+        r = fastrip_reference(a, b, fn, G, NU, MU, *cr, 12, 14)
+        np.testing.assert_allclose(f, m, rtol=1e-10, atol=1e-9)
+        scale = np.hypot(f[0], f[1])
+        assert abs(r[0] - f[0]) < 2e-4 * scale and abs(r[1] - f[1]) < 2e-4 * scale
+
+
+def test_vectorised_entry_matches_scalar_calls():
+    rng = np.random.default_rng(4)
+    n = 40
+    a, b = rng.uniform(2e-3, 9e-3, (2, n))
+    xi, eta = rng.uniform(-5e-3, 5e-3, (2, n))
+    phi = rng.uniform(-2, 2, n)
+    one = np.ones(n)
+    fx, fy, mz = fastrip_forces_many(a, b, FN * one, G * one, NU * one, MU * one, xi, eta, phi,
+                                     20, 20)
+    for k in range(0, n, 7):
+        assert (fx[k], fy[k], mz[k]) == fastrip_forces(a[k], b[k], FN, G, NU, MU, xi[k], eta[k],
+                                                       phi[k], 20, 20)
+
+
+def test_solution_maps():
+    sol = fastrip_solution(6e-3, 4e-3, FN, G, NU, MU, 1e-3, 5e-4, 0.3, nx=20, ny=16)
+    assert np.sum(sol.px * sol.area) == pytest.approx(sol.fx, rel=1e-10)
+    assert np.sum(sol.py * sol.area) == pytest.approx(sol.fy, rel=1e-10)
+    assert np.sum(sol.pn * sol.area) == pytest.approx(FN, rel=5e-3)  # y strip sum of Hertz
+    assert 0.05 < sol.adhesion_fraction < 0.95
+    assert not sol.slip[8, 0] and sol.slip[8, -1]
+    assert np.all(sol.work >= 0.0) and np.any(sol.work > 0.0)
+    assert np.all(sol.work[~sol.slip] == 0.0)
+
+
+def test_grid_convergence_20_to_40():
+    """Total force change 20 x 20 -> 40 x 40 below 2 % (spin-dominated partial slip is the
+    slowest case, ~1.5 %); figures in docs/creep-and-wear.md."""
+    for cr in ((1e-3, 5e-4, 0.3), (4e-3, -3e-3, 0.0), (0.0, 0.0, 2.0)):
+        f20 = np.hypot(*fastrip_forces(6e-3, 4e-3, FN, G, NU, MU, *cr, 20, 20)[:2])
+        f40 = np.hypot(*fastrip_forces(6e-3, 4e-3, FN, G, NU, MU, *cr, 40, 40)[:2])
+        assert abs(f40 - f20) / f40 < 2e-2
+
+
+def test_strip_theory_full_sliding_onset():
+    """Strip theory: the central strip (a_j ~ a) slides fully once d >= a, i.e. for pure xi at
+    |xi*| >= 1 - nu, xi* = G 4(1-nu) C11 xi/(2 mu p0 pi^2): just above that creepage |F| is the
+    full-sliding value, well below it it is not."""
+    from railwear.contact.kalker import kalker_coefficients
+
+    a, b = 6e-3, 4e-3
+    c11 = kalker_coefficients(a / b, NU)[0]
+    p0 = 1.5 * FN / (np.pi * a * b)
+    xi_sat = 2 * MU * p0 * np.pi**2 / (4 * G * c11)
+    f_hi = abs(fastrip_forces(a, b, FN, G, NU, MU, 1.01 * xi_sat, 0, 0, 20, 40)[0])
+    f_full = abs(fastrip_forces(a, b, FN, G, NU, MU, 1.0, 0, 0, 20, 40)[0])
+    f_lo = abs(fastrip_forces(a, b, FN, G, NU, MU, 0.5 * xi_sat, 0, 0, 20, 40)[0])
+    assert f_hi == pytest.approx(f_full, rel=1e-12)
+    assert f_lo < 0.95 * f_full
+
+
+def test_bad_input_messages():
+    with pytest.raises(InputError, match=r"b_m: -0.004 m is outside the allowed range"):
+        fastrip_solution(6e-3, -4e-3, FN, G, NU, MU, 0, 0, 0)
+    with pytest.raises(InputError, match=r"mu: -0.2 is outside the allowed range \(0, inf\]"):
+        fastrip_solution(6e-3, 4e-3, FN, G, NU, -0.2, 0, 0, 0)
+    with pytest.raises(InputError, match=r"ny: 0 is outside the allowed range \[1, 1000\]"):
+        fastrip_solution(6e-3, 4e-3, FN, G, NU, MU, 0, 0, 0, ny=0)
+    with pytest.raises(InputError, match=r"phi_per_m: expected a finite number in 1/m, got nan"):
+        fastrip_solution(6e-3, 4e-3, FN, G, NU, MU, 0, 0, float("nan"))
