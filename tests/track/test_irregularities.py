@@ -106,6 +106,15 @@ def test_cosine_sum_compiled_matches_reference():
                                irr.cosine_sum_reference(x, om, amp, ph), rtol=0, atol=1e-15)
 
 
+def test_uniform_grid_recurrence_matches_direct_sum():
+    om, amp, ph = irr.wave_components("vertical", "high", 2, n_waves=300)
+    x = 0.1 * np.arange(3000)
+    direct = irr.cosine_sum_reference(x, om, amp, ph)
+    fast = irr.cosine_sum_uniform(0.0, 0.1, 3000, om, amp, ph)
+    # rotation recurrence with re-synchronisation every 256 points: 1e-12 of the amplitude sum
+    np.testing.assert_allclose(fast, direct, rtol=0, atol=1e-12 * np.sum(amp))
+
+
 def test_rail_lookup_compiled_matches_reference():
     t = irr.synthesise("low", 4, 50.0, 0.1, n_waves=100)
     tab = t.rail_table()

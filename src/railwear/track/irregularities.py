@@ -220,7 +220,7 @@ def synthesise(level: str, seed: int, length_m: float, dx_m: float = 0.1,
     for c in CHANNELS:
         om, amp, ph = wave_components(c, level, seed, wavelength_min_m, wavelength_max_m,
                                       n_waves)
-        out[c] = cosine_sum(x, om, amp, ph)
+        out[c] = cosine_sum_uniform(0.0, dx, n_pts, om, amp, ph)
     if fade > 0.0:
         w = np.where(x < fade, 0.5 - 0.5 * np.cos(np.pi * np.minimum(x / fade, 1.0)), 1.0)
         for c in CHANNELS:
@@ -253,6 +253,30 @@ def cosine_sum(x, omega, amp, phase):
         for k in range(omega.shape[0]):
             s += amp[k] * math.cos(omega[k] * xi + phase[k])
         out[i] = s
+    return out
+
+
+@njit(cache=True)
+def cosine_sum_uniform(x0, dx, n, omega, amp, phase):
+    """Compiled cosine sum on the uniform grid x_i = x0 + i dx, i < n (same result as
+    :func:`cosine_sum`): each wave is advanced by a complex rotation exp(j omega dx) per step
+    and re-synchronised with an exact cos/sin every 256 points, so the rounding drift stays at
+    a few 1e-16 of the amplitude while the cost is a complex multiply instead of a cosine."""
+    out = np.zeros(n)
+    nw = omega.shape[0]
+    for k in range(nw):
+        cr = math.cos(omega[k] * dx)
+        ci = math.sin(omega[k] * dx)
+        a = amp[k]
+        re = 0.0
+        im = 0.0
+        for i in range(n):
+            if i % 256 == 0:
+                arg = omega[k] * (x0 + i * dx) + phase[k]
+                re = math.cos(arg)
+                im = math.sin(arg)
+            out[i] += a * re
+            re, im = re * cr - im * ci, re * ci + im * cr
     return out
 
 

@@ -27,7 +27,8 @@ named), the attachment point at rest and the static force each carries::
                                               pivot: translations stiff, rotations free,
                                               yaw friction and roll restraint)
     secondary_damper     1 per bogie (2)      carbody - frame, c_sx = c_sy = c_sz (Table 1)
-    wheel_rail           per wheel (8)        wheelset - rail (contact; not here)
+    wheel_rail           per wheel (8)        wheelset - rail (b = -1 left, -2 right rail;
+                                              contact itself not here)
 
 Static loads: each spring set carries half the sprung load of its axlebox,
 (m_c + 2 m_b) g / 16; each side bearer its preload; each centre bowl the rest of half the
