@@ -225,7 +225,7 @@ def _check_many(arrs, nx, ny) -> None:
     if not ok.all():
         k = int(np.flatnonzero(~ok)[0])
         try:
-            check_patch(*(arr[k] for arr in arrs))
+            check_patch(*(float(arr[k]) for arr in arrs))
         except InputError as exc:
             raise InputError(f"patch {k}: {exc}") from None
         values = {nm: float(r[k]) for nm, r in zip(names, arrs, strict=True)}
