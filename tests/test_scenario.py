@@ -104,6 +104,14 @@ def test_transition_too_short_for_the_cant_ramp():
         Scenario(lead_out_m=50.0)
 
 
+def test_straight_gauge_default_and_widening_limit():
+    assert Scenario(gauge_m=1.450).straight_gauge_m == 1.450
+    assert Scenario(straight_gauge_m=1.435).straight_gauge_m == 1.435
+    with pytest.raises(InputError, match=r"straight_gauge_m: 1.435 m differs from gauge_m = 1 m "
+                                         r"by more than 35 mm"):
+        Scenario(gauge_m=1.000, straight_gauge_m=1.435)
+
+
 def test_from_dict_unknown_key_lists_valid_keys():
     with pytest.raises(InputError, match=r"unknown key\(s\) 'radius'; valid keys are radius_m, "):
         Scenario.from_dict({"radius": 375.0})

@@ -49,6 +49,10 @@ G_ACCEL = 9.80665
 MAX_CANT_GRADIENT = 2.5e-3
 #: Maximum rate of change of cant dS/dt [m/s] (70 mm/s) [L] EN 13803 limiting value.
 MAX_CANT_RATE_M_PER_S = 0.070
+#: Largest difference between curve and straight-track gauge [m] accepted as a widening: 35 mm.
+#: Widening values in practice stay at or below ~30 mm (the study, "Design variables", widens
+#: 1.435 m to 1.440-1.460 m) [L]; beyond it the input is more likely a wrong gauge.
+MAX_GAUGE_WIDENING_M = 0.035
 #: Constant of the equilibrium-cant formula S_e[mm] = 11.8 v[km/h]^2 / R[m] (study eq. 9);
 #: 11.8 = 1500 / (3.6^2 * 9.81) (vehicle-facts.md §5.2).
 EQUILIBRIUM_CANT_CONSTANT = 11.8
@@ -106,7 +110,8 @@ class Scenario:
     - ``speed_kmh`` v [km/h], constant.
     - ``superelevation_m`` S [m] on the circular curve (outer rail above inner).
     - ``gauge_m`` G [m] on the circular curve (the widened value); ``straight_gauge_m`` on the
-      straight parts; the widening is ramped over the transitions.
+      straight parts (None: the same as ``gauge_m``, no widening ramp; otherwise within
+      :data:`MAX_GAUGE_WIDENING_M` of ``gauge_m``); the widening is ramped over the transitions.
     - ``rail_inclination`` ``"1:N"`` or ``"vertical"``.
     - ``curve_length_m`` length of the circular curve [m] (study: 1 km simulated).
     - ``transition_length_m`` entry clothoid with linear cant ramp [m] (default 60 m: at S =
@@ -144,7 +149,7 @@ class Scenario:
     vehicle: str = "sgnss_y25"
     friction_coefficient: float = 0.35
     # additions beyond the team contract
-    straight_gauge_m: float = 1.435
+    straight_gauge_m: float | None = None
     exit_transition_m: float = 0.0
     lead_out_m: float = 0.0
     curve_direction: str = "left"
@@ -181,8 +186,17 @@ class Scenario:
             hint="superelevation is in metres: 80 mm is 0.080"))
         put("gauge_m", require_range("gauge_m", self.gauge_m, 1.000, 1.700, "m",
                                      hint="gauge is in metres: 1440 mm is 1.440"))
-        put("straight_gauge_m", require_range("straight_gauge_m", self.straight_gauge_m,
-                                              1.000, 1.700, "m"))
+        if self.straight_gauge_m is None:
+            put("straight_gauge_m", self.gauge_m)
+        else:
+            g0 = require_range("straight_gauge_m", self.straight_gauge_m, 1.000, 1.700, "m")
+            if abs(self.gauge_m - g0) > MAX_GAUGE_WIDENING_M + 1e-12:
+                raise InputError(
+                    f"straight_gauge_m: {g0:g} m differs from gauge_m = {self.gauge_m:g} m by "
+                    f"more than {MAX_GAUGE_WIDENING_M * 1e3:g} mm (a curve widening, not a "
+                    "different track gauge)"
+                )
+            put("straight_gauge_m", g0)
         parse_rail_inclination(self.rail_inclination)
         put("curve_length_m", require_range("curve_length_m", self.curve_length_m, 0.0, 1.0e5,
                                             "m", lo_open=True))

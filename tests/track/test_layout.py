@@ -17,7 +17,7 @@ def _layout(**kw) -> TrackLayout:
 
 
 def test_sections_of_the_study_curve():
-    lay = _layout()
+    lay = _layout(straight_gauge_m=1.435)
     x0, x1, x2, x3, x4, x5 = lay.boundaries_m
     assert (x1, x2, x3) == (50.0, 110.0, 1110.0)
     assert lay.measured_m == (110.0, 1110.0)
@@ -114,7 +114,7 @@ def test_bad_sample_step():
 
 
 def test_rail_shift_from_table_gauge():
-    lay = _layout()  # 1.435 m straight, 1.440 m on the curve
+    lay = _layout(straight_gauge_m=1.435)  # 1.435 m straight, 1.440 m on the curve
     left, right = lay.rail_lateral_shift_m(np.array([0.0, 600.0]), 1.440)
     np.testing.assert_allclose(left, [-0.0025, 0.0], atol=1e-15)
     np.testing.assert_allclose(right, [0.0025, 0.0], atol=1e-15)
