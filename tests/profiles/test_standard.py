@@ -122,7 +122,7 @@ def test_60e1_against_manchester_benchmark_file(reference_dir):
     from railwear.profiles.loaders import load_profile
 
     tab = load_profile(str(reference_dir / "profiles" / "MBench_UIC60_v3.prr"), "rail",
-                       rail_inclination=40)
+                       rail_inclination="1:40")
     on_head = np.abs(tab.u) < 0.0355
     depth = -tab.h[on_head] * 1e3
     ref = uic60e1_depth_mm(tab.u[on_head] * 1e3)

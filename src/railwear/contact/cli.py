@@ -128,6 +128,9 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="yaw angle proportional to y [mrad per mm of y] (default 0)")
     p.add_argument("--gap-tol-mm", type=float, default=0.01,
                    help="report every contact point within this gap of touching [mm]")
+    p.add_argument("--y-reference", choices=("axle", "rail"), default="axle",
+                   help="y is the displacement of the axle centre (default) or at rail level "
+                        "(mean of the taping points, the EN 15302 practice)")
     p.set_defaults(func=run_contact_geometry)
 
     q = sub.add_parser("conicity", help="equivalent conicity vs amplitude (EN 15302)")
@@ -136,6 +139,9 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="amplitudes y-hat 'start:stop:step' [mm] (default 1:7.5:0.1)")
     q.add_argument("--dy-mm", type=float, default=0.05,
                    help="step of the rolling-radius-difference function [mm] (default 0.05)")
+    q.add_argument("--y-reference", choices=("axle", "rail"), default="rail",
+                   help="lateral displacement of Delta r(y) at rail level (default, as the "
+                        "EN 15302 reference functions) or of the axle centre")
     q.set_defaults(func=run_conicity)
 
 
@@ -155,14 +161,16 @@ def _inputs(args: argparse.Namespace, geo: WheelsetOnTrack) -> dict:
 
 
 def contact_geometry_rows(geo: WheelsetOnTrack, y_mm: np.ndarray, yaw_mrad_per_mm: float = 0.0,
-                          gap_tol_mm: float = 0.01) -> list[dict]:
+                          gap_tol_mm: float = 0.01, y_reference: str = "axle") -> list[dict]:
     """Rigid contact rows (the CLI's JSON ``rows``) for lateral displacements ``y_mm``."""
     rows = []
     for y in y_mm:
         yaw = yaw_mrad_per_mm * y * 1e-3
-        rc = geo.rigid_contact(float(y) * 1e-3, yaw, gap_tol_m=gap_tol_mm * 1e-3)
+        rc = geo.rigid_contact(float(y) * 1e-3, yaw, gap_tol_m=gap_tol_mm * 1e-3,
+                               y_reference=y_reference)
         rows.append({
-            "y_mm": float(y), "yaw_rad": yaw, "roll_rad": rc.roll_rad, "z_mm": rc.z_m * 1e3,
+            "y_mm": float(y), "y_axle_mm": rc.y_axle_m * 1e3, "yaw_rad": yaw,
+            "roll_rad": rc.roll_rad, "z_mm": rc.z_m * 1e3,
             "delta_r_mm": rc.delta_r_m * 1e3,
             "left": rc.contact_dicts(0), "right": rc.contact_dicts(1),
         })
@@ -181,8 +189,10 @@ def run_contact_geometry(args: argparse.Namespace) -> int:
             f"--y-mm: |y| up to {np.abs(y_mm).max():g} mm; this wheelset has {play:.1f} mm of "
             f"flangeway play, so |y| must stay below {limit:.1f} mm (half the play + 8 mm)"
         )
-    rows = contact_geometry_rows(geo, y_mm, args.yaw_mrad_per_mm, args.gap_tol_mm)
-    out = {"inputs": _inputs(args, geo) | {"yaw_mrad_per_mm": args.yaw_mrad_per_mm},
+    rows = contact_geometry_rows(geo, y_mm, args.yaw_mrad_per_mm, args.gap_tol_mm,
+                                 args.y_reference)
+    out = {"inputs": _inputs(args, geo) | {"yaw_mrad_per_mm": args.yaw_mrad_per_mm,
+                                           "y_reference": args.y_reference},
            "rows": rows}
     if args.plot:
         from railwear.contact.plots import plot_contact_geometry
@@ -207,15 +217,16 @@ def run_contact_geometry(args: argparse.Namespace) -> int:
     return 0
 
 
-def delta_r_function(geo: WheelsetOnTrack, y_max_m: float, dy_m: float = 5e-5
-                     ) -> tuple[np.ndarray, np.ndarray]:
+def delta_r_function(geo: WheelsetOnTrack, y_max_m: float, dy_m: float = 5e-5,
+                     y_reference: str = "rail") -> tuple[np.ndarray, np.ndarray]:
     """Rolling radius difference Delta r(y) [m] on y in [-y_max, y_max] (step dy) [m], from the
-    rigid contact; the range stops (symmetrically per side) where no rigid contact exists."""
+    rigid contact (y at rail level by default, as the EN 15302 reference functions); the range
+    stops where no rigid contact exists."""
     ys = np.arange(-round(y_max_m / dy_m), round(y_max_m / dy_m) + 1) * dy_m
     dr = np.full(ys.shape, np.nan)
     for i, y in enumerate(ys):
         try:
-            dr[i] = geo.rigid_contact(float(y)).delta_r_m
+            dr[i] = geo.rigid_contact(float(y), y_reference=y_reference).delta_r_m
         except InputError:
             continue
     ok = np.isfinite(dr)
@@ -240,15 +251,17 @@ def run_conicity(args: argparse.Namespace) -> int:
     require_range("--amplitude-mm (each amplitude)", float(amps.min()), 0.05, 20.0, "mm")
     require_range("--amplitude-mm (each amplitude)", float(amps.max()), 0.05, 20.0, "mm")
     dy = require_range("--dy-mm", args.dy_mm, 0.005, 0.5, "mm") * 1e-3
-    ys, dr = delta_r_function(geo, float(amps.max()) * 1e-3 + 1e-3, dy)
+    ys, dr = delta_r_function(geo, float(amps.max()) * 1e-3 + 1e-3, dy, args.y_reference)
     y_lim = min(-ys[0], ys[-1]) * 1e3
     usable = amps <= y_lim - 0.2
     tan_ge = np.full(amps.shape, np.nan)
     if usable.any():
         e0 = 0.5 * (geo.sides[0].y_tape + geo.sides[1].y_tape)
         tan_ge[usable] = equivalent_conicity(ys, dr, amps[usable] * 1e-3,
-                                             r0_m=geo.wheel_radius_left_m, e0_m=e0)
-    out = {"inputs": _inputs(args, geo), "amplitude_mm": amps.tolist(),
+                                             r0_m=geo.wheel_radius_left_m, e0_m=e0,
+                                             outside="nan")
+    out = {"inputs": _inputs(args, geo) | {"y_reference": args.y_reference},
+           "amplitude_mm": amps.tolist(),
            "tan_gamma_e": [None if not math.isfinite(v) else float(v) for v in tan_ge],
            "delta_r_domain_mm": [float(ys[0] * 1e3), float(ys[-1] * 1e3)]}
     if args.plot:

@@ -146,7 +146,8 @@ class PlacedRail:
 
     @staticmethod
     def place(rail: RailProfile, inclination_rad: float, gauge_m: float, *,
-              step_m: float = 1e-5, max_slope: float = 12.0) -> PlacedRail:
+              gauge_depth_m: float = GAUGE_DEPTH_M, step_m: float = 1e-5,
+              max_slope: float = 12.0) -> PlacedRail:
         """Incline ``rail`` by ``inclination_rad`` toward the track centre and place it.
 
         The resampled surface stops where the slope in the track frame exceeds ``max_slope``
@@ -168,15 +169,15 @@ class PlacedRail:
         z_top = zz[itop]
         zz = zz - z_top
         # gauge point: first crossing of Z = -14 mm walking from the top to the gauge side
-        below = np.flatnonzero(zz[:itop] <= -GAUGE_DEPTH_M)
+        below = np.flatnonzero(zz[:itop] <= -gauge_depth_m)
         if below.size == 0:
             raise InputError(
                 f"rail profile {rail.name!r}: its gauge side does not reach "
-                f"{GAUGE_DEPTH_M * 1e3:g} mm below the top, so the track gauge cannot be placed; "
+                f"{gauge_depth_m * 1e3:g} mm below the top, so the track gauge cannot be placed; "
                 "give the profile down to at least 15 mm depth"
             )
         j = int(below[-1])
-        t = (-GAUGE_DEPTH_M - zz[j]) / (zz[j + 1] - zz[j])
+        t = (-gauge_depth_m - zz[j]) / (zz[j + 1] - zz[j])
         y_gauge_raw = yy[j] + t * (yy[j + 1] - yy[j])
         shift = 0.5 * gauge_m - y_gauge_raw
         yy = yy + shift
@@ -471,6 +472,7 @@ class WheelsetOnTrack:
     wheel_radius_left_m: float = 0.460
     wheel_radius_right_m: float | None = None
     flange_back_s_m: float = -0.070
+    gauge_depth_m: float = GAUGE_DEPTH_M
     wheel_step_m: float = 1e-4
     sides: tuple = field(init=False, repr=False)
 
@@ -491,6 +493,7 @@ class WheelsetOnTrack:
         if self.rail_right is None:
             object.__setattr__(self, "rail_right", self.rail_left)
         require_range("flange_back_s_m", self.flange_back_s_m, -0.100, -0.040, "m")
+        require_range("gauge_depth_m", self.gauge_depth_m, 0.005, 0.020, "m")
         y_tape = 0.5 * self.flange_back_distance_m - self.flange_back_s_m
         sides = []
         for name, wheel, rail, r0 in (
@@ -498,7 +501,8 @@ class WheelsetOnTrack:
             ("right", self.wheel_right, self.rail_right, self.wheel_radius_right_m),
         ):
             sw = SampledWheel.from_profile(wheel, self.wheel_step_m)
-            pr = PlacedRail.place(rail, self.rail_inclination_rad, self.gauge_m)
+            pr = PlacedRail.place(rail, self.rail_inclination_rad, self.gauge_m,
+                                  gauge_depth_m=self.gauge_depth_m)
             sides.append(_Side(name, sw, pr, float(r0), y_tape))
         object.__setattr__(self, "sides", tuple(sides))
         # the wheelset must fit between the rails and must not drop in
@@ -528,7 +532,7 @@ class WheelsetOnTrack:
             w = side.wheel
             # flange face point at f = f(0) + (14 mm - rail-top to tread offset ~ 0): the point
             # on the flange face (s below the flange tip) 14 mm above the taping line radius
-            target = GAUGE_DEPTH_M
+            target = self.gauge_depth_m
             tip = int(np.argmax(np.where(w.s < 0, w.f, -np.inf)))
             fs = w.f[tip:]
             k = np.flatnonzero(fs <= target)
@@ -561,19 +565,44 @@ class WheelsetOnTrack:
         c = self.candidates(side, y_m, 0.0, roll_rad, yaw_rad, max_candidates=1)
         return float(c[0, F_GAP]) if c.size else math.inf
 
-    def rigid_contact(self, y_m: float, yaw_rad: float = 0.0, *, gap_tol_m: float = 1e-5
-                      ) -> RigidContact:
-        """Rigid contact at lateral displacement ``y_m``: the roll angle and height for which
-        both wheels touch (lowest gap zero on each wheel), and every contact point within
-        ``gap_tol_m`` of touching on each wheel (two-point contact shows as two points).
+    def centre_from_rail_level(self, y_m: float, roll_rad: float) -> float:
+        """Lateral position of the axle centre [m] for a wheelset displaced by ``y_m`` at rail
+        level and rolled by ``roll_rad``: y_c = y - r_mean sin(phi).
+
+        The displacement at rail level is the mean lateral displacement of the two taping
+        points (the points of the wheels that touch the rails when centred): how the wheel and
+        rail profiles move relative to each other. It differs from the displacement of the axle
+        centre by r0 sin(phi) (0.1 mm at 0.2 mrad of roll). The EN 15302 Annex E reference
+        rolling-radius-difference functions follow this definition: the whole-chain test
+        reproduces that of case E1 to 0.06 mm rms with it, against 0.35 mm with the
+        axle-centre definition (inferred from the data; the standard's text is not at hand).
+        """
+        r_mean = 0.5 * (self.wheel_radius_left_m + self.wheel_radius_right_m)
+        return y_m - r_mean * math.sin(roll_rad)
+
+    def rigid_contact(self, y_m: float, yaw_rad: float = 0.0, *, gap_tol_m: float = 1e-5,
+                      y_reference: str = "axle") -> RigidContact:
+        """Rigid contact at lateral displacement ``y_m`` of the axle centre (``y_reference =
+        "axle"``, the usual definition of the wheelset's lateral displacement) or at rail level
+        (``"rail"``, see :meth:`centre_from_rail_level`; the EN 15302 practice): the roll angle
+        and height for which both wheels touch
+        (lowest gap zero on each wheel), and every contact point within ``gap_tol_m`` of touching
+        on each wheel (two-point contact shows as two points).
 
         The roll solves g_L(phi) = g_R(phi) (Brent's method; g_L rises and g_R falls with phi),
         then z = -g_L(phi).
         """
         from scipy.optimize import brentq
 
+        if y_reference not in ("axle", "rail"):
+            raise InputError(f"y_reference: {y_reference!r} is not one of 'axle', 'rail'")
+
+        def centre(phi: float) -> float:
+            return y_m if y_reference == "axle" else self.centre_from_rail_level(y_m, phi)
+
         def f(phi: float) -> float:
-            return self.min_gap(0, y_m, phi, yaw_rad) - self.min_gap(1, y_m, phi, yaw_rad)
+            yc = centre(phi)
+            return self.min_gap(0, yc, phi, yaw_rad) - self.min_gap(1, yc, phi, yaw_rad)
 
         lo, hi = -0.05, 0.05
         flo, fhi = f(lo), f(hi)
@@ -583,10 +612,11 @@ class WheelsetOnTrack:
                 "rail head or the flange climbs it); reduce the lateral displacement"
             )
         phi = brentq(f, lo, hi, xtol=1e-10, rtol=1e-12)
-        z = -self.min_gap(0, y_m, phi, yaw_rad)
-        left = self.candidates(0, y_m, z, phi, yaw_rad, window_m=gap_tol_m)
-        right = self.candidates(1, y_m, z, phi, yaw_rad, window_m=gap_tol_m)
-        return RigidContact(y_m, yaw_rad, phi, z, left, right, self)
+        yc = centre(phi)
+        z = -self.min_gap(0, yc, phi, yaw_rad)
+        left = self.candidates(0, yc, z, phi, yaw_rad, window_m=gap_tol_m)
+        right = self.candidates(1, yc, z, phi, yaw_rad, window_m=gap_tol_m)
+        return RigidContact(y_m, yaw_rad, phi, z, left, right, self, y_reference, yc)
 
 
 @dataclass(frozen=True, eq=False)
@@ -609,6 +639,8 @@ class RigidContact:
     left: np.ndarray
     right: np.ndarray
     geometry: WheelsetOnTrack
+    y_reference: str = "axle"
+    y_axle_m: float = 0.0
 
     @property
     def delta_r_m(self) -> float:

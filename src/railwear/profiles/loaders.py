@@ -189,7 +189,7 @@ def uncant_rail_points(
 
 def _make_profile(
     path: Path, kind: str, x_m: np.ndarray, z_m: np.ndarray, name: str, source: str,
-    rail_inclination: float | None, rail_axis: str = "symmetry",
+    rail_inclination: float | str | None, rail_axis: str = "symmetry",
 ) -> WheelProfile | RailProfile:
     try:
         if kind == "wheel":
@@ -197,6 +197,13 @@ def _make_profile(
                 raise InputError("rail_inclination applies to rail profiles only")
             return WheelProfile(x_m, z_m, name=name, source=source)
         if rail_inclination is not None:
+            if isinstance(rail_inclination, str):  # "1:40" as well as 40
+                from railwear.contact.geometry import parse_rail_inclination
+
+                angle = parse_rail_inclination(rail_inclination)
+                if angle == 0.0:
+                    raise InputError("rail_inclination: the file is upright; omit the option")
+                rail_inclination = 1.0 / math.tan(angle)
             n = require_range("rail_inclination (1:N)", rail_inclination, 5.0, 1000.0,
                               hint="e.g. 40 for 1:40, 20 for 1:20")
             if x_m.size >= 3:
