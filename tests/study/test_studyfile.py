@@ -26,6 +26,11 @@ levels = 3
 min = 1.440
 max = 1.460
 levels = 3
+[optimisation]
+line_points = 5
+swarms = 2
+n_gen = 30
+bruteforce_points_2d = 201
 """
 
 

@@ -35,12 +35,12 @@ speed_kmh = 51.0
 [variables.superelevation_m]
 min = 0.040
 max = 0.120
-levels = 11
+levels = 15
 
 [variables.gauge_m]
 min = 1.440
 max = 1.460
-levels = 11
+levels = 15
 
 [factors]
 rail_inclination = ["1:40", "1:20"]
@@ -95,8 +95,8 @@ name = "near optimum"
 case = { superelevation_m = 0.0834, gauge_m = 1.4430, rail_inclination = "1:40" }
 
 [quick]
-variables.superelevation_m.levels = 9
-variables.gauge_m.levels = 9
+variables.superelevation_m.levels = 11
+variables.gauge_m.levels = 11
 optimisation.line_points = 11
 """
 
@@ -118,12 +118,12 @@ axle_load_kN = 194.7
 [variables.superelevation_m]
 min = 0.040
 max = 0.120
-levels = 11
+levels = 15
 
 [variables.gauge_m]
 min = 1.440
 max = 1.460
-levels = 11
+levels = 15
 
 [responses]
 names = ["wear_number_N", "max_Y_over_Q", "max_sum_Y_2m_kN", "sum_Y_limit_kN"]
@@ -155,8 +155,8 @@ case = { superelevation_m = 0.054, gauge_m = 1.458 }
 case = { superelevation_m = 0.103, gauge_m = 1.444 }
 
 [quick]
-variables.superelevation_m.levels = 9
-variables.gauge_m.levels = 9
+variables.superelevation_m.levels = 11
+variables.gauge_m.levels = 11
 optimisation.line_points = 11
 """
 
