@@ -14,7 +14,7 @@ import time
 import numpy as np
 from numba import njit
 
-from railwear.contact.geometry import N_FIELDS, WheelsetOnTrack, parse_rail_inclination
+from railwear.contact.geometry import WheelsetOnTrack, parse_rail_inclination
 from railwear.contact.tables import build_contact_table, build_wheelset_tables, table_lookup
 from railwear.profiles.standard import s1002_wheel, uic60e1_rail
 
@@ -60,7 +60,7 @@ def main() -> None:
     n = 200_000 if not args.quick else 50_000
     ys = rng.uniform(-0.012, 0.012, n)
     rolls = rng.uniform(-0.008, 0.008, n)
-    out = np.empty((table.data.shape[2], N_FIELDS))
+    out = np.empty((table.data.shape[2], table.data.shape[3]))
     args_l = (table.data, table.count, table.y0, table.dy, table.roll0, table.droll)
     _lookup_loop(*args_l, ys[:10], rolls[:10], out)
     t_look = best(lambda: _lookup_loop(*args_l, ys, rolls, out)) / n

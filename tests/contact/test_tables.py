@@ -95,3 +95,24 @@ def test_lookup_outside_table_reports(setup):
     assert n == -1
     with pytest.raises(ValueError, match="outside the table"):
         table.lookup(0.5, 0.0)
+
+
+def test_tabulated_hertz_constants(setup):
+    """The Hertz constants stored with each candidate reproduce the Hertz solution of its
+    curvatures (railwear.contact.hertz reference): Fn = K_H delta^1.5, a = a1 sqrt(delta)."""
+    from railwear.contact.geometry import F_KRY, F_KWX, F_KWY
+    from railwear.contact.hertz import contact_modulus, hertz_from_approach
+    from railwear.contact.tables import T_A1, T_B1, T_BCLAMP, T_KH
+
+    _, (table, _) = setup
+    c = table.lookup(0.003, 0.0)[0]
+    assert c[T_BCLAMP] == 0.0
+    a_curv, b_curv = 0.5 * c[F_KWX], 0.5 * (c[F_KWY] + c[F_KRY])
+    delta = 8e-5
+    ref = hertz_from_approach(a_curv, b_curv, delta, contact_modulus(2.1e11, 0.28))
+    assert c[T_KH] * delta**1.5 == pytest.approx(ref.fn_n, rel=1e-6)
+    assert c[T_A1] * math.sqrt(delta) == pytest.approx(ref.a_m, rel=1e-6)
+    assert c[T_B1] * math.sqrt(delta) == pytest.approx(ref.b_m, rel=1e-6)
+    # a wheel load of the Sgnss wagon (~55 kN) gives a tread approach of 50-150 um
+    d55 = (55e3 / c[T_KH]) ** (2 / 3)
+    assert 3e-5 < d55 < 1.5e-4

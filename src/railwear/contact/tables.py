@@ -44,11 +44,26 @@ import numpy as np
 from numba import njit
 
 from railwear.contact.geometry import (
+    F_KRY,
+    F_KWX,
+    F_KWY,
     N_FIELDS,
     WheelsetOnTrack,
     contact_candidates,
 )
+from railwear.contact.hertz import hertz_kernel_approach
 from railwear.errors import require_range
+
+# Hertz constants tabulated with each candidate (columns after the geometry fields F_*):
+T_KH = N_FIELDS  # Hertz stiffness K_H [N/m^1.5]: Fn = K_H delta_n^1.5
+T_A1 = N_FIELDS + 1  # semi-axis along x per sqrt(approach): a = T_A1 sqrt(delta_n)
+T_B1 = N_FIELDS + 2  # semi-axis along y per sqrt(approach): b = T_B1 sqrt(delta_n)
+T_BCLAMP = N_FIELDS + 3  # 1.0 where B was raised to B_MIN_RATIO * A
+NT_FIELDS = N_FIELDS + 4
+#: Smallest lateral relative curvature used for Hertz, as a fraction of A: conformal or
+#: concave-over-convex contacts (B <= 0) have no Hertz solution; they are treated as the very
+#: elongated ellipse of B = 0.05 A (a/b ~ 1/9), and flagged.
+B_MIN_RATIO = 0.05
 
 
 @njit(cache=True)
@@ -66,9 +81,9 @@ def taping_point(y_c, z_c, phi, y_tape, r0):
 
 @njit(cache=True)
 def _build(s, f, f1, f2, r0, y_tape, ry0, rdy, rz, rz1, rz2, ys, rolls, prominence, window,
-           data, count):
+           e_star, data, count):
     buf = np.empty((4, s.size))
-    tmp = np.empty((data.shape[2], data.shape[3]))
+    tmp = np.empty((data.shape[2], N_FIELDS))
     for j in range(rolls.size):
         phi = rolls[j]
         for i in range(ys.size):
@@ -79,8 +94,19 @@ def _build(s, f, f1, f2, r0, y_tape, ry0, rdy, rz, rz1, rz2, ys, rolls, prominen
                                    y_c, z_c, phi, 0.0, prominence, window, tmp, buf)
             count[j, i] = n
             for k in range(n):
-                for q in range(tmp.shape[1]):
+                for q in range(N_FIELDS):
                     data[j, i, k, q] = tmp[k, q]
+                aa = 0.5 * tmp[k, F_KWX]
+                bb = 0.5 * (tmp[k, F_KWY] + tmp[k, F_KRY])
+                clamp = 0.0
+                if bb < B_MIN_RATIO * aa:
+                    bb = B_MIN_RATIO * aa
+                    clamp = 1.0
+                a1, b1, kh, _p0 = hertz_kernel_approach(aa, bb, 1.0, e_star)
+                data[j, i, k, T_KH] = kh
+                data[j, i, k, T_A1] = a1
+                data[j, i, k, T_B1] = b1
+                data[j, i, k, T_BCLAMP] = clamp
 
 
 @njit(cache=True)
@@ -100,7 +126,7 @@ def _match(data, count, j, i, s_ref):
 @njit(cache=True)
 def table_lookup(data, count, y0, dy, roll0, droll, y, roll, out):
     """Contact candidates at (y, roll) from a contact table; returns their count, -1 if (y, roll)
-    lies outside the table. ``out`` is (NC, N_FIELDS). Compiled.
+    lies outside the table. ``out`` is (NC, NT_FIELDS). Compiled.
 
     The candidates are those of the nearest node; each is matched by wheel position (within
     2 mm) with the candidates of the four surrounding nodes and interpolated bilinearly. A corner
@@ -168,7 +194,8 @@ class ContactTable:
     """The contact table of one wheel/rail pair (see the module docstring).
 
     ``data[j, i, k, :]`` holds candidate k at roll ``roll0 + j droll`` and lateral displacement
-    ``y0 + i dy``; ``count[j, i]`` the number of candidates there.
+    ``y0 + i dy``: the geometry fields ``F_*`` then the Hertz constants ``T_*`` (for steel on
+    steel, E and nu of the build); ``count[j, i]`` the number of candidates there.
     """
 
     y0: float
@@ -191,10 +218,10 @@ class ContactTable:
         return self.roll0, self.roll0 + self.droll * (self.count.shape[0] - 1)
 
     def lookup(self, y_m: float, roll_rad: float) -> np.ndarray:
-        """Candidates (n, N_FIELDS) at the side-local taping-point displacement ``y_m`` and roll
+        """Candidates (n, NT_FIELDS) at the side-local taping-point displacement ``y_m`` and roll
         (Python entry;
         inside compiled code call :func:`table_lookup` on ``data``/``count`` directly)."""
-        out = np.empty((self.data.shape[2], N_FIELDS))
+        out = np.empty((self.data.shape[2], NT_FIELDS))
         n = table_lookup(self.data, self.count, self.y0, self.dy, self.roll0, self.droll,
                          float(y_m), float(roll_rad), out)
         if n < 0:
@@ -210,7 +237,8 @@ def build_contact_table(geometry: WheelsetOnTrack, side: int, *,
                         y_max_m: float | None = None, dy_m: float = 5e-5,
                         roll_max_rad: float = 0.010, droll_rad: float = 0.001,
                         n_candidates: int = 4, window_m: float = 1e-3,
-                        prominence_m: float = 5e-6) -> ContactTable:
+                        prominence_m: float = 5e-6, youngs_modulus_pa: float = 2.1e11,
+                        poisson_ratio: float = 0.28) -> ContactTable:
     """Tabulate the contact candidates of wheel ``side`` (0 left, 1 right) of ``geometry``.
 
     The lateral range of the taping point is +-``y_max_m``, step ``dy_m``; by default the larger
@@ -230,11 +258,14 @@ def build_contact_table(geometry: WheelsetOnTrack, side: int, *,
     nr = max(int(round(2 * roll_max_rad / droll_rad)) + 1, 2)
     rolls = -roll_max_rad + droll_rad * np.arange(nr) if roll_max_rad > 0 else np.array(
         [-droll_rad / 2, droll_rad / 2])
-    data = np.full((nr, ny, n_candidates, N_FIELDS), np.nan)
+    require_range("youngs_modulus_pa", youngs_modulus_pa, 1e9, 1e12, "Pa")
+    require_range("poisson_ratio", poisson_ratio, 0.0, 0.5, hi_open=True)
+    e_star = youngs_modulus_pa / (2.0 * (1.0 - poisson_ratio**2))  # identical steels
+    data = np.full((nr, ny, n_candidates, NT_FIELDS), np.nan)
     count = np.zeros((nr, ny), np.int64)
     _build(sd.wheel.s, sd.wheel.f, sd.wheel.f1, sd.wheel.f2, sd.r0, sd.y_tape,
            sd.rail.y0, sd.rail.dy, sd.rail.z, sd.rail.z1, sd.rail.z2, ys, rolls,
-           prominence_m, window_m, data, count)
+           prominence_m, window_m, e_star, data, count)
     return ContactTable(float(ys[0]), dy_m, float(rolls[0]), float(rolls[1] - rolls[0]), data,
                         count, side, sd.r0, geometry.gauge_m, geometry.rail_inclination_rad)
 
