@@ -16,6 +16,7 @@ from railwear.contact.fastrip import (
     fastrip_reference,
     fastrip_solution,
 )
+from railwear.contact.fastsim import N_MAPS
 from railwear.contact.kalker import linear_forces
 from railwear.errors import InputError
 
@@ -66,7 +67,7 @@ def test_compiled_matches_reference():
     1e-10; the NumPy reference (midpoint rule on 4000 sub-points per strip) to 2e-4 (its own
     quadrature error, largest where the adhesion-zone difference of square roots is steep)."""
     rng = np.random.default_rng(13)
-    maps = np.zeros((7, 14, 12))
+    maps = np.zeros((N_MAPS, 14, 12))
     for _ in range(12):
         a, b = rng.uniform(2e-3, 9e-3, 2)
         fn = rng.uniform(1e4, 1e5)
@@ -101,7 +102,18 @@ def test_solution_maps():
     assert 0.05 < sol.adhesion_fraction < 0.95
     assert not sol.slip[8, 0] and sol.slip[8, -1]
     assert np.all(sol.work >= 0.0) and np.any(sol.work > 0.0)
-    assert np.all(sol.work[~sol.slip] == 0.0)
+    assert np.all(sol.work[:, :-1][~sol.slip[:, :-1]] == 0.0)  # exit step in the last cell
+
+
+def test_local_work_sums_to_creep_force_dissipation():
+    """Sum of the local work = -(Fx xi + Fy eta + Mz phi): rel 1e-10 without spin (exact
+    identity of the per-strip normalisation); with spin 1 % (the maps' cell-centre moment
+    differs slightly from the kernel's exact Mz integral)."""
+    for cr, tol in (((1e-4, 0, 0), 1e-10), ((2e-3, 1e-3, 0.0), 1e-10), ((0.06, 0.08, 0.0), 1e-10),
+                    ((1e-3, 5e-4, 0.3), 1e-2), ((0, 0, 2.0), 1e-2), ((-3e-3, 2e-3, -1.5), 1e-2)):
+        sol = fastrip_solution(6e-3, 4e-3, FN, G, NU, MU, *cr)
+        diss = -(sol.fx * cr[0] + sol.fy * cr[1] + sol.mz * cr[2])
+        assert np.sum(sol.work * sol.area) == pytest.approx(diss, rel=tol)
 
 
 def test_grid_convergence_20_to_40():

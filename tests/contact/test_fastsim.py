@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 from railwear.contact.fastsim import (
+    N_MAPS,
     _fastsim_maps,
     fastsim_forces,
     fastsim_forces_many,
@@ -88,7 +89,7 @@ def test_compiled_matches_numpy_reference():
     """Strip-vectorised kernel, strip-by-strip maps kernel and NumPy reference agree to 1e-10
     (same discretisation, different loop order/arithmetic)."""
     rng = np.random.default_rng(11)
-    maps = np.zeros((7, 15, 12))
+    maps = np.zeros((N_MAPS, 15, 12))
     for _ in range(25):
         a, b = rng.uniform(2e-3, 9e-3, 2)
         fn = rng.uniform(1e4, 1e5)
@@ -125,18 +126,23 @@ def test_solution_maps():
     mid = sol.slip[8]
     assert not mid[0] and mid[-1]  # leading edge (first element) adheres, trailing slips
     assert np.all(sol.work >= 0.0) and np.any(sol.work > 0.0)
-    assert np.all(sol.work[~sol.slip] == 0.0)
+    # zero work in adhesion, except the trailing-edge exit step credited to the last element
+    assert np.all(sol.work[:, :-1][~sol.slip[:, :-1]] == 0.0)
     assert np.all(np.hypot(sol.px, sol.py) <= MU * sol.pn * (1 + 1e-12))
     assert np.sum(sol.pn * sol.area) == pytest.approx(FN, rel=1e-12)
 
 
-def test_full_sliding_local_work_equals_tgamma():
-    """In full sliding the local slip is the rigid slip and sum(work dA) -> mu Fn |w| = T-gamma
-    (within 2 %: the elastic term L dp/dq is small but not zero on a 20 x 20 grid)."""
-    sol = fastsim_solution(6e-3, 4e-3, FN, G, NU, MU, 0.06, 0.08, 0.0, elliptic_bound=True)
-    assert sol.adhesion_fraction == 0.0
-    tg = abs(sol.fx * 0.06) + abs(sol.fy * 0.08)
-    assert np.sum(sol.work * sol.area) == pytest.approx(tg, rel=2e-2)
+@pytest.mark.parametrize("elliptic", [False, True])
+def test_local_work_sums_to_creep_force_dissipation(elliptic):
+    """Energy balance of steady rolling: the local frictional work of the patch sums to
+    -(Fx xi + Fy eta + Mz phi) (= T-gamma without spin), from adhesion to full sliding
+    (rel 1e-10: exact discrete identity of the per-strip normalisation, which moves the raw
+    step-model work by less than 3 % for FASTSIM)."""
+    for cr in ((1e-4, 0, 0), (2e-3, 1e-3, 0.0), (1e-3, 5e-4, 0.3), (0, 0, 2.0),
+               (0.06, 0.08, 0.0), (-3e-3, 2e-3, -1.5)):
+        sol = fastsim_solution(6e-3, 4e-3, FN, G, NU, MU, *cr, elliptic_bound=elliptic)
+        diss = -(sol.fx * cr[0] + sol.fy * cr[1] + sol.mz * cr[2])
+        assert np.sum(sol.work * sol.area) == pytest.approx(diss, rel=1e-10)
 
 
 @pytest.mark.parametrize("elliptic", [False, True])

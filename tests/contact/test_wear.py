@@ -135,7 +135,8 @@ def test_mass_conservation(method, wear_function):
 
 def test_patch_mass_equals_local_usfd_sum():
     """Mass of one sliding FASTSIM patch in the mild regime: 5.3 ug/(m mm^2) per N/mm^2, so
-    mass [ug] = 5.3 * sum(work dA) [N] * ds [m] (rel 1e-12), and sum(work dA) ~ T-gamma."""
+    mass [ug] = 5.3 * sum(work dA) [N] * ds [m] (rel 1e-12), and sum(work dA) = T-gamma
+    (no spin: energy balance of the local work, rel 1e-10)."""
     a, b, xi, ds = 6e-3, 4e-3, 0.02, 3.0
     sol = fastsim_solution(a, b, FN, G, NU, MU, xi, 0.0, 0.0, elliptic_bound=True)
     assert np.max(sol.work) * 1e-6 < 10.4  # every element in the mild regime
@@ -143,7 +144,7 @@ def test_patch_mass_equals_local_usfd_sum():
                           method="fastsim-elliptic", **KW)
     d_n = float(np.sum(sol.work * sol.area))
     assert w.total_mass_kg == pytest.approx(5.3e-9 * d_n * ds, rel=1e-12)
-    assert d_n == pytest.approx(tgamma(sol.fx, sol.fy, xi, 0.0), rel=0.05)
+    assert d_n == pytest.approx(tgamma(sol.fx, sol.fy, xi, 0.0), rel=1e-10)
 
 
 def test_compiled_matches_reference():

@@ -27,8 +27,10 @@ Discretisation (railwear's choice): ``ny`` strips of width 2b/ny, ``nx`` equal c
 (closed forms for the adhesion area; slip cells integrate mu p_n exactly over the cell, with the
 cell's FASTSIM direction), so the x-discretisation error lives only in the traction directions
 and the strip sum in y (midpoint). The traction maps of :func:`fastrip_solution` are cell
-averages; local slip in slip cells is s = (L/dq)(p_i - p_trial), p_trial = p_{i-1} - dq w/L
-(single weighted flexibility), with the frictional work clipped at >= 0.
+averages; local slip and work in slip cells as in :mod:`fastsim` (step slip
+s = w + L (p_i - p_{i-1})/dq with the single weighted flexibility, work -(p_{i-1} + p_i)/2 . s dq
+clipped at >= 0, trailing-edge exit step), scaled per strip to the strip's dissipation
+-sum p.w dA; zero in the strip-theory adhesion area.
 """
 
 from __future__ import annotations
@@ -45,10 +47,13 @@ from railwear.contact.fastsim import (
     MAP_SLIP,
     MAP_SX,
     MAP_SY,
+    MAP_WORK,
     MAP_X,
     N_MAPS,
     ContactSolution,
+    _normalise_strip_work,
     _solution_from_maps,
+    _step_work,
 )
 from railwear.contact.kalker import (
     check_patch,
@@ -126,6 +131,8 @@ def _fastrip_maps(
     store: bool, maps: np.ndarray,
 ) -> tuple[float, float, float]:
     """Strip-by-strip FaStrip that also fills ``maps`` when ``store`` (non-hot path)."""
+    if store and (maps.shape[0] < N_MAPS or maps.shape[1] < ny or maps.shape[2] < nx):
+        raise ValueError("maps must have shape (N_MAPS, ny, nx)")
     if fn <= 0.0:
         if store:
             maps[:] = 0.0
@@ -452,18 +459,26 @@ def _store_strip(
         dq = x_prev - xc
         xm = 0.5 * (x_prev + xc)
         if xc < x0:
-            tx = px_prev - dq * (xi - y * phi) / lw
-            ty = py_prev - dq * (eta + xm * phi) / lw
-            maps[MAP_SX, j, i] = lw * (px - tx) / dq
-            maps[MAP_SY, j, i] = lw * (py - ty) / dq
+            sx_, sy_, wk = _step_work(px_prev, py_prev, px, py, dq, xi - y * phi,
+                                      eta + xm * phi, lw)
+            maps[MAP_SX, j, i] = sx_
+            maps[MAP_SY, j, i] = sy_
             maps[MAP_SLIP, j, i] = 1.0
+            maps[MAP_WORK, j, i] = wk / dx
         else:
             maps[MAP_SX, j, i] = 0.0
             maps[MAP_SY, j, i] = 0.0
             maps[MAP_SLIP, j, i] = 0.0
+            maps[MAP_WORK, j, i] = 0.0
         px_prev = px
         py_prev = py
         x_prev = xc
+    # exit step: the traction falls to zero at the trailing edge by sliding
+    dq = 0.5 * dx
+    _, _, wk = _step_work(px_prev, py_prev, 0.0, 0.0, dq, xi - y * phi,
+                          eta + (x_prev - 0.5 * dq) * phi, lw)
+    maps[MAP_WORK, j, nx - 1] += wk / dx
+    _normalise_strip_work(maps, j, nx, y, xi, eta, phi)
 
 
 @njit(cache=True)

@@ -35,10 +35,16 @@ for the linear-in-x slip of steady rolling, so the full-adhesion tractions are e
 centres). The discrete normal pressure is scaled so that its sum equals Fn exactly, hence full
 sliding gives |F| = mu Fn to round-off.
 
-Local slip (for the wear distribution): in slip elements s = (L/dq)(p - p_trial) [-] with L the
-single weighted flexibility of contact-facts.md 4.1; s is antiparallel to p, so the local
-frictional power per rolled distance and area, -p.s [Pa = N/m^2 per m rolled], is >= 0. In
-adhesion s = 0.
+Local slip and work (for the wear distribution): in a slip element reached by the rolled step
+dq in which the traction goes p_{i-1} -> p_i, s = w + L (p_i - p_{i-1})/dq [-] (L the single
+weighted flexibility of contact-facts.md 4.1; for one flexibility this is (L/dq)(p - p_trial),
+antiparallel to p) and the work is -(p_{i-1} + p_i)/2 . s dq per unit width, plus an exit step
+at the trailing edge where the traction falls to zero by sliding (for one flexibility the
+elastic terms then telescope; -p_i.s_i alone loses the elastic energy released at the
+trailing edge, about half of T-gamma at small creepage on 20 elements). Finally the work of
+each strip is scaled to the strip's creep-force dissipation -sum p.w dA (steady-rolling energy
+balance, :func:`_normalise_strip_work`), so that the local work of the patch sums exactly to
+-(Fx xi + Fy eta + Mz phi) = T-gamma + the spin dissipation. In adhesion the work is zero.
 
 Mz: FASTSIM's Mz is not Kalker's linear-theory Mz (C33 and the eta-moment are not among the
 three flexibilities); it is the moment of the computed tractions.
@@ -55,8 +61,54 @@ from numba import njit
 from railwear.contact.kalker import blended_flexibilities, check_patch
 
 #: rows of the ``maps`` work array filled when ``store`` is set
-MAP_X, MAP_PX, MAP_PY, MAP_PN, MAP_SX, MAP_SY, MAP_SLIP = 0, 1, 2, 3, 4, 5, 6
-N_MAPS = 7
+MAP_X, MAP_PX, MAP_PY, MAP_PN, MAP_SX, MAP_SY, MAP_SLIP, MAP_WORK = 0, 1, 2, 3, 4, 5, 6, 7
+N_MAPS = 8
+
+
+@njit(cache=True)
+def _step_work(
+    px0: float, py0: float, px1: float, py1: float, dq: float, wx: float, wy: float, lw: float,
+) -> tuple[float, float, float]:
+    """Slip and frictional work of one rolled step dq in which the traction goes p0 -> p1.
+
+    s = w + L (p1 - p0)/dq [-] (w the rigid slip at the step midpoint, L the single weighted
+    flexibility), work = max(0, -(p0 + p1)/2 . s) dq [N/m per unit strip width]. Summed over
+    the steps of a strip from p = 0 at the leading edge to p = 0 at the trailing edge, the
+    elastic terms telescope and the work equals -sum p_mean . w dq, the strip's share of
+    -(Fx xi + Fy eta + Mz phi) (energy-consistent discrete dissipation).
+    """
+    sx = wx + lw * (px1 - px0) / dq
+    sy = wy + lw * (py1 - py0) / dq
+    d = -0.5 * ((px0 + px1) * sx + (py0 + py1) * sy) * dq
+    return sx, sy, max(0.0, d)
+
+
+@njit(cache=True)
+def _normalise_strip_work(
+    maps: np.ndarray, j: int, nx: int, y: float, xi: float, eta: float, phi: float,
+) -> None:
+    """Scale the work of strip j so that it sums to the strip's creep-force dissipation.
+
+    Steady-rolling energy balance: the frictional work of a strip per rolled metre equals
+    -sum p.w dA over the strip (w the rigid slip), whatever the elastic model; summed over the
+    strips this is exactly -(Fx xi + Fy eta + Mz phi) of the patch. The step model of
+    :func:`_step_work` gives the distribution along the strip; this fixes its magnitude (it
+    matters for FaStrip, whose adhesion tractions are not those of the Winkler layer).
+    A strip with non-positive dissipation gets zero work.
+    """
+    target = 0.0
+    have = 0.0
+    for i in range(nx):
+        x = maps[MAP_X, j, i]
+        target -= maps[MAP_PX, j, i] * (xi - phi * y) + maps[MAP_PY, j, i] * (eta + phi * x)
+        have += maps[MAP_WORK, j, i]
+    if target <= 0.0 or have <= 0.0:
+        for i in range(nx):
+            maps[MAP_WORK, j, i] = 0.0
+        return
+    f = target / have
+    for i in range(nx):
+        maps[MAP_WORK, j, i] *= f
 
 
 @njit(cache=True)
@@ -95,6 +147,8 @@ def _fastsim_maps(
     store: bool, maps: np.ndarray,
 ) -> tuple[float, float, float]:
     """Strip-by-strip march that also fills ``maps`` when ``store`` (non-hot path)."""
+    if store and (maps.shape[0] < N_MAPS or maps.shape[1] < ny or maps.shape[2] < nx):
+        raise ValueError("maps must have shape (N_MAPS, ny, nx)")
     if fn <= 0.0:
         if store:
             maps[:] = 0.0
@@ -134,6 +188,8 @@ def _fastsim_maps(
             bound = mu * pn
             t2 = tx * tx + ty * ty
             slip = t2 > bound * bound
+            px_old = px
+            py_old = py
             if slip:
                 tabs = math.sqrt(t2)
                 fac = bound / tabs
@@ -151,14 +207,25 @@ def _fastsim_maps(
                 maps[MAP_PY, j, i] = py
                 maps[MAP_PN, j, i] = pn
                 if slip:
-                    maps[MAP_SX, j, i] = lw * (px - tx) / dq
-                    maps[MAP_SY, j, i] = lw * (py - ty) / dq
+                    sx_, sy_, wk = _step_work(px_old, py_old, px, py, dq, xi - y * phi,
+                                              eta + xm * phi, lw)
+                    maps[MAP_SX, j, i] = sx_
+                    maps[MAP_SY, j, i] = sy_
                     maps[MAP_SLIP, j, i] = 1.0
+                    maps[MAP_WORK, j, i] = wk / dx
                 else:
                     maps[MAP_SX, j, i] = 0.0
                     maps[MAP_SY, j, i] = 0.0
                     maps[MAP_SLIP, j, i] = 0.0
+                    maps[MAP_WORK, j, i] = 0.0
             x_prev = x
+        if store and nx > 0:
+            # exit step: the traction falls to zero at the trailing edge by sliding
+            dq = 0.5 * dx
+            _, _, wk = _step_work(px, py, 0.0, 0.0, dq, xi - y * phi,
+                                  eta + (x_prev - 0.5 * dq) * phi, lw)
+            maps[MAP_WORK, j, nx - 1] += wk / dx
+            _normalise_strip_work(maps, j, nx, y, xi, eta, phi)
         da = dx * dy
         fx += sfx * da
         fy += sfy * da
@@ -326,8 +393,10 @@ class ContactSolution:
 
     Axes: contact-plane x (rolling direction, leading edge at +a), y lateral. Units: x, y, dx
     [m], tractions px, py, pn [Pa], slip sx, sy [-] (slip velocity / rolling speed), forces on
-    the wheel [N], [N m]. ``work`` = -p.s, the local frictional power per unit rolled distance
-    and area [N/m^2] (>= 0; zero in adhesion). ``slip`` is True where the element slips.
+    the wheel [N], [N m]. ``work`` is the local frictional work per unit rolled distance and
+    area [N/m^2] (>= 0; zero in adhesion except the trailing-edge exit step credited to the
+    last element of each strip), see :func:`_step_work`. ``slip`` is True where the element
+    slips.
     """
 
     method: str
@@ -344,12 +413,8 @@ class ContactSolution:
     sx: np.ndarray
     sy: np.ndarray
     slip: np.ndarray
+    work: np.ndarray
     inputs: dict = field(default_factory=dict)
-
-    @property
-    def work(self) -> np.ndarray:
-        """Local frictional work per rolled metre and unit area, -p.s [N/m^2], >= 0."""
-        return np.maximum(0.0, -(self.px * self.sx + self.py * self.sy))
 
     @property
     def area(self) -> np.ndarray:
@@ -375,6 +440,7 @@ def _solution_from_maps(method: str, forces, maps, a, b, ny, inputs) -> ContactS
         dx=2.0 * aj / nx, dy=dy,
         px=maps[MAP_PX].copy(), py=maps[MAP_PY].copy(), pn=maps[MAP_PN].copy(),
         sx=maps[MAP_SX].copy(), sy=maps[MAP_SY].copy(), slip=maps[MAP_SLIP] > 0.5,
+        work=maps[MAP_WORK].copy(),
         inputs=inputs,
     )
 

@@ -56,10 +56,7 @@ from numba import njit
 
 from railwear.contact.fastrip import _fastrip_core, fastrip_forces_many, fastrip_solution
 from railwear.contact.fastsim import (
-    MAP_PX,
-    MAP_PY,
-    MAP_SX,
-    MAP_SY,
+    MAP_WORK,
     N_MAPS,
     _fastsim_core,
     fastsim_forces_many,
@@ -331,8 +328,7 @@ def _wear_accumulate(
             da = 2.0 * aj / nx * dy
             sm = 0.0
             for i in range(nx):
-                w = -(maps[MAP_PX, j, i] * maps[MAP_SX, j, i]
-                      + maps[MAP_PY, j, i] * maps[MAP_SY, j, i])
+                w = maps[MAP_WORK, j, i]
                 if w <= 0.0:
                     continue
                 if brr:
