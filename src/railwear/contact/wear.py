@@ -26,8 +26,10 @@ level: wear rate [ug/m] against the patch's Tgamma [N]: 0.25 Tgamma below 100 N,
 
 Wear distribution (the study's Hertz-FaStrip-USFD method): for each contact patch of a history
 (position on the wheel profile, contact angle, ellipse, creepages, normal force, mu, travelled
-distance ds per sample) the local frictional work -p.s of FaStrip (or FASTSIM) on its strip grid
-gives the local USFD index, the local wear rate K and the mass removed per element,
+distance ds per sample) the local frictional work of FaStrip (or FASTSIM) on its strip grid
+(``ContactSolution.work`` [N/m^2 per metre rolled], summing to the patch's creep-force
+dissipation, see :mod:`railwear.contact.fastsim`) gives the local USFD index
+I = work x 1e-6 [N/mm^2], the local wear rate K and the mass removed per element,
 dm = K dA ds. Mass bookkeeping (stated):
 
 * a strip of the patch at contact-plane lateral offset y_j (width dy) lies on the wheel profile
