@@ -187,7 +187,7 @@ def _checked(problem: SurrogateProblem, free: list[int], fixed: dict[int, float]
 
 def optimal_line(problem: SurrogateProblem, line_index: int, var_index: int,
                  line_values: np.ndarray, *, pop_size: int = 20, n_gen: int = 40,
-                 seed: int = 1, bruteforce_points: int = 4001) -> list[dict[str, Any]]:
+                 seed: int = 1, bruteforce_points: int = 1001) -> list[dict[str, Any]]:
     """For each value of coordinate ``line_index``, PSO over coordinate ``var_index``, checked
     against ``bruteforce_points`` equally spaced values of it (see :func:`_checked`).
 

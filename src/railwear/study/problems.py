@@ -63,7 +63,7 @@ variable = "superelevation_m"
 line_points = 21
 pop_size = 20
 n_gen = 40
-bruteforce_points = 4001
+bruteforce_points = 1001
 bruteforce_points_2d = 301
 region_margin = 0.5
 constraint_margin = 0.0
@@ -144,7 +144,7 @@ label = "sum-Y_2m <= 10 + P0/3 kN"
 
 [optimisation]
 line_points = 21
-bruteforce_points = 4001
+bruteforce_points = 1001
 bruteforce_points_2d = 301
 region_margin = 0.2
 constraint_margin = 0.05

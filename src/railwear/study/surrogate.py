@@ -51,6 +51,7 @@ class KrigingModel:
     smt: Any = None
     fit_s: float = 0.0
     options: dict[str, Any] = field(default_factory=dict)
+    _cache: Any = field(default=None, repr=False, compare=False)
 
     # ------------------------------------------------------------------ fitting
     @classmethod
@@ -100,23 +101,35 @@ class KrigingModel:
         m = self.smt
         return (xu - np.asarray(m.X_offset)) / np.asarray(m.X_scale)
 
+    def _prepared(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, float, float, float]:
+        """Cached (theta-scaled training sites, their squared norms, gamma, beta, y_mean,
+        y_std) for :meth:`predict`."""
+        if getattr(self, "_cache", None) is None:
+            m = self.smt
+            xt = self._standardised(self.x_unit) * np.sqrt(self.theta)
+            self._cache = (xt, np.sum(xt**2, axis=1), np.ravel(m.optimal_par["gamma"]),
+                           float(np.ravel(m.optimal_par["beta"])[0]),
+                           float(np.ravel(m.y_mean)[0]), float(np.ravel(m.y_std)[0]))
+        return self._cache
+
     def predict(self, x: np.ndarray) -> np.ndarray:
-        """Predicted values at points ``x`` (n, d) in physical units (NumPy evaluation)."""
+        """Predicted values at points ``x`` (n, d) in physical units (NumPy evaluation).
+
+        With z = sqrt(theta) * standardised x, sum_j theta_j (x_j - t_j)^2 = |z|^2 - 2 z.t + |t|^2
+        (one matrix product instead of an n x m x d array); clipped at 0 against round-off.
+        """
         xu = self._unit(x)
         if self.smt is None:
             return np.full(xu.shape[0], self.constant)
-        m = self.smt
-        xs = self._standardised(xu)
-        xt = self._standardised(self.x_unit)
-        beta = float(np.ravel(m.optimal_par["beta"])[0])
-        gamma = np.ravel(m.optimal_par["gamma"])
-        out = np.empty(xs.shape[0])
-        theta = self.theta
-        for i0 in range(0, xs.shape[0], 2048):
-            blk = xs[i0:i0 + 2048]
-            d2 = ((blk[:, None, :] - xt[None, :, :]) ** 2) @ theta
-            out[i0:i0 + 2048] = beta + np.exp(-d2) @ gamma
-        return float(np.ravel(m.y_mean)[0]) + float(np.ravel(m.y_std)[0]) * out
+        zt, zt2, gamma, beta, y_mean, y_std = self._prepared()
+        z = self._standardised(xu) * np.sqrt(self.theta)
+        out = np.empty(z.shape[0])
+        for i0 in range(0, z.shape[0], 4096):
+            blk = z[i0:i0 + 4096]
+            d2 = np.sum(blk**2, axis=1)[:, None] - 2.0 * (blk @ zt.T) + zt2[None, :]
+            np.maximum(d2, 0.0, out=d2)
+            out[i0:i0 + 4096] = beta + np.exp(-d2) @ gamma
+        return y_mean + y_std * out
 
     def predict_smt(self, x: np.ndarray) -> np.ndarray:
         """Predicted values through SMT's ``predict_values`` (reference for :meth:`predict`)."""
