@@ -164,3 +164,50 @@ def test_bad_input_messages():
         fastsim_solution(6e-3, 4e-3, FN, G, NU, MU, 0, 0, 0, nx=0)
     with pytest.raises(InputError, match=r"eta: expected a finite number, got nan"):
         fastsim_solution(6e-3, 4e-3, FN, G, NU, MU, 0, float("nan"), 0)
+
+
+# CONTACT (Vollebregt & Kalker), public repository eve70a/CONTACT, examples/fastsim.inp and its
+# reference output examples/fastsim.ref_out (revision 2356, 2023-05-10): a = 8 mm, b = 4 mm,
+# Fn = 82 kN, G = 82 000 N/mm^2, nu = 0.28, mu = 0.3, xi = 0, eta = -6.25e-4,
+# phi = 6.25e-4 rad/mm, FASTSIM M = 3 ("3 flexibilities", blended), on a 40-element (cases 2,
+# 3) and a 200-element (cases 4, 5) grid across the patch. Printed: FLX1..3 = 0.4914e-4,
+# 0.5122e-4, 0.4095e-4 mm^3/N; parabolic bound Fy = -1.500e4 / -1.559e4 N, Mz = -3.904e4 /
+# -3.801e4 N mm; elliptic bound Fy = -1.478e4 / -1.463e4 N, Mz = -4.828e4 / -4.529e4 N mm.
+CNT_CASE = dict(a=8e-3, b=4e-3, fn=82e3, g=8.2e10, nu=0.28, mu=0.3, xi=0.0, eta=-6.25e-4,
+                phi=0.625)
+CNT_FLX = (0.4914e-4 * 1e-9, 0.5122e-4 * 1e-9, 0.4095e-4 * 1e-9)  # mm^3/N -> m/Pa
+CNT_FASTSIM = {  # bound: ((Fy_40, Fy_200) [N], (Mz_40, Mz_200) [N m])
+    False: ((-1.500e4, -1.559e4), (-39.04, -38.01)),
+    True: ((-1.478e4, -1.463e4), (-48.28, -45.29)),
+}
+
+
+def test_flexibilities_match_contact():
+    """Blended flexibilities equal CONTACT's printed FLX1..3 (4 significant digits: 1e-3)."""
+    from railwear.contact.kalker import blended_flexibilities
+
+    c = CNT_CASE
+    got = blended_flexibilities(c["a"], c["b"], c["fn"], c["g"], c["nu"], c["mu"], c["xi"],
+                                c["eta"], c["phi"])[:3]
+    np.testing.assert_allclose(got, CNT_FLX, rtol=1e-3)
+
+
+@pytest.mark.parametrize("elliptic", [False, True])
+def test_against_contact_fastsim_reference(elliptic):
+    """railwear's FASTSIM (200 x 200) against CONTACT's FASTSIM extrapolated to a fine grid.
+
+    CONTACT marches with a first-order step (dq = dx, slip at the element centre), railwear with
+    the midpoint rule, so their grid errors differ; CONTACT's two published grids (n = 40 and
+    200 elements across 2a) are Richardson-extrapolated for a first-order scheme,
+    F_inf = F_200 + (F_200 - F_40)/4. Tolerances: Fy 0.5 %, Mz 1 % (the extrapolation of
+    4-digit output is good to ~0.1 %; railwear's 200 x 200 is within 0.1 % of its own 400 x 400).
+    """
+    c = CNT_CASE
+    (fy40, fy200), (mz40, mz200) = CNT_FASTSIM[elliptic]
+    fy_inf = fy200 + (fy200 - fy40) / 4.0
+    mz_inf = mz200 + (mz200 - mz40) / 4.0
+    fx, fy, mz = fastsim_forces(c["a"], c["b"], c["fn"], c["g"], c["nu"], c["mu"], c["xi"],
+                                c["eta"], c["phi"], 200, 200, elliptic)
+    assert fx == pytest.approx(0.0, abs=1e-6 * abs(fy))
+    assert fy == pytest.approx(fy_inf, rel=5e-3)
+    assert mz == pytest.approx(mz_inf, rel=1e-2)

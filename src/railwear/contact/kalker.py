@@ -290,24 +290,40 @@ def blended_flexibilities(
 ) -> tuple[float, float, float, float]:
     """FASTSIM flexibilities blended from three (small creepage) to one (large creepage).
 
-    CONTACT's M = 3 scheme (Vollebregt & Voltr 2023; contact-facts.md 4.1): weight
-    w = min(1, f_crp/3), f_crp = sqrt(xi^2 + eta^2)/sqrt(xi_ch^2 + eta_ch^2),
-    xi_ch = mu Fn/(c^2 G C11), eta_ch = mu Fn/(c^2 G C22); L_k <- (1 - w) L_k + w L with L the
-    single weighted flexibility. Small creepage keeps the three flexibilities (linear theory
-    reproduced for combined creepages); large creepage uses one, so that the sliding traction
-    opposes the rigid slip. Returns (L1, L2, L3, L) [m/Pa].
+    CONTACT's M = 3 scheme (``simpflex`` in CONTACT's ``m_hertz.f90``; Vollebregt & Voltr
+    2023; contact-facts.md 4.1), reproduced term by term:
+
+        L_c = (xi^2 + eta^2 + q^2) / (xi^2/L1 + eta^2/L2 + q^2/L3),  q = phi * 3 pi a/32
+              (q = phi f4/f3 with f3 = 8a/3, f4 = pi a^2/4)
+        f = sqrt((xi^2 + eta^2 + phi_mm^2) / (xi_ch^2 + eta_ch^2 + phi_ch,mm^2)),
+        xi_ch = mu Fn/(c^2 G C11), eta_ch = mu Fn/(c^2 G C22), phi_ch = mu Fn/(c^3 G C23),
+        w = min(1, f/3),  L_k <- (1 - w) L_k + w L_c.
+
+    CONTACT works in mm and adds the spin creepage in rad/mm to the dimensionless ones in f;
+    railwear does the same (phi_mm = phi * 1e-3 [1/mm]) so that its FASTSIM reproduces
+    CONTACT's published results (tests/contact/test_fastsim.py). Small creepage keeps the three
+    flexibilities (linear theory reproduced for combined creepages); large creepage uses one,
+    so that the sliding traction opposes the rigid slip. Returns (L1, L2, L3, L) [m/Pa], L the
+    single weighted flexibility of :func:`weighted_flexibility` (used for the local slip).
     """
     l1, l2, l3 = flexibilities(a, b, g_mod, nu)
     lw = weighted_flexibility(l1, l2, l3, a, b, xi, eta, phi)
-    c11, c22, _, _ = kalker_coefficients(a / b, nu)
+    c11, c22, c23, _ = kalker_coefficients(a / b, nu)
+    q = phi * 3.0 * math.pi * a / 32.0
+    num = xi * xi + eta * eta + q * q
+    if num <= 0.0:
+        return l1, l2, l3, lw
+    l_c = num / (xi * xi / l1 + eta * eta / l2 + q * q / l3)
     c2g = a * b * g_mod
     xch = mu * fn / (c2g * c11)
     ech = mu * fn / (c2g * c22)
-    den = math.sqrt(xch * xch + ech * ech)
+    pch_mm = mu * fn / (c2g * math.sqrt(a * b) * c23) * 1e-3
+    phi_mm = phi * 1e-3
+    den = xch * xch + ech * ech + pch_mm * pch_mm
     if den <= 0.0:
         return l1, l2, l3, lw
-    w = min(1.0, math.sqrt(xi * xi + eta * eta) / den / 3.0)
-    return (1.0 - w) * l1 + w * lw, (1.0 - w) * l2 + w * lw, (1.0 - w) * l3 + w * lw, lw
+    w = min(1.0, math.sqrt((xi * xi + eta * eta + phi_mm * phi_mm) / den) / 3.0)
+    return (1.0 - w) * l1 + w * l_c, (1.0 - w) * l2 + w * l_c, (1.0 - w) * l3 + w * l_c, lw
 
 
 # --------------------------------------------------------------------------------------------
