@@ -151,3 +151,24 @@ def test_bad_input_messages():
         fastrip_solution(6e-3, 4e-3, FN, G, NU, MU, 0, 0, 0, ny=0)
     with pytest.raises(InputError, match=r"phi_per_m: expected a finite number in 1/m, got nan"):
         fastrip_solution(6e-3, 4e-3, FN, G, NU, MU, 0, 0, float("nan"))
+
+
+def test_continuous_through_critical_spin():
+    """Around |phi*| = 1 (phi ~ 0.624 /m for the CONTACT fastsim.inp patch) d_j is a 0/0 limit;
+    the force must vary smoothly: Fy changes by < 1 % for a 0.5 % change of phi across it."""
+    args = (8e-3, 4e-3, 82e3, 8.2e10, 0.28, 0.3, 0.0, -6.25e-4)
+    lo = fastrip_forces(*args, 0.622, 40, 40)[1]
+    hi = fastrip_forces(*args, 0.626, 40, 40)[1]
+    assert abs(hi - lo) < 1e-2 * abs(lo)
+
+
+def test_against_contact_exact_solution():
+    """CONTACT examples/fastsim.ref_out case 1 (exact half-space theory; a = 8 mm, b = 4 mm,
+    Fn = 82 kN, G = 82 GPa, nu = 0.28, mu = 0.3, eta = -6.25e-4, phi = 0.625 /m):
+    Fy = -1.494e4 N, Mz = -48.21 N m. FaStrip is an approximate model: railwear's FaStrip
+    (200 x 200) is +5.5 % on Fy and -2.3 % on Mz; the bounds 7 % / 4 % pin that model error
+    (a sign or strip-theory slip in the implementation would move it far outside)."""
+    fx, fy, mz = fastrip_forces(8e-3, 4e-3, 82e3, 8.2e10, 0.28, 0.3, 0.0, -6.25e-4, 0.625,
+                                200, 200)
+    assert fy == pytest.approx(-1.494e4, rel=0.07)
+    assert mz == pytest.approx(-48.21, rel=0.04)

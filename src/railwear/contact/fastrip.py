@@ -13,8 +13,10 @@ patch, steady rolling, leading edge at x = +a(y) (same convention as :mod:`fasts
    along the strip gives the traction directions (if the first point already slips, the strip is
    repeated with the single weighted flexibility L).
 5. Slip-zone parameter d_j = [sqrt(eta*^2 + (1-phi*^2)(xi* - phi* y_j/a)^2) + eta* phi*]
-   /(1 - phi*^2) * a/(1-nu); full sliding if |phi*| >= 1, d_j < 0 or d_j >= a_j. Adhesion area
-   x > -a_j + 2 d_j.
+   /(1 - phi*^2) * a/(1-nu); full sliding if phi*^2 = 1 (division by zero), the root is not
+   real, d_j < 0 or d_j >= a_j (no adhesion area left). Adhesion area x > -a_j + 2 d_j. For
+   |phi*| > 1 numerator and denominator change sign together near |phi*| = 1, so d_j is
+   continuous there and the strip may still adhere.
 6. Adhesion area (strip theory), N = sqrt((xi* - phi* y_j/a)^2 + (eta* + phi* d_j/a)^2),
    kappa = (xi* - phi* y_j/a)/N, lambda = (eta* + phi* d_j/a)/N, lambda' = lambda - phi*:
    p_x = mu p0/a [kappa sqrt(a_j^2 - x^2) - kappa sqrt((a_j - d_j)^2 - (x - d_j)^2)],
@@ -175,7 +177,7 @@ def _fastrip_maps(
         full = True
         d = 0.0
         den = 1.0 - ps * ps
-        if den > 0.0:
+        if den != 0.0:
             arg = es * es + den * xe * xe
             if arg >= 0.0:
                 d = (math.sqrt(arg) + es * ps) / den * a / (1.0 - nu)
@@ -313,7 +315,7 @@ def _fastrip_fast(
         full = True
         d = 0.0
         den = 1.0 - ps * ps
-        if den > 0.0:
+        if den != 0.0:
             arg = es * es + den * xe * xe
             if arg >= 0.0:
                 d = (math.sqrt(arg) + es * ps) / den * a / (1.0 - nu)
@@ -568,7 +570,7 @@ def fastrip_reference(
             dirs, _ = march(lw, lw, lw)
         xe = xs - ps * y / a
         full, d = True, 0.0
-        if 1 - ps**2 > 0 and es**2 + (1 - ps**2) * xe**2 >= 0:
+        if 1 - ps**2 != 0 and es**2 + (1 - ps**2) * xe**2 >= 0:
             d = (math.sqrt(es**2 + (1 - ps**2) * xe**2) + es * ps) / (1 - ps**2) * a / (1 - nu)
             full = d < 0 or d >= aj
         x0 = aj if full else 2 * d - aj
