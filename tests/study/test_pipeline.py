@@ -250,10 +250,21 @@ def test_simulation_evaluator_says_the_simulator_is_missing(tmp_path):
 @pytest.mark.skipif(not simulator_available(), reason="railwear.dynamics.simulate does not "
                     "exist yet in this version")
 def test_quick_paper_study_with_the_simulator(tmp_path):
-    """The quick paper study end to end with the real simulator (5 x 5 x 2 + 2 + 2 + 2 runs).
-    Checks of wiring only: all cases done, the sum-Y limit read from the cases, a feasible
-    optimum inside the design space, PSO agreeing with the brute force."""
-    spec = load_study(EXAMPLES / "paper_375m.toml", quick=True)
+    """The quick paper study with the real simulator, cut to 3 x 3 layouts at 1:40 plus the
+    two Table 3 cases and the re-simulated optimum (12 runs, ~1-2 min on 2 cores; the full
+    quick study of 56 runs is `railwear study run examples/paper_375m.toml --quick`).
+    Wiring checks: all cases done, the sum-Y limit read from the cases (10 + P0/3 > 10 kN),
+    an optimum inside the design space, re-simulated, PSO agreeing with the brute force."""
+    import tomllib
+
+    from railwear.study.studyfile import deep_merge, study_from_dict
+
+    data = tomllib.loads((EXAMPLES / "paper_375m.toml").read_text())
+    data["quick"] = deep_merge(data["quick"], {
+        "variables": {"superelevation_m": {"levels": 3}, "gauge_m": {"levels": 3}},
+        "factors": {"rail_inclination": ["1:40"]}, "validation": [],
+        "optimisation": {"line_points": 5}})
+    spec = study_from_dict(data, base_dir=EXAMPLES, quick=True)
     s = run_study(spec, tmp_path, workers=2, progress=False)
     assert s["n_failed"] == 0, s["failed_cases"]
     lim = [c for c in s["constraints"] if c["max_from"]][0]["limit_from_cases"]
@@ -262,3 +273,6 @@ def test_quick_paper_study_with_the_simulator(tmp_path):
     assert 0.040 <= o["superelevation_m"] <= 0.120 and 1.440 <= o["gauge_m"] <= 1.460
     assert o["simulated"] is not None
     assert all(c["agree"] for c in s["checks"]["optimal_line"].values())
+    assert all(c["history_file"] for c in s["comparison"])  # patch histories for Fig. 14
+    page = write_report(tmp_path).read_text()
+    assert "Wear distribution over the wheel profile" in page

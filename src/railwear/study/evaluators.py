@@ -220,13 +220,21 @@ def _same(a: Any, b: Any) -> bool:
 
 
 # --------------------------------------------------------------------------- vehicle simulation
+def _simulate_function() -> Any:
+    """``railwear.dynamics.simulate`` (the function; also when only the submodule
+    ``railwear.dynamics.simulate`` defining it is importable), or None."""
+    try:
+        from railwear.dynamics import simulate
+    except ImportError:
+        return None
+    if not callable(simulate):
+        simulate = getattr(simulate, "simulate", None)
+    return simulate if callable(simulate) else None
+
+
 def simulator_available() -> bool:
     """True when :func:`railwear.dynamics.simulate` can be imported."""
-    try:
-        from railwear.dynamics import simulate  # noqa: F401
-    except ImportError:
-        return False
-    return True
+    return _simulate_function() is not None
 
 
 def flatten_summary(summary: dict[str, Any]) -> dict[str, float]:
@@ -251,7 +259,9 @@ def flatten_summary(summary: dict[str, Any]) -> dict[str, float]:
 
 class SimulationEvaluator(Evaluator):
     """The vehicle-track simulation: ``simulate(Scenario.from_dict(case)).summary()``, flattened
-    by :func:`flatten_summary`. Raises ``RuntimeError`` when the simulator is not available."""
+    by :func:`flatten_summary`. Raises ``RuntimeError`` when the simulator is not available and
+    when the summary says ``derailed`` (a diverged run's numbers must not enter the
+    surrogate)."""
 
     name = "simulation"
     responses = SIMULATION_RESPONSES
@@ -263,19 +273,66 @@ class SimulationEvaluator(Evaluator):
             raise InputError(SIMULATOR_MISSING)
 
     def __call__(self, case: dict[str, Any], want_history: bool = False) -> dict[str, Any]:
-        try:
-            from railwear.dynamics import simulate
-        except ImportError:
-            raise RuntimeError(SIMULATOR_MISSING) from None
+        simulate = _simulate_function()
+        if simulate is None:
+            raise RuntimeError(SIMULATOR_MISSING)
         from railwear.scenario import Scenario
 
-        result = simulate(Scenario.from_dict(case))
-        out: dict[str, Any] = flatten_summary(result.summary())
+        scenario = Scenario.from_dict(case)
+        result = simulate(scenario)
+        summary = result.summary()
+        if summary.get("derailed"):
+            raise RuntimeError(
+                f"the simulation derailed or diverged after {summary.get('simulated_s', 0):g} s "
+                "simulated; its responses are not used")
+        out: dict[str, Any] = flatten_summary(summary)
         if want_history:
-            hist = getattr(result, "patch_history", None)
+            hist = patch_history(result, scenario)
             if hist is not None:
                 out["_patch_history"] = hist
         return out
+
+
+#: Shear modulus of wheel and rail steel [Pa] used for the wear distribution when the result
+#: does not carry one (8.0e10 Pa, the value railwear's creep CLI defaults to; an assumption).
+STEEL_SHEAR_MODULUS_PA = 8.0e10
+
+
+def patch_history(result: Any, scenario: Any) -> dict[str, Any] | None:
+    """The leading wheelset's contact-patch history of a ``SimulationResult`` as plain data.
+
+    Reads ``result.patches`` (dict of (n, slots) arrays: ``normal_N``, ``wheel_s_m``,
+    ``angle_rad``, ``a_m``, ``b_m``, ``xi``, ``eta``, ``phi_per_m``, ...; left slots first, then
+    right), ``result.x_m`` and ``result.measured_m``, restricted to the measured zone; adds the
+    friction coefficient, the vehicle's Poisson ratio and wheel radius and the steel shear
+    modulus (:data:`STEEL_SHEAR_MODULUS_PA`). None when the result has no patch history.
+    """
+    import numpy as np
+
+    patches = getattr(result, "patches", None)
+    x = getattr(result, "x_m", None)
+    if not isinstance(patches, dict) or x is None:
+        return None
+    x = np.asarray(x, float)
+    lo, hi = getattr(result, "measured_m", (x[0], x[-1]))
+    inside = (x >= lo) & (x <= hi)
+    hist: dict[str, Any] = {
+        "x_m": x[inside],
+        "patches": {k: np.asarray(v)[inside] for k, v in patches.items()},
+        "measured_m": (float(lo), float(hi)),
+        "outer_side": getattr(result, "outer_side", ""),
+        "friction_coefficient": float(scenario.friction_coefficient),
+        "g_pa": STEEL_SHEAR_MODULUS_PA,
+    }
+    try:
+        from railwear.vehicle.parameters import load_vehicle
+
+        veh = load_vehicle(scenario.vehicle)
+        hist["nu"] = float(veh.contact_poisson_ratio)
+        hist["wheel_radius_m"] = float(veh.wheel_radius_m)
+    except Exception:  # noqa: BLE001 - the report then says which constants are missing
+        pass
+    return hist
 
 
 # --------------------------------------------------------------------------- CSV import

@@ -328,7 +328,7 @@ def analyse(spec: StudySpec, plan: list[dict[str, Any]], store: CaseStore, out: 
                 "agree": bool(all(a["agree"] for a in line)),
                 "n_restarted": int(sum(a["restarted"] for a in line))}
         t0 = time.perf_counter()
-        po = opt.optimum(problem, pop_size=2 * o["pop_size"], n_gen=2 * o["n_gen"], seed=seed,
+        po = opt.optimum(problem, pop_size=o["pop_size_2d"], n_gen=o["n_gen_2d"], seed=seed,
                          swarms=o["swarms"], bruteforce_points=o["bruteforce_points_2d"])
         t_opt += time.perf_counter() - t0
         bo = po["bruteforce"] or {"x": None, "f": None, "feasible": None}

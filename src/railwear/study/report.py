@@ -180,6 +180,31 @@ def _get(obj: Any, name: str) -> Any:
     return getattr(obj, name, None)
 
 
+def sides_from_simulation(hist: dict[str, Any]) -> dict[str, Any]:
+    """Per-side patch samples from :func:`railwear.study.evaluators.patch_history` data.
+
+    Slots with a positive normal force are samples; each carries the distance travelled in its
+    time step (gradient of x_m); left slots are the first half, right the second half.
+    """
+    p = hist["patches"]
+    x = np.asarray(hist["x_m"], float)
+    ds = np.gradient(x) if x.size > 1 else np.zeros_like(x)
+    n_slots = np.asarray(p["normal_N"]).shape[1]
+    out: dict[str, Any] = {k: hist.get(k) for k in ("g_pa", "nu", "wheel_radius_m")}
+    names = {"wheel_s_m": "wheel_s_m", "contact_angle_rad": "angle_rad", "a_m": "a_m",
+             "b_m": "b_m", "fn_n": "normal_N", "xi": "xi", "eta": "eta",
+             "phi_per_m": "phi_per_m"}
+    for side, sl in (("left", slice(0, n_slots // 2)), ("right", slice(n_slots // 2, n_slots))):
+        fn = np.asarray(p["normal_N"])[:, sl]
+        on = fn > 0
+        d = {f: np.abs(np.asarray(p[k])[:, sl][on]) if f == "contact_angle_rad"
+             else np.asarray(p[k])[:, sl][on] for f, k in names.items()}
+        d["distance_m"] = np.broadcast_to(ds[:, None], fn.shape)[on]
+        d["mu"] = np.full(int(on.sum()), float(hist["friction_coefficient"]))
+        out[side] = d
+    return out
+
+
 def wear_distribution_figure(histories: dict[str, Any], out_png: Path
                              ) -> tuple[Path | None, str]:
     """Wear distribution over the wheel profile of the leading wheelset (study Fig. 14).
@@ -199,6 +224,8 @@ def wear_distribution_figure(histories: dict[str, Any], out_png: Path
     fig, axs = plt.subplots(1, 2, figsize=(11, 4), sharey=True)
     drawn = []
     for name, hist in histories.items():
+        if isinstance(hist, dict) and "patches" in hist:
+            hist = sides_from_simulation(hist)
         for ax, side in zip(axs, ("left", "right"), strict=True):
             h = _get(hist, side)
             if h is None:

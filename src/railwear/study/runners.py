@@ -70,7 +70,8 @@ class SerialRunner:
 class ProcessRunner:
     """Local worker processes (``concurrent.futures`` with the ``forkserver`` start method).
 
-    At most ``2 * workers`` cases are in flight, so a kill loses at most those. A worker process
+    At most ``4 * workers`` cases are in flight (queued or running), so a kill loses at most
+    those, never a finished one. A worker process
     that dies takes its case with it: that case is recorded as failed and the pool restarted.
     """
 
@@ -92,7 +93,7 @@ class ProcessRunner:
             broken = False
             try:
                 while todo or inflight:
-                    while todo and len(inflight) < 2 * self.workers:
+                    while todo and len(inflight) < 4 * self.workers:
                         key, case, wh = todo.pop()
                         inflight[pool.submit(run_case, self.evaluator, case, wh)] = key
                     finished, _ = wait(list(inflight), return_when=FIRST_COMPLETED)

@@ -12,8 +12,9 @@ Layout (every table optional except ``[study]`` and ``[variables]``)::
     [sampling]     plan = "grid" | "uniform" | "lhs" | "list", n, seed, points = [{...}, ...]
     [[constraints]] response, and max = number or max_from = "RESPONSE" (a limit per case)
     [surrogate]    hyper_opt, n_start, map_points
-    [optimisation] line_variable, variable, line_points, pop_size, n_gen, bruteforce_points,
-                   bruteforce_points_2d, region_margin, constraint_margin, seed, swarms
+    [optimisation] line_variable, variable, line_points, pop_size, n_gen (PSO per line point),
+                   pop_size_2d, n_gen_2d, swarms (the 2-D optimum), bruteforce_points,
+                   bruteforce_points_2d, region_margin, constraint_margin, seed
     [[validation]] case = {...}, reference = {...}, surrogate_reference = {...}, source
     [[comparison]] name, case = {...}, reference = {...}, source
     [quick]        a partial study file deep-merged over this one by ``--quick``
@@ -54,7 +55,7 @@ SECTIONS: dict[str, tuple[str, ...]] = {
     "surrogate": ("hyper_opt", "n_start", "map_points"),
     "optimisation": ("line_variable", "variable", "line_points", "pop_size", "n_gen",
                      "bruteforce_points", "bruteforce_points_2d", "region_margin",
-                     "constraint_margin", "seed", "swarms"),
+                     "constraint_margin", "seed", "swarms", "pop_size_2d", "n_gen_2d"),
     "validation": ("case", "reference", "surrogate_reference", "source"),
     "comparison": ("name", "case", "reference", "source"),
     "quick": (),
@@ -399,8 +400,10 @@ def study_from_dict(data: dict[str, Any], *, base_dir: str | Path = ".",
         "line_variable": line_var,
         "variable": opt_var,
         "line_points": _int("optimisation.line_points", op.get("line_points", 41), 2, 2001),
-        "pop_size": _int("optimisation.pop_size", op.get("pop_size", 20), 4, 1000),
-        "n_gen": _int("optimisation.n_gen", op.get("n_gen", 40), 2, 10000),
+        "pop_size": _int("optimisation.pop_size", op.get("pop_size", 15), 4, 1000),
+        "n_gen": _int("optimisation.n_gen", op.get("n_gen", 20), 2, 10000),
+        "pop_size_2d": _int("optimisation.pop_size_2d", op.get("pop_size_2d", 40), 4, 1000),
+        "n_gen_2d": _int("optimisation.n_gen_2d", op.get("n_gen_2d", 60), 2, 10000),
         "bruteforce_points": _int("optimisation.bruteforce_points",
                                   op.get("bruteforce_points", 1001), 11, 10**6),
         "bruteforce_points_2d": _int("optimisation.bruteforce_points_2d",
