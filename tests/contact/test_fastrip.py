@@ -63,21 +63,22 @@ def test_spin_gives_lateral_force_with_linear_theory_sign():
 
 
 def test_compiled_matches_reference():
-    """Fast kernel (closed-form integrals, strips vectorised) = maps kernel (strip by strip) to
-    1e-10; the NumPy reference (midpoint rule on 4000 sub-points per strip) to 2e-4 (its own
-    quadrature error, largest where the adhesion-zone difference of square roots is steep)."""
+    """Fast kernel (closed-form integrals, strips vectorised), maps kernel (strip by strip) and
+    the reference (NumPy FASTSIM directions + scipy quad of the step-6 tractions) agree to
+    1e-9 of the force scale (quad tolerance 1e-12; Mz compared with 1e-9 x |F| x a)."""
     rng = np.random.default_rng(13)
     maps = np.zeros((N_MAPS, 14, 12))
-    for _ in range(12):
+    cases = [rng.uniform(-5e-3, 5e-3, 3) * np.array([1, 1, 400]) for _ in range(8)]
+    cases += [np.array([0.0, -6e-4, 0.6]), np.array([1e-6, 0.0, 0.0]), np.array([0.3, 0.2, 0])]
+    for cr in cases:
         a, b = rng.uniform(2e-3, 9e-3, 2)
         fn = rng.uniform(1e4, 1e5)
-        cr = rng.uniform(-5e-3, 5e-3, 3) * np.array([1, 1, 400])
         f = np.array(fastrip_forces(a, b, fn, G, NU, MU, *cr, 12, 14))
-        m = _fastrip_maps(a, b, fn, G, NU, MU, *cr, 12, 14, True, maps)
-        r = fastrip_reference(a, b, fn, G, NU, MU, *cr, 12, 14)
-        np.testing.assert_allclose(f, m, rtol=1e-10, atol=1e-9)
-        scale = np.hypot(f[0], f[1])
-        assert abs(r[0] - f[0]) < 2e-4 * scale and abs(r[1] - f[1]) < 2e-4 * scale
+        m = np.array(_fastrip_maps(a, b, fn, G, NU, MU, *cr, 12, 14, True, maps))
+        r = np.array(fastrip_reference(a, b, fn, G, NU, MU, *cr, 12, 14))
+        scale = np.array([1.0, 1.0, a]) * max(np.hypot(f[0], f[1]), 1e-9)
+        assert np.all(np.abs(f - m) <= 1e-9 * scale)
+        assert np.all(np.abs(f - r) <= 1e-9 * scale)
 
 
 def test_vectorised_entry_matches_scalar_calls():

@@ -71,8 +71,9 @@ def _inputs(args) -> dict:
         raise InputError(f"--method: {args.method!r} is not one of "
                          f"{', '.join(map(repr, METHODS))}")
     check_patch(a_mm * 1e-3, b_mm * 1e-3, fn, g, nu, mu, xi, eta, phi, nx, ny)
-    return dict(a_m=a_mm * 1e-3, b_m=b_mm * 1e-3, fn_n=fn, g_pa=g, nu=nu, mu=mu, xi=xi,
-                eta=eta, phi_per_m=phi, method=args.method, nx=int(nx), ny=int(ny))
+    return dict(a_mm=a_mm, b_mm=b_mm, a_m=a_mm * 1e-3, b_m=b_mm * 1e-3, fn_n=fn, g_pa=g,
+                nu=nu, mu=mu, xi=xi, eta=eta, phi_per_m=phi, method=args.method, nx=int(nx),
+                ny=int(ny))
 
 
 def run(args) -> int:

@@ -41,6 +41,7 @@ import math
 
 import numpy as np
 from numba import njit
+from scipy.integrate import quad
 
 from railwear.contact.fastsim import (
     MAP_PN,
@@ -514,14 +515,14 @@ def fastrip_forces_many(
 
 def fastrip_reference(
     a: float, b: float, fn: float, g_mod: float, nu: float, mu: float,
-    xi: float, eta: float, phi: float, nx: int, ny: int, n_fine: int = 4000,
+    xi: float, eta: float, phi: float, nx: int, ny: int,
 ) -> tuple[float, float, float]:
-    """Readable NumPy reference of :func:`fastrip_forces`.
+    """Readable reference of :func:`fastrip_forces`.
 
-    The step-6 tractions are evaluated on a fine sub-grid of ``n_fine`` points per strip and
-    integrated with the midpoint rule (instead of the kernel's closed forms); the FASTSIM
-    directions are the kernel's (one per coarse cell, from a NumPy march). Agreement with the
-    kernel is to the quadrature error of the fine sub-grid (~1e-4 relative for n_fine = 4000).
+    Same steps, written per strip in plain Python/NumPy: the FASTSIM directions from a NumPy
+    march, and the step-6 tractions integrated with scipy's adaptive ``quad`` (adhesion area
+    and the slip part of each cell) instead of the kernel's closed-form antiderivatives.
+    Agreement with the kernel is to the quadrature tolerance (1e-12 relative).
     """
     if fn <= 0.0:
         return 0.0, 0.0, 0.0
@@ -580,20 +581,43 @@ def fastrip_reference(
             if nn > 0:
                 kap, lam = xe / nn, (es + ps * d / a) / nn
                 lamp = lam - ps
-        h = 2 * aj / n_fine
-        xf = aj - (np.arange(n_fine) + 0.5) * h
-        big = np.sqrt(np.maximum(0.0, aj**2 - xf**2))
-        small = np.sqrt(np.maximum(0.0, (aj - d) ** 2 - (xf - d) ** 2))
-        cell = np.minimum((aj - xf) / (2 * aj / nx), nx - 1).astype(int)
-        dx_ = np.where(dirs[cell, 0] ** 2 + dirs[cell, 1] ** 2 > 0, dirs[cell, 0], kap)
-        dy_ = np.where(dirs[cell, 0] ** 2 + dirs[cell, 1] ** 2 > 0, dirs[cell, 1], lam)
-        adh = xf > x0
         k = mp0 / a
-        px = np.where(adh, k * kap * (big - small), k * big * dx_)
-        py = np.where(adh, k * (lam * big - lamp * small), k * big * dy_)
-        fx += float(np.sum(px)) * h * dy
-        fy += float(np.sum(py)) * h * dy
-        mz += float(np.sum(xf * py - y * px)) * h * dy
+
+        def big(x, aj=aj):
+            return math.sqrt(max(0.0, aj * aj - x * x))
+
+        def small(x, aj=aj, d=d):
+            return math.sqrt(max(0.0, (aj - d) ** 2 - (x - d) ** 2))
+
+        def adh_px(x, kap=kap, k=k):
+            return k * kap * (big(x) - small(x))
+
+        def adh_py(x, lam=lam, lamp=lamp, k=k):
+            return k * (lam * big(x) - lamp * small(x))
+
+        def slip_p(x, k=k):
+            return k * big(x)
+
+        tol = dict(epsabs=1e-13 * k * aj * aj, epsrel=1e-12, limit=200)
+        if not full:  # adhesion area [x0, aj], integrated by adaptive quadrature
+            fx_s = quad(adh_px, x0, aj, **tol)[0]
+            fy_s = quad(adh_py, x0, aj, **tol)[0]
+            mx_s = quad(lambda x: x * adh_py(x), x0, aj, **tol)[0]
+            fx += fx_s * dy
+            fy += fy_s * dy
+            mz += (mx_s - y * fx_s) * dy
+        for i in range(nx):  # slip part of each cell, FASTSIM direction of the cell
+            xr = aj * (1 - 2 * i / nx)
+            xl = aj * (1 - 2 * (i + 1) / nx)
+            hi = min(xr, x0)
+            if hi <= xl:
+                continue
+            ux, uy = dirs[i] if np.any(dirs[i] != 0.0) else (kap, lam)
+            f_c = quad(slip_p, xl, hi, **tol)[0]
+            m_c = quad(lambda x: x * slip_p(x), xl, hi, **tol)[0]
+            fx += f_c * ux * dy
+            fy += f_c * uy * dy
+            mz += (m_c * uy - y * f_c * ux) * dy
     return fx, fy, mz
 
 
