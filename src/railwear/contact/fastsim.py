@@ -7,10 +7,11 @@ limit reproduces the linear theory for Fx and Fy:
 
     L1 = 8a/(3 C11 G),  L2 = 8a/(3 C22 G),  L3 = pi a sqrt(a/b)/(4 C23 G)    [m/Pa]
 
-blended towards the single weighted flexibility L as the creepage grows (CONTACT's M = 3
-scheme, :func:`railwear.contact.kalker.blended_flexibilities`): with three different
-flexibilities the sliding traction would point along (xi/L1, eta/L2) instead of against the
-slip (xi, eta).
+blended towards one combined flexibility as the creepage grows (CONTACT's M = 3 scheme of
+``simpflex``, reproduced term by term in :func:`railwear.contact.kalker.blended_flexibilities`):
+with three different flexibilities the sliding traction would point along (xi/L1, eta/L2)
+instead of against the slip (xi, eta). Validated against CONTACT's published FASTSIM results
+(examples/fastsim.ref_out; tests/contact/test_fastsim.py).
 
 Rigid slip (Kalker's convention, docs/nomenclature.md): w_x = xi - phi y, w_y = eta + phi x.
 Material enters the patch at the **leading edge x = +a(y)**, a(y) = a sqrt(1 - y^2/b^2), and
@@ -44,7 +45,8 @@ elastic terms then telescope; -p_i.s_i alone loses the elastic energy released a
 trailing edge, about half of T-gamma at small creepage on 20 elements). Finally the work of
 each strip is scaled to the strip's creep-force dissipation -sum p.w dA (steady-rolling energy
 balance, :func:`_normalise_strip_work`), so that the local work of the patch sums exactly to
--(Fx xi + Fy eta + Mz phi) = T-gamma + the spin dissipation. In adhesion the work is zero.
+-(Fx xi + Fy eta + Mz phi) = T-gamma + the spin dissipation. In adhesion the work is zero
+(the exit step is credited to the last element of each strip).
 
 Mz: FASTSIM's Mz is not Kalker's linear-theory Mz (C33 and the eta-moment are not among the
 three flexibilities); it is the moment of the computed tractions.

@@ -255,7 +255,7 @@ def linear_forces_reference(
 
 @njit(cache=True)
 def flexibilities(a: float, b: float, g_mod: float, nu: float) -> tuple[float, float, float]:
-    """Flexibilities L1, L2 [m/Pa] and L3 [m^2/Pa... per unit spin] of Kalker's simplified theory.
+    """Flexibilities L1, L2, L3 [m/Pa] of Kalker's simplified theory (u = L p).
 
     L1 = 8a/(3 C11 G), L2 = 8a/(3 C22 G), L3 = pi a sqrt(a/b)/(4 C23 G) (CONTACT ``simpflex``,
     contact-facts.md section 4.1): with them the full-adhesion limit of FASTSIM reproduces
