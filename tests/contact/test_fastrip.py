@@ -173,3 +173,14 @@ def test_against_contact_exact_solution():
                                 200, 200)
     assert fy == pytest.approx(-1.494e4, rel=0.07)
     assert mz == pytest.approx(-48.21, rel=0.04)
+
+
+def test_edge_table_and_direct_path_agree():
+    """nx <= 64 uses tabulated cell-edge antiderivatives, larger nx computes them: both paths
+    agree with the strip-by-strip maps kernel to 1e-10 (nx = 64 and 70)."""
+    for nx in (64, 70):
+        maps = np.zeros((N_MAPS, 10, nx))
+        cr = (1e-3, -5e-4, 0.4)
+        f = np.array(fastrip_forces(6e-3, 4e-3, FN, G, NU, MU, *cr, nx, 10))
+        m = np.array(_fastrip_maps(6e-3, 4e-3, FN, G, NU, MU, *cr, nx, 10, True, maps))
+        np.testing.assert_allclose(f, m, rtol=1e-10, atol=1e-9)

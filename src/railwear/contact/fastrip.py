@@ -85,6 +85,18 @@ def _circ_mom(u: float) -> float:
     return -w * math.sqrt(w) / 3.0
 
 
+#: cell-edge antiderivatives for nx <= _NX_TABLE (edges u_k = 1 - 2k/nx depend on nx only), so
+#: that the hot kernel needs no asin per cell edge: _CU[nx, k] = _circ(u_k), _CM[nx, k] =
+#: _circ_mom(u_k); numba freezes these module-level arrays as constants.
+_NX_TABLE = 64
+_CU = np.zeros((_NX_TABLE + 1, _NX_TABLE + 1))
+_CM = np.zeros((_NX_TABLE + 1, _NX_TABLE + 1))
+for _n in range(1, _NX_TABLE + 1):
+    for _k in range(_n + 1):
+        _CU[_n, _k] = _circ.py_func(1.0 - 2.0 * _k / _n)
+        _CM[_n, _k] = _circ_mom.py_func(1.0 - 2.0 * _k / _n)
+
+
 @njit(cache=True)
 def _strip_fastsim(
     aj: float, y: float, a: float, b: float, nx: int, l1: float, l2: float, l3: float,
@@ -360,8 +372,12 @@ def _fastrip_fast(
         u = 1.0 - (2.0 * i + 1.0) * inv_nx
         u_lo = 1.0 - 2.0 * (i + 1.0) * inv_nx
         u_hi = 1.0 - 2.0 * i * inv_nx
-        cu_lo = _circ(u_lo)
-        cm_lo = _circ_mom(u_lo)
+        if nx <= _NX_TABLE:
+            cu_lo = _CU[nx, i + 1]
+            cm_lo = _CM[nx, i + 1]
+        else:
+            cu_lo = _circ(u_lo)
+            cm_lo = _circ_mom(u_lo)
         du = u_prev - u
         um = 0.5 * (u_prev + u)
         shp = 1.0 - u * u
