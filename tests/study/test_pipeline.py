@@ -276,3 +276,15 @@ def test_quick_paper_study_with_the_simulator(tmp_path):
     assert all(c["history_file"] for c in s["comparison"])  # patch histories for Fig. 14
     page = write_report(tmp_path).read_text()
     assert "Wear distribution over the wheel profile" in page
+
+
+def test_all_cases_failing_still_gives_a_summary_and_report(tmp_path):
+    """No finished case: no surrogate, no optimum, a note; the report says what failed."""
+    spec = loads_study(MINIMAL + "[evaluator]\nfail_cases = [{}]\n")
+    s = run_study(spec, tmp_path, runner=SerialRunner(spec.evaluator), progress=False)
+    assert s["n_failed"] == s["n_cases"] == 9
+    assert s["optimum"] == {"by_level": {}} and s["optimal_line"] == []
+    assert s["surrogate"]["wear_number_N"]["loo_rmse"] is None
+    assert s["checks"]["notes"] == ["level all: only 0 finished sample cases"]
+    page = write_report(tmp_path).read_text()
+    assert "Failed cases" in page and "analytic test failure requested" in page
