@@ -166,7 +166,8 @@ def main(argv=None) -> int:
     print("grid convergence |F| (a=6 mm, b=4 mm, Fn=80 kN, mu=0.3, G=80 GPa, nu=0.28):")
     for r in rows:
         print(f"  {r['method']:17s} {r['case']:34s} F20={r['F20_N']:10.2f} N  "
-              f"20->40: {r['change_20_40_pct']:+7.3f} %  20 vs 200: {r['err_20_vs_200_pct']:+7.3f} %")
+              f"20->40: {r['change_20_40_pct']:+7.3f} %  "
+              f"20 vs 200: {r['err_20_vs_200_pct']:+7.3f} %")
     res["grid_convergence"] = rows
     print(json.dumps(res))
     return 0
