@@ -288,3 +288,21 @@ def test_all_cases_failing_still_gives_a_summary_and_report(tmp_path):
     assert s["checks"]["notes"] == ["level all: only 0 finished sample cases"]
     page = write_report(tmp_path).read_text()
     assert "Failed cases" in page and "analytic test failure requested" in page
+
+
+@pytest.mark.parametrize("sampling", [
+    '[sampling]\nplan = "uniform"\nn = 25\n',
+    '[sampling]\nplan = "lhs"\nn = 25\nseed = 4\n',
+    '[sampling]\nplan = "list"\npoints = [{ superelevation_m = 0.05, gauge_m = 1.441 }, '
+    '{ superelevation_m = 0.11, gauge_m = 1.459 }, { superelevation_m = 0.08, gauge_m = 1.45 }]\n',
+])
+def test_other_sampling_plans_run_the_chain(sampling, tmp_path):
+    """Uniform design, LHS and a user list feed the same chain; the training sites are the
+    plan's points (25 distinct levels per axis for the uniform design and the LHS)."""
+    spec = loads_study(MINIMAL.replace("levels = 3\n", "") + sampling)
+    s = run_study(spec, tmp_path, runner=SerialRunner(spec.evaluator), progress=False)
+    n = 3 if "list" in sampling else 25
+    assert s["surrogate"]["wear_number_N"]["by_level"]["all"]["n_points"] == n
+    assert s["n_failed"] == 0 and s["optimum"]["feasible"]
+    sv = {e["values"]["superelevation_m"] for e in build_plan(spec)}
+    assert len(sv) == n

@@ -351,7 +351,9 @@ def write_report(folder: str | Path) -> Path:
             rows.append([v["level"], *[v.get(k) for k in variables], r.get("surrogate"),
                          r.get("simulated"), r.get("rel_error"), r.get("surrogate_reference"),
                          r.get("reference"), v["status"], v["key"]])
-        parts.append("<h2>Validation at held-out layouts (study Table 2)</h2>")
+        parts.append("<h2>Validation at held-out layouts (study Table 2)</h2><p class='small'>"
+                     "rel. error = (surrogate - simulated) / |simulated|; the study's columns "
+                     "are its own KSM and SIMPACK values (for its 1 km runs).</p>")
         parts.append(_table(["level", *variables, "surrogate", "simulated", "rel. error",
                              "study KSM", "study SIMPACK", "status", "case key"], rows, 1))
 
@@ -359,15 +361,19 @@ def write_report(folder: str | Path) -> Path:
     hist_cases: dict[str, Any] = {}
     if s["comparison"]:
         names = [c["name"] for c in s["comparison"]]
+        o = s["optimum"]
+        sim_opt = o.get("simulated") or {}
         rows = []
         for r in s["responses"]:
             row: list[Any] = [r]
             for c in s["comparison"]:
                 row += [c["responses"][r]["simulated"], c["responses"][r]["reference"]]
+            row.append(sim_opt.get(r))
             rows.append(row)
         header = ["response"]
         for n in names:
             header += [f"{n}: railwear", f"{n}: study"]
+        header.append("railwear optimum (re-simulated)")
         parts.append("<h2>Normal vs optimised layout (study Table 3)</h2>")
         parts.append("<p>" + "; ".join(
             html.escape(f"{c['name']}: " + ", ".join(f"{k} = {c.get(k)}" for k in variables)
