@@ -50,6 +50,7 @@ dm = K dA ds. Mass bookkeeping (stated):
 
 from __future__ import annotations
 
+import hashlib
 import math
 from dataclasses import dataclass, field
 
@@ -428,9 +429,13 @@ def wear_distribution(
     outside = _wear_accumulate(_WEAR_METHODS[method], edges, s_c, delta, a, b, fn, g, v, m, x,
                                e, p, ds, int(nx), int(ny), 1.0 if side == "left" else -1.0,
                                r0, rho, wear_function == "brr", depth, patch_mass)
+    digest = hashlib.sha256()
+    for arr in (edges, s_c, delta, a, b, fn, x, e, p, m, ds):
+        digest.update(np.ascontiguousarray(arr, dtype=float).tobytes())
     prov = provenance({"method": method, "wear_function": wear_function, "n_patches": n,
                        "nx": int(nx), "ny": int(ny), "g_pa": float(g_pa), "nu": float(nu),
-                       "wheel_radius_m": r0, "density_kg_m3": rho, "side": side})
+                       "wheel_radius_m": r0, "density_kg_m3": rho, "side": side,
+                       "history_sha256": digest.hexdigest()[:16]})
     return WearDistribution(edges, depth, patch_mass, float(outside), r0, rho, method,
                             wear_function, prov)
 
