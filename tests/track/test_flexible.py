@@ -16,7 +16,27 @@ from railwear.vehicle.parameters import load_track
 
 @pytest.fixture(scope="module")
 def track() -> ComovingTrack:
-    return ComovingTrack.from_parameters()
+    # one rail seat per wheel: the hand formulas of the tests below
+    return ComovingTrack.from_parameters(load_spreading=False)
+
+
+def test_load_spreading_gives_the_winkler_point_stiffness():
+    """With load spreading (the default) every support element of the co-moving track is
+    scaled by n = k_beam / k_seat per direction, so that one seat's series stiffness becomes
+    the Winkler point stiffness 2 k'/beta of the rail (railwear.vehicle.parameters); exact to
+    rounding. For Table 1: n = 3.77 laterally, 2.37 vertically (Winkler, see the docstring)."""
+    p = load_track()
+    one = ComovingTrack.from_parameters(p, load_spreading=False)
+    spread = ComovingTrack.from_parameters(p)
+    for direction, ks in (("lateral", (0, 2, 4, 6)), ("vertical", (1, 3, 5, 7))):
+        n = p.rail_static_stiffness_N_per_m(direction) / p.support_stiffness_per_seat_N_per_m(
+            direction)
+        assert n > 1.5
+        np.testing.assert_allclose(spread.params[list(ks)], n * one.params[list(ks)], rtol=1e-12)
+        kf, kb = spread.params[ks[0]], spread.params[ks[2]]
+        assert 1.0 / (1.0 / kf + 1.0 / kb) == pytest.approx(
+            p.rail_static_stiffness_N_per_m(direction), rel=1e-12)
+    assert spread.params[8] == one.params[8]
 
 
 def test_kernel_matches_matrix_reference(track):

@@ -242,12 +242,13 @@ def build_contact_table(geometry: WheelsetOnTrack, side: int, *,
     """Tabulate the contact candidates of wheel ``side`` (0 left, 1 right) of ``geometry``.
 
     The lateral range of the taping point is +-``y_max_m``, step ``dy_m``; by default the larger
-    of 15 mm and half the flangeway play + 6 mm (flange contact inside the table for any gauge),
+    of 15 mm and half the flangeway play + 10 mm (flange contact, with the rail deflected, inside
+    the table for any gauge),
     plus r0 roll_max, the lateral shift of the taping point that the largest roll adds.
     """
     sd = geometry.sides[side]
     if y_max_m is None:
-        y_max_m = (max(0.015, 0.5 * geometry.flangeway_play_m() + 0.006)
+        y_max_m = (max(0.015, 0.5 * geometry.flangeway_play_m() + 0.010)
                    + sd.r0 * math.sin(roll_max_rad))
     require_range("y_max_m", y_max_m, 1e-3, 0.05, "m")
     require_range("dy_m", dy_m, 1e-6, 1e-3, "m")

@@ -68,23 +68,41 @@ class ComovingTrack:
 
     @classmethod
     def from_parameters(cls, p: TrackParameters | None = None,
-                        seat_semispacing_m: float = 0.75) -> ComovingTrack:
-        """From a :class:`TrackParameters` set (default: the bundled study Table 1 set)."""
+                        seat_semispacing_m: float = 0.75, load_spreading: bool = True
+                        ) -> ComovingTrack:
+        """From a :class:`TrackParameters` set (default: the bundled study Table 1 set).
+
+        ``load_spreading`` (default): a wheel load is carried by several sleepers because the
+        rail bends; the co-moving support then has the point-load stiffness of the rail as a
+        Winkler beam, k_beam = 2 k' / beta (:meth:`TrackParameters.rail_static_stiffness_N_per_m`)
+        instead of one rail seat's. The fastener and ballast stiffness and damping and the
+        sleeper mass and inertia are multiplied by the number of supports that carry the load,
+        n = k_beam / k_seat (series stiffness of one seat), per direction: 3.8 laterally and
+        2.4 vertically for the study's Table 1 track. Without it a single seat carries the whole
+        wheel load (1.7 MN/m laterally: 5 mm of rail deflection under 8 kN of guiding force).
+        """
         p = load_track() if p is None else p
         my = p.effective_rail_mass_kg("lateral")
         mz = p.effective_rail_mass_kg("vertical")
-        mass = np.array([my, mz, my, mz, p.sleeper_mass_kg, p.sleeper_mass_kg,
-                         p.sleeper_roll_inertia_kgm2])
-        params = np.array([p.fastener_lateral_stiffness_N_per_m,
-                           p.fastener_vertical_stiffness_N_per_m,
-                           p.fastener_lateral_damping_Ns_per_m,
-                           p.fastener_vertical_damping_Ns_per_m,
-                           p.ballast_lateral_stiffness_N_per_m,
-                           p.ballast_vertical_stiffness_N_per_m,
-                           p.ballast_lateral_damping_Ns_per_m,
-                           p.ballast_vertical_damping_Ns_per_m,
+        ny = nz = 1.0
+        if load_spreading:
+            ny = max(1.0, p.rail_static_stiffness_N_per_m("lateral")
+                     / p.support_stiffness_per_seat_N_per_m("lateral"))
+            nz = max(1.0, p.rail_static_stiffness_N_per_m("vertical")
+                     / p.support_stiffness_per_seat_N_per_m("vertical"))
+        mass = np.array([my, mz, my, mz, ny * p.sleeper_mass_kg, nz * p.sleeper_mass_kg,
+                         nz * p.sleeper_roll_inertia_kgm2])
+        params = np.array([ny * p.fastener_lateral_stiffness_N_per_m,
+                           nz * p.fastener_vertical_stiffness_N_per_m,
+                           ny * p.fastener_lateral_damping_Ns_per_m,
+                           nz * p.fastener_vertical_damping_Ns_per_m,
+                           ny * p.ballast_lateral_stiffness_N_per_m,
+                           nz * p.ballast_vertical_stiffness_N_per_m,
+                           ny * p.ballast_lateral_damping_Ns_per_m,
+                           nz * p.ballast_vertical_damping_Ns_per_m,
                            seat_semispacing_m])
-        return cls(mass, params, p.name)
+        return cls(mass, params, p.name + (" (load spreading over %.2f/%.2f supports)"
+                                           % (ny, nz) if load_spreading else ""))
 
     def matrices(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(M, K, C) 7x7 with M q'' + C q' + K q = F_ext (readable form of the model)."""

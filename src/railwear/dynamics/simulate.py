@@ -1,0 +1,305 @@
+"""``simulate(scenario) -> SimulationResult``: one run of the Sgnss wagon through a curve.
+
+Builds the model of :mod:`railwear.dynamics.model` from a :class:`~railwear.scenario.Scenario`
+(vehicle parameter set, wheel/rail profiles and their contact tables, track layout,
+irregularities, flexible track), starts it in static equilibrium on the straight lead-in,
+integrates it with fixed-step RK4 and evaluates the outputs with
+:mod:`railwear.dynamics.evaluation` (wear numbers per contact zone, EN 14363 Y/Q and sum-Y).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+from functools import lru_cache
+
+import numpy as np
+from scipy.optimize import brentq
+
+from railwear.contact.geometry import F_ANGLE, F_GAP, WheelsetOnTrack, parse_rail_inclination
+from railwear.contact.tables import T_KH, build_wheelset_tables
+from railwear.dynamics import model as m
+from railwear.dynamics.evaluation import safety_summary, wear_numbers, wear_summary
+from railwear.errors import InputError, require_range
+from railwear.provenance import provenance
+from railwear.scenario import Scenario
+from railwear.track.flexible import ComovingTrack
+from railwear.track.irregularities import for_scenario
+from railwear.track.layout import TrackLayout
+from railwear.vehicle.force_elements import nested_springs
+from railwear.vehicle.parameters import load_track, load_vehicle
+
+#: Default integration step [s] and output rate [Hz].
+DEFAULT_DT_S = 2.0e-4
+OUTPUT_HZ = 500.0
+#: FASTSIM grid used inside the simulation (reference creep mode).
+FASTSIM_GRID = (10, 10)
+
+
+@dataclass(frozen=True, eq=False)
+class SimulationResult:
+    """Histories and summary of one run.
+
+    ``t_s`` (n,), ``x_m`` (n,) position of the leading wheelset along the track; ``Y_N``,
+    ``Q_N`` (n, 4, 2) rail-on-wheel lateral (track y) and vertical forces per wheelset and side
+    (0 left); ``wheelset_y_m``, ``angle_of_attack_rad`` (n, 4); ``patches`` dict of (n, 8)
+    arrays of the leading wheelset's patch slots (left slots 0-3, right 4-7): normal force,
+    tgamma, contact angle, wheel position s, semi-axes a, b, creepages xi, eta, spin, creep
+    forces Fx, Fy; ``power_W`` (n, 3): contact power from the force and slip vectors, V sum
+    T-gamma, V sum (T-gamma + |Mz phi|).
+    """
+
+    scenario: Scenario
+    t_s: np.ndarray
+    x_m: np.ndarray
+    Y_N: np.ndarray
+    Q_N: np.ndarray
+    wheelset_y_m: np.ndarray
+    angle_of_attack_rad: np.ndarray
+    patches: dict[str, np.ndarray]
+    power_W: np.ndarray
+    measured_m: tuple[float, float]
+    outer_side: str
+    static_axle_load_N: float
+    wall_s: float
+    dt_s: float
+    derailed: bool = False
+    extra: dict = field(default_factory=dict)
+
+    def wear(self) -> dict[str, float]:
+        side = np.array([0] * m.NC + [1] * m.NC)
+        return wear_numbers(self.x_m, self.patches["tgamma_N"], self.patches["angle_rad"],
+                            side, self.measured_m, self.outer_side)
+
+    def safety(self):
+        return safety_summary(self.t_s, self.x_m, self.Y_N, self.Q_N, self.static_axle_load_N,
+                              zone_m=self.measured_m)
+
+    def summary(self) -> dict:
+        s = self.scenario
+        out = wear_summary(self.wear())
+        out.update(self.safety().summary())
+        out["equilibrium_superelevation_m"] = s.equilibrium_superelevation_m
+        out["simulated_s"] = float(self.t_s[-1])
+        out["wall_s"] = self.wall_s
+        out["dt_s"] = self.dt_s
+        out["derailed"] = self.derailed
+        inside = (self.x_m >= self.measured_m[0]) & (self.x_m <= self.measured_m[1])
+        ws0 = self.wheelset_y_m[inside, 0]
+        aoa = self.angle_of_attack_rad[inside, 0]
+        out["leading_wheelset"] = {
+            "mean_lateral_mm": float(ws0.mean() * 1e3) if ws0.size else math.nan,
+            "mean_angle_of_attack_mrad": float(aoa.mean() * 1e3) if aoa.size else math.nan,
+        }
+        out["provenance"] = provenance(s.to_dict(), seed=s.seed, parameter_set=s.vehicle) | {
+            "creep_model": "polach" if s.creep == "fast" else
+            f"fastsim {FASTSIM_GRID[0]}x{FASTSIM_GRID[1]} (parabolic bound)"}
+        return out
+
+
+@lru_cache(maxsize=16)
+def _tables(wheel: str, rail: str, gauge_m: float, inclination: str, r0: float, fb: float,
+            nu: float):
+    from railwear.contact.cli import resolve_profile
+
+    geo = WheelsetOnTrack(resolve_profile(wheel, "wheel"), resolve_profile(rail, "rail"),
+                          gauge_m=gauge_m, rail_inclination_rad=parse_rail_inclination(inclination),
+                          flange_back_distance_m=fb, wheel_radius_left_m=r0)
+    left, right = build_wheelset_tables(geo, poisson_ratio=nu)
+    return geo, left, right
+
+
+def build(scenario: Scenario, dt_s: float = DEFAULT_DT_S):
+    """Everything the integrator needs, as a dict of arrays and floats."""
+    s = scenario
+    v = load_vehicle(s.vehicle)
+    r0 = v.wheel_radius_m
+    geo, tab_l, tab_r = _tables(s.wheel, s.rail, s.gauge_m, s.rail_inclination, r0,
+                                v.wheelset_flange_back_distance_m, v.contact_poisson_ratio)
+    lay = TrackLayout.from_scenario(s)
+    irr = for_scenario(s)
+    if s.track == "rigid":
+        trk = ComovingTrack.from_parameters()
+        rigid_track = True
+    else:
+        trk = ComovingTrack.from_parameters(load_track(s.track))
+        rigid_track = False
+    V = s.speed_kmh / 3.6
+    P = np.zeros(m.NPAR)
+    P[m.P_V] = V
+    P[m.P_MC] = v.carbody_mass_kg
+    P[m.P_ICX] = v.carbody_roll_inertia_kgm2
+    P[m.P_ICY] = v.carbody_pitch_inertia_kgm2
+    P[m.P_ICZ] = v.carbody_yaw_inertia_kgm2
+    P[m.P_HC] = v.carbody_cog_height_m
+    P[m.P_MB] = v.bogie_frame_mass_kg
+    P[m.P_IBX] = v.bogie_frame_roll_inertia_kgm2
+    P[m.P_IBY] = v.bogie_frame_pitch_inertia_kgm2
+    P[m.P_IBZ] = v.bogie_frame_yaw_inertia_kgm2
+    P[m.P_HB] = v.bogie_frame_cog_height_m
+    P[m.P_MW] = v.wheelset_mass_kg
+    P[m.P_IWX] = v.wheelset_roll_inertia_kgm2
+    P[m.P_IWY] = v.wheelset_spin_inertia_kgm2
+    P[m.P_IWZ] = v.wheelset_yaw_inertia_kgm2
+    P[m.P_R0] = r0
+    P[m.P_MA] = v.axlebox_mass_kg
+    P[m.P_IAY] = v.axlebox_pitch_inertia_kgm2
+    P[m.P_ASTAR] = v.half_pivot_distance_m
+    P[m.P_APLUS] = v.half_wheelbase_m
+    P[m.P_BP] = v.geometry_primary_lateral_semispacing_m
+    P[m.P_OFF] = v.geometry_spring_set_longitudinal_offset_m
+    P[m.P_HSPR] = v.geometry_primary_spring_top_height_m
+    P[m.P_HBOWL] = v.geometry_centre_bowl_height_m
+    P[m.P_BSB] = v.geometry_side_bearer_lateral_semispacing_m
+    P[m.P_KO] = v.primary_outer_vertical_stiffness_N_per_m
+    P[m.P_KI] = v.primary_inner_vertical_stiffness_N_per_m
+    P[m.P_CI] = v.primary_inner_clearance_m
+    P[m.P_KOS] = v.primary_outer_shear_stiffness_N_per_m
+    P[m.P_KIS] = v.primary_inner_shear_stiffness_N_per_m
+    P[m.P_SMOOTH] = v.primary_stops_smoothing_m
+    spring_load = 0.5 * v.sprung_load_per_axlebox_N
+    P[m.P_D0] = brentq(lambda d: nested_springs(d, P[m.P_KO], P[m.P_KI], P[m.P_CI],
+                                                P[m.P_SMOOTH], 0.0, 0.0)[0] - spring_load,
+                       0.0, 0.5)
+    P[m.P_LEN_MUTAN] = v.lenoir_friction_coefficient_ratio * math.tan(v.lenoir_link_angle_rad)
+    P[m.P_LEN_SHARE] = v.lenoir_load_share_ratio
+    P[m.P_LEN_E] = v.lenoir_slip_displacement_m
+    P[m.P_STX] = v.primary_stops_longitudinal_clearance_m
+    P[m.P_STY] = v.primary_stops_lateral_clearance_m
+    P[m.P_STZ] = v.primary_stops_vertical_clearance_m
+    P[m.P_KSTOP] = v.primary_stops_stop_stiffness_N_per_m
+    P[m.P_SB_PRE] = v.secondary_side_bearer_preload_N
+    P[m.P_SB_K] = v.secondary_side_bearer_stiffness_N_per_m
+    P[m.P_SB_MU] = v.secondary_side_bearer_friction_coefficient_ratio
+    P[m.P_SB_CLR] = v.secondary_side_bearer_clearance_m
+    P[m.P_SB_KSTOP] = v.secondary_side_bearer_stop_stiffness_N_per_m
+    P[m.P_FR_E] = v.secondary_friction_slip_displacement_m
+    P[m.P_CB_R] = v.secondary_centre_bowl_radius_m
+    P[m.P_CB_MU] = v.secondary_centre_bowl_friction_coefficient_ratio
+    P[m.P_CB_KROLL] = v.secondary_centre_bowl_roll_stiffness_Nm_per_rad
+    P[m.P_CB_CLRX] = v.secondary_longitudinal_clearance_m
+    P[m.P_CB_KSTOP] = v.secondary_stop_stiffness_N_per_m
+    P[m.P_CB_N0] = v.centre_bowl_static_load_N
+    P[m.P_CB_KZ] = v.secondary_stop_stiffness_N_per_m
+    P[m.P_CB_KY] = v.secondary_stop_stiffness_N_per_m
+    P[m.P_CSEC] = v.secondary_damping_Ns_per_m
+    P[m.P_CB_E] = v.secondary_friction_slip_displacement_m / (
+        2.0 / 3.0 * v.secondary_centre_bowl_radius_m)
+    P[m.P_MU] = s.friction_coefficient
+    P[m.P_CC] = v.contact_damping_Ns_per_m
+    nu = v.contact_poisson_ratio
+    P[m.P_GMOD] = 2.1e11 / (2.0 * (1.0 + nu))
+    P[m.P_NU] = nu
+    P[m.P_CREEP] = 0.0 if s.creep == "fast" else 1.0
+    P[m.P_FNX], P[m.P_FNY] = FASTSIM_GRID
+    P[m.P_GTAB] = s.gauge_m
+    P[m.P_YTAPE] = geo.y_tape_m
+    P[m.P_NEXP] = 8.0
+
+    mass = np.zeros(m.NVEL)
+    ma = v.axlebox_mass_kg
+    bp = P[m.P_BP]
+    mass[m.CB:m.CB + 5] = (v.carbody_mass_kg, v.carbody_mass_kg, v.carbody_roll_inertia_kgm2,
+                           v.carbody_pitch_inertia_kgm2, v.carbody_yaw_inertia_kgm2)
+    for i in range(2):
+        mass[m.FR + 5 * i:m.FR + 5 * i + 5] = (
+            v.bogie_frame_mass_kg, v.bogie_frame_mass_kg, v.bogie_frame_roll_inertia_kgm2,
+            v.bogie_frame_pitch_inertia_kgm2, v.bogie_frame_yaw_inertia_kgm2)
+    for w in range(4):
+        mw = v.wheelset_mass_kg + 2 * ma
+        mass[m.WS + 4 * w:m.WS + 4 * w + 4] = (
+            mw, mw, v.wheelset_roll_inertia_kgm2 + 2 * ma * bp**2,
+            v.wheelset_yaw_inertia_kgm2 + 2 * ma * bp**2)
+        mass[m.NPOS + w] = v.wheelset_spin_inertia_kgm2
+    mass[m.AB:m.AB + 8] = v.axlebox_pitch_inertia_kgm2
+    for w in range(4):
+        mass[m.TR + 7 * w:m.TR + 7 * w + 7] = 1e30 if rigid_track else trk.mass
+
+    # ---------------- static equilibrium on straight track (fixed point: the rails deflect
+    # laterally under the lateral component of the normal forces, which moves the wheels
+    # relative to their rails and so changes the contact)
+    q0 = v.static_wheel_load_N
+    qt = np.zeros(7)
+    x0 = np.zeros(m.NSTATE)
+    z_w = 0.0
+    from railwear.contact.tables import taping_point
+
+    for _ in range(30):
+        y_rel, _zr = taping_point(-qt[0], r0, 0.0, geo.y_tape_m, r0)
+        c0 = tab_l.lookup(y_rel, 0.0)
+        main = c0[int(np.argmin(c0[:, F_GAP]))]
+        gam = main[F_ANGLE]
+        dn0 = (q0 / math.cos(gam) / main[T_KH]) ** (2.0 / 3.0)
+        dv0 = dn0 / math.cos(gam)
+        n_force = q0 / math.cos(gam)
+        if rigid_track:
+            break
+        f_ext = np.array([n_force * math.sin(gam), -q0, -n_force * math.sin(gam), -q0,
+                          0.0, 0.0, 0.0])
+        qt_new = trk.static_deflection(f_ext)
+        if np.max(np.abs(qt_new - qt)) < 1e-10:
+            qt = qt_new
+            break
+        qt = qt_new
+    # penetration dv0 = -(gap + z_w - z_rail) at the centred wheelset
+    z_w = qt[1] - main[F_GAP] - dv0
+    for w in range(4):
+        x0[m.TR + 7 * w:m.TR + 7 * w + 7] = qt
+        x0[m.WS + 4 * w + 1] = z_w
+    for i in range(2):
+        x0[m.FR + 5 * i + 1] = z_w
+    x0[m.CB + 1] = z_w
+
+    a_star, a_plus = v.half_pivot_distance_m, v.half_wheelbase_m
+    s_start = a_star + a_plus + 0.5  # the rear wheelset starts 0.5 m into the track
+    x_lead0 = s_start + a_star + a_plus
+    t_end = (lay.length_m - x_lead0 - 0.5) / V
+    if t_end <= 0:
+        raise InputError("the track is shorter than the vehicle")
+    require_range("dt_s", dt_s, 1e-6, 2e-3, "s")
+    n_steps = int(math.ceil(t_end / dt_s))
+    rec_every = max(1, int(round(1.0 / (OUTPUT_HZ * dt_s))))
+    tab_geo = np.array([[tab_l.y0, tab_l.dy, tab_l.roll0, tab_l.droll],
+                        [tab_r.y0, tab_r.dy, tab_r.roll0, tab_r.droll]])
+    args = (P, mass, lay.nodes_x_m, lay.nodes_curvature_1pm, lay.nodes_superelevation_m,
+            lay.nodes_gauge_m, float(lay.cant_sign), float(irr.x_m[0]),
+            float(irr.x_m[1] - irr.x_m[0]), np.ascontiguousarray(irr.rail_table()),
+            tab_l.data, tab_l.count, tab_r.data, tab_r.count, tab_geo, trk.params, trk.mass,
+            s_start)
+    return {"x0": x0, "dt": dt_s, "n_steps": n_steps, "rec_every": rec_every, "args": args,
+            "layout": lay, "vehicle": v, "x_lead0": x_lead0, "geometry": geo}
+
+
+def simulate(scenario: Scenario | dict, *, dt_s: float = DEFAULT_DT_S,
+             max_time_s: float | None = None) -> SimulationResult:
+    """Run one scenario; see the module docstring. ``max_time_s`` truncates the run (tests)."""
+    if isinstance(scenario, dict):
+        scenario = Scenario.from_dict(scenario)
+    t0 = time.perf_counter()
+    b = build(scenario, dt_s)
+    n_steps = b["n_steps"]
+    if max_time_s is not None:
+        n_steps = min(n_steps, int(math.ceil(max_time_s / dt_s)))
+    times, recs, _xf = m.integrate_rk4(b["x0"], b["dt"], n_steps, b["rec_every"], *b["args"])
+    wall = time.perf_counter() - t0
+    derailed = bool(np.isnan(recs[-1, m.REC_POWER])) or not np.all(np.isfinite(recs[:, :24]))
+    V = scenario.speed_kmh / 3.6
+    x_lead = b["x_lead0"] + V * times
+    nt = times.size
+    Y = recs[:, m.REC_Y:m.REC_Y + 8].reshape(nt, 4, 2)
+    Q = recs[:, m.REC_Q:m.REC_Q + 8].reshape(nt, 4, 2)
+    ws = recs[:, m.REC_WS:m.REC_WS + 8].reshape(nt, 4, 2)
+    patch = recs[:, m.REC_PATCH:].reshape(nt, 2 * m.NC, m.NPF)
+    names = ("normal_N", "tgamma_N", "angle_rad", "wheel_s_m", "a_m", "b_m", "xi", "eta",
+             "phi_per_m", "fx_N", "fy_N")
+    patches = {nm: np.ascontiguousarray(patch[:, :, i]) for i, nm in enumerate(names)}
+    lay = b["layout"]
+    measured = lay.measured_m
+    if x_lead[-1] < measured[1]:
+        measured = (measured[0], float(x_lead[-1]))
+    if measured[1] <= measured[0]:
+        measured = (float(x_lead[0]), float(x_lead[-1]))
+    return SimulationResult(scenario, times, x_lead, Y, Q, ws[:, :, 0], ws[:, :, 1], patches,
+                            recs[:, m.REC_POWER:m.REC_POWER + 3], measured, lay.outer_side,
+                            b["vehicle"].static_axle_load_N, wall, dt_s, derailed)
