@@ -101,8 +101,8 @@ class ComovingTrack:
                            ny * p.ballast_lateral_damping_Ns_per_m,
                            nz * p.ballast_vertical_damping_Ns_per_m,
                            seat_semispacing_m])
-        return cls(mass, params, p.name + (" (load spreading over %.2f/%.2f supports)"
-                                           % (ny, nz) if load_spreading else ""))
+        note = f" (load spreading over {ny:.2f}/{nz:.2f} supports)" if load_spreading else ""
+        return cls(mass, params, p.name + note)
 
     def matrices(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(M, K, C) 7x7 with M q'' + C q' + K q = F_ext (readable form of the model)."""
