@@ -266,7 +266,7 @@ def test_quick_paper_study_with_the_simulator(tmp_path):
         "optimisation": {"line_points": 5}})
     spec = study_from_dict(data, base_dir=EXAMPLES, quick=True)
     s = run_study(spec, tmp_path, workers=2, progress=False)
-    assert s["n_failed"] == 0, s["failed_cases"]
+    assert s["n_failed"] == 0, f"{s['n_failed']} failed, first: {s['failed_cases'][0]['error']}"
     lim = [c for c in s["constraints"] if c["max_from"]][0]["limit_from_cases"]
     assert lim is not None and lim["min"] > 10.0
     o = s["optimum"]

@@ -116,8 +116,11 @@ class ProcessRunner:
                         inflight.clear()
                         break
             except BaseException:
-                # interrupted (signal, Ctrl-C): stop at once; finished cases are already stored
+                # interrupted (signal, Ctrl-C): stop at once; finished cases are already stored,
+                # the running ones are abandoned (their workers are terminated, not awaited)
                 pool.shutdown(wait=False, cancel_futures=True)
+                for proc in list(getattr(pool, "_processes", {}).values()):
+                    proc.terminate()
                 raise
             pool.shutdown(wait=not broken, cancel_futures=True)
 

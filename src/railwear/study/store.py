@@ -171,7 +171,9 @@ def _row(r: tuple) -> dict[str, Any]:
 
 
 def write_plan(folder: str | Path, plan: list[dict[str, Any]]) -> None:
-    atomic_write_text(Path(folder) / PLAN_NAME, json.dumps(plan, indent=1, default=str))
+    """Write the planned cases (plain JSON: inf as the string "inf")."""
+    atomic_write_text(Path(folder) / PLAN_NAME,
+                      json.dumps(json.loads(canonical_json(plan)), indent=1))
 
 
 def read_plan(folder: str | Path) -> list[dict[str, Any]]:
