@@ -118,8 +118,9 @@ class ProcessRunner:
             except BaseException:
                 # interrupted (signal, Ctrl-C): stop at once; finished cases are already stored,
                 # the running ones are abandoned (their workers are terminated, not awaited)
+                procs = list((getattr(pool, "_processes", None) or {}).values())
                 pool.shutdown(wait=False, cancel_futures=True)
-                for proc in list(getattr(pool, "_processes", {}).values()):
+                for proc in procs:
                     proc.terminate()
                 raise
             pool.shutdown(wait=not broken, cancel_futures=True)
