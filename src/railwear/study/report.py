@@ -84,9 +84,17 @@ def _plt() -> Any:
     return plt
 
 
+def _feasible_part(maps: dict[str, np.ndarray]) -> np.ndarray:
+    """The optimal line with its infeasible points replaced by NaN (gaps in the plot)."""
+    line = np.array(maps["line"], float)
+    line[~maps["line_feasible"].astype(bool)] = np.nan
+    return line
+
+
 def plot_maps(maps: dict[str, np.ndarray], responses: list[str], variables: list[str],
               title: str, out_png: Path) -> Path:
-    """Filled contour maps of the surrogate of each (non-constant) response (Fig. 10/11)."""
+    """Filled contour maps of the surrogate of each (non-constant) response (Fig. 10/11), with
+    the training sites (dots), the optimal region (white outline) and the optimal line (red)."""
     plt = _plt()
     shown = [r for r in responses if f"mean__{r}" in maps
              and np.ptp(maps[f"mean__{r}"]) > 1e-12 * max(1.0, np.max(np.abs(maps[f"mean__{r}"])))]
@@ -103,6 +111,11 @@ def plot_maps(maps: dict[str, np.ndarray], responses: list[str], variables: list
         tr = maps["train"]
         if len(tr):
             ax.plot(tr[:, 0], tr[:, 1], ".", color="w", ms=2, alpha=0.6)
+        reg = maps["region"].astype(float)
+        if reg.max() > 0.5:  # the optimal region and line on every map
+            ax.contour(a0, a1, reg, levels=[0.5], colors="w", linewidths=1.2)
+        if len(maps["line"]):
+            ax.plot(*_feasible_part(maps).T, "-", color="r", lw=1.0)
         ax.set_title(_label(r), fontsize=10)
         ax.set_xlabel(_label(variables[0]))
         ax.set_ylabel(_label(variables[1]))
@@ -153,9 +166,10 @@ def plot_optimal(maps: dict[str, np.ndarray], response: str, variables: list[str
     line = maps["line"]
     if len(line):
         ok = maps["line_feasible"]
-        ax.plot(line[:, 0], line[:, 1], "-", color="r", lw=1.5, label="optimal line (PSO)")
+        ax.plot(*_feasible_part(maps).T, "-", color="r", lw=1.5, label="optimal line (PSO)")
         if np.any(~ok):
-            ax.plot(line[~ok, 0], line[~ok, 1], "x", color="r", label="no feasible layout")
+            ax.plot(np.full(int((~ok).sum()), a0[0]), line[~ok, 1], ">", color="0.3", ms=4,
+                    label="gauge without a feasible layout")
     o = maps["optimum"]
     ax.plot([o[0]], [o[1]], "*", color="gold", mec="k", ms=14, label="optimum")
     ax.set_xlabel(_label(variables[0]))
