@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import json
 import platform
+import sys
 import time
 from pathlib import Path
 from typing import Any
@@ -157,6 +158,16 @@ def run_study(spec: StudySpec, out: str | Path, *, workers: int | None = None,
     ev = spec.evaluator
     ev.check_available()
     plan = build_plan(spec)
+    prev = out / STUDY_NAME
+    if prev.is_file():
+        try:
+            old = json.loads(prev.read_text())
+        except ValueError:
+            old = {}
+        if old.get("study_hash") not in (None, spec.study_hash()):
+            print(f"note: {out} held another study ({old.get('name')!r}, hash "
+                  f"{old.get('study_hash')}); finished cases identical to this study's are "
+                  "reused, the others stay in the store unused", file=sys.stderr)
     atomic_write_text(out / STUDY_NAME, json.dumps(
         {"name": spec.name, "study_hash": spec.study_hash(), "quick": spec.quick,
          "base_dir": spec.base_dir, "evaluator": ev.identity(), "study": spec.raw},
