@@ -28,6 +28,7 @@ import numpy as np
 
 from railwear import __version__
 from railwear.errors import InputError
+from railwear.provenance import provenance
 from railwear.study import optimise as opt
 from railwear.study.progress import Progress
 from railwear.study.runners import make_runner
@@ -497,8 +498,10 @@ def _provenance(spec: StudySpec) -> dict[str, Any]:
     import scipy
     import smt
 
+    base = provenance({"study": spec.raw, "evaluator": spec.evaluator.identity()},
+                      seed=spec.seed)
     return {
-        "railwear_version": __version__, "python": platform.python_version(),
+        **base, "railwear_version": __version__, "python": platform.python_version(),
         "study_hash": spec.study_hash(), "evaluator": spec.evaluator.identity(),
         "seeds": {"study": spec.seed, "sampling": spec.sampling["seed"],
                   "optimisation": spec.optimisation["seed"], "smt_krg": 41},
