@@ -51,9 +51,9 @@ def main() -> None:
         return min(ts)
 
     # the case: both wheels over +-15 mm at 0.05 mm (with the 1 mrad roll nodes)
-    t_15_same = best(lambda: build_wheelset_tables(geo, y_max_m=0.015))
-    t_15_two = best(lambda: (build_contact_table(geo_lr, 0, y_max_m=0.015),
-                             build_contact_table(geo_lr, 1, y_max_m=0.015)))
+    t_15_same = best(lambda: build_wheelset_tables(geo, y_max_m=0.015, y_min_m=-0.015))
+    t_15_two = best(lambda: (build_contact_table(geo_lr, 0, y_max_m=0.015, y_min_m=-0.015),
+                             build_contact_table(geo_lr, 1, y_max_m=0.015, y_min_m=-0.015)))
     t_default = best(lambda: build_wheelset_tables(geo))
     table, _ = build_wheelset_tables(geo)
     rng = np.random.default_rng(1)

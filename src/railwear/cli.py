@@ -19,6 +19,7 @@ from railwear.errors import InputError
 #: Modules that provide ``register(subparsers)``; each registers one or more subcommands.
 COMMAND_MODULES: list[str] = [
     "railwear.contact.cli",
+    "railwear.dynamics.cli",
     "railwear.study.cli",
     "railwear.contact.creep_cli",
 ]

@@ -218,10 +218,10 @@ def _rail_eval(y0, dy, z, z1, z2, y):
 
     Returns (Z, dZ/dY, d2Z/dY2) or (nan, nan, nan) outside the rail."""
     t = (y - y0) / dy
-    i = int(math.floor(t))
     n = z.size
-    if i < 0 or i >= n - 1:
+    if not (0.0 <= t < n - 1):  # outside the rail, or NaN
         return math.nan, math.nan, math.nan
+    i = int(math.floor(t))
     t -= i
     t2 = t * t
     t3 = t2 * t

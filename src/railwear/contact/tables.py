@@ -137,7 +137,7 @@ def table_lookup(data, count, y0, dy, roll0, droll, y, roll, out):
     nr, ny = count.shape
     ty = (y - y0) / dy
     tr = (roll - roll0) / droll
-    if ty < 0.0 or ty > ny - 1 or tr < 0.0 or tr > nr - 1:
+    if not (0.0 <= ty <= ny - 1 and 0.0 <= tr <= nr - 1):  # also catches NaN
         return -1
     i = int(ty)
     j = int(tr)
@@ -234,28 +234,34 @@ class ContactTable:
 
 
 def build_contact_table(geometry: WheelsetOnTrack, side: int, *,
-                        y_max_m: float | None = None, dy_m: float = 5e-5,
+                        y_max_m: float | None = None, y_min_m: float | None = None,
+                        dy_m: float = 5e-5,
                         roll_max_rad: float = 0.010, droll_rad: float = 0.001,
                         n_candidates: int = 4, window_m: float = 1e-3,
                         prominence_m: float = 5e-6, youngs_modulus_pa: float = 2.1e11,
                         poisson_ratio: float = 0.28) -> ContactTable:
     """Tabulate the contact candidates of wheel ``side`` (0 left, 1 right) of ``geometry``.
 
-    The lateral range of the taping point is +-``y_max_m``, step ``dy_m``; by default the larger
-    of 15 mm and half the flangeway play + 10 mm (flange contact, with the rail deflected, inside
-    the table for any gauge),
-    plus r0 roll_max, the lateral shift of the taping point that the largest roll adds.
+    The lateral range of the taping point is [``y_min_m``, ``y_max_m``], step ``dy_m``; by
+    default ``y_max_m`` is the larger of 15 mm and half the flangeway play + 10 mm (flange
+    contact, with the rail deflected, inside the table for any gauge) plus r0 roll_max, the
+    lateral shift of the taping point that the largest roll adds, and ``y_min_m`` (the wheel
+    moving away from its flange, its field-side tread running onto the rail) is -(y_max_m +
+    12 mm), so that a gauge spread by rail deflection stays inside the table.
     """
     sd = geometry.sides[side]
     if y_max_m is None:
         y_max_m = (max(0.015, 0.5 * geometry.flangeway_play_m() + 0.010)
                    + sd.r0 * math.sin(roll_max_rad))
     require_range("y_max_m", y_max_m, 1e-3, 0.05, "m")
+    if y_min_m is None:
+        y_min_m = -(y_max_m + 0.012)
+    require_range("y_min_m", y_min_m, -0.08, -1e-3, "m")
     require_range("dy_m", dy_m, 1e-6, 1e-3, "m")
     require_range("roll_max_rad", roll_max_rad, 0.0, 0.05, "rad")
     require_range("droll_rad", droll_rad, 1e-5, 0.01, "rad")
-    ny = int(round(2 * y_max_m / dy_m)) + 1
-    ys = -y_max_m + dy_m * np.arange(ny)
+    ny = int(round((y_max_m - y_min_m) / dy_m)) + 1
+    ys = y_min_m + dy_m * np.arange(ny)
     nr = max(int(round(2 * roll_max_rad / droll_rad)) + 1, 2)
     rolls = -roll_max_rad + droll_rad * np.arange(nr) if roll_max_rad > 0 else np.array(
         [-droll_rad / 2, droll_rad / 2])

@@ -87,6 +87,7 @@ SB_S = FRIC + 16  # side bearers: 4
 CBW_S = FRIC + 20  # centre bowls: 2
 NSTATE = FRIC + 22
 NC = 4  # candidates per wheel
+NWORK = NVEL + 37  # scratch of the right-hand side
 
 # ---------------------------------------------------------------- parameter vector P
 (P_V, P_MC, P_ICX, P_ICY, P_ICZ, P_HC, P_MB, P_IBX, P_IBY, P_IBZ, P_HB, P_MW, P_IWX, P_IWY,
@@ -171,18 +172,31 @@ def _apply(f, i0, has_pitch, fx, fy, fz, rx, ry, rz):
 
 @njit(cache=True)
 def rhs(t, x, dxdt, P, mass, lay_x, lay_k, lay_s, lay_g, cant_sign, irr_x0, irr_dx, irr_tab,
-        tabL, cntL, tabR, cntR, tab_geo, trk_par, trk_mass, s_start, rec, record):
+        tabL, cntL, tabR, cntR, tab_geo, trk_par, trk_mass, s_start, rec, record, work, cand):
     """Compiled right-hand side dx/dt of the full model (module docstring).
 
     ``x`` state (NSTATE,), ``dxdt`` output, ``P`` parameters (NPAR,), ``mass`` (NVEL,)
     generalised masses, layout nodes, irregularity table, contact tables (left, right) with
     ``tab_geo`` = (y0, dy, roll0, droll) of each (2, 4), track parameters/masses, ``s_start``
     the carbody's distance at t = 0; when ``record`` is true the outputs are written to ``rec``.
+    ``work`` (NWORK,) and ``cand`` (NC, table fields) are scratch arrays (no allocation here).
     """
     V = P[P_V]
     q = x[:NPOS]
     v = x[NPOS:2 * NPOS]
-    f = np.zeros(NVEL)
+    f = work[0:NVEL]
+    for i in range(NVEL):
+        f[i] = 0.0
+    kf = work[NVEL:NVEL + 2]
+    phif = work[NVEL + 2:NVEL + 4]
+    dkf = work[NVEL + 4:NVEL + 6]
+    kw = work[NVEL + 6:NVEL + 10]
+    phiw = work[NVEL + 10:NVEL + 14]
+    dkw = work[NVEL + 14:NVEL + 18]
+    gw = work[NVEL + 18:NVEL + 22]
+    rv = work[NVEL + 22:NVEL + 26]
+    rd = work[NVEL + 26:NVEL + 30]
+    trk_f = work[NVEL + 30:NVEL + 37]
     s_c = s_start + V * t
     a_star = P[P_ASTAR]
     a_plus = P[P_APLUS]
@@ -194,19 +208,12 @@ def rhs(t, x, dxdt, P, mass, lay_x, lay_k, lay_s, lay_g, cant_sign, irr_x0, irr_
     # -------- track at the carbody, frames, wheelsets
     kc, dkc, _sc, phic, _dphic, _gc, _dgc = track_lookup(s_c, lay_x, lay_k, lay_s, lay_g,
                                                          cant_sign)
-    kf = np.empty(2)
-    phif = np.empty(2)
-    dkf = np.empty(2)
     for i in range(2):
         kk, dk, _s, ph, _dph, _g, _dg = track_lookup(s_c + bogie_x[i], lay_x, lay_k, lay_s,
                                                      lay_g, cant_sign)
         kf[i] = kk
         phif[i] = ph
         dkf[i] = dk
-    kw = np.empty(4)
-    phiw = np.empty(4)
-    dkw = np.empty(4)
-    gw = np.empty(4)
     for w in range(4):
         kk, dk, _s, ph, _dph, gg, _dg = track_lookup(s_c + ws_x[w], lay_x, lay_k, lay_s,
                                                      lay_g, cant_sign)
@@ -375,10 +382,6 @@ def rhs(t, x, dxdt, P, mass, lay_x, lay_k, lay_s, lay_g, cant_sign, irr_x0, irr_
             _apply(f, CB, True, fxs, 0.0, n_sb, crx, cry, crz)
             _apply(f, fi0, True, -fxs, 0.0, -n_sb, brx, bry, brz)
     # -------- wheel-rail contact and track
-    rv = np.empty(4)
-    rd = np.empty(4)
-    cand = np.empty((NC, tabL.shape[3]))
-    trk_f = np.empty(7)
     p_vec = 0.0
     p_tg = 0.0
     p_tgs = 0.0
@@ -404,10 +407,15 @@ def rhs(t, x, dxdt, P, mass, lay_x, lay_k, lay_s, lay_g, cant_sign, irr_x0, irr_
             # rail position: irregularity + deflection + gauge change (outward)
             y_rail = rv[side] + q[ti0 + 2 * side] + sg * dg_half
             z_rail = rv[2 + side] + q[ti0 + 2 * side + 1]
-            yd_rail = v[ti0 + 2 * side]
-            zd_rail = v[ti0 + 2 * side + 1]
+            # rail surface velocity seen by the contact: deflection rate plus the geometric
+            # rate V d(irregularity)/dx (the contact runs along the irregular rail, so the
+            # slip is measured relative to the rail surface, not to a straight rail)
+            yd_rail = v[ti0 + 2 * side] + V * rd[side]
+            zd_rail = v[ti0 + 2 * side + 1] + V * rd[2 + side]
             y_loc = sg * (y_w - y_rail)
             phi_loc = sg * phi_w
+            cph = math.cos(phi_w)
+            sph = math.sin(phi_w)
             y_rel, z_rel = taping_point(y_loc, r0 + z_w - z_rail, phi_loc, P[P_YTAPE], r0)
             if side == 0:
                 n = table_lookup(tabL, cntL, tab_geo[0, 0], tab_geo[0, 1], tab_geo[0, 2],
@@ -442,15 +450,15 @@ def rhs(t, x, dxdt, P, mass, lay_x, lay_k, lay_s, lay_g, cant_sign, irr_x0, irr_
                 # contact point arm from the wheelset centre (track frame)
                 yw_ = sg * (P[P_YTAPE] + cand[k, F_S])
                 rc = cand[k, F_RADIUS]
-                cph = math.cos(phi_w)
-                sph = math.sin(phi_w)
                 d_x = cand[k, F_X]
                 d_y = yw_ * cph + rc * sph
                 d_z = yw_ * sph - rc * cph
-                # angular velocity of the wheelset (spin about the yawed axle)
-                wx = phid_w - omega * math.sin(psi_w)
-                wy = omega * math.cos(psi_w)
-                wz = psid_w + V * kw[w]
+                # angular velocity of the wheelset: spin Omega about the axle, which is yawed
+                # by psi and rolled by phi: e_axle = (-sin psi cos phi, cos psi cos phi,
+                # sin phi); plus the roll rate and the yaw rate of wheelset and frame
+                wx = phid_w - omega * math.sin(psi_w) * cph
+                wy = omega * math.cos(psi_w) * cph
+                wz = psid_w + V * kw[w] + omega * sph
                 vx = V * (1.0 - kw[w] * y_w) + (wy * d_z - wz * d_y)
                 vy = yd_w + (wz * d_x - wx * d_z)
                 vz = zd_w + (wx * d_y - wy * d_x)
@@ -565,6 +573,8 @@ def integrate_rk4(x0, dt, n_steps, rec_every, P, mass, lay_x, lay_k, lay_s, lay_
     times = np.zeros(n_rec)
     scratch = np.zeros(NREC)
     dummy = np.empty(n)
+    work = np.empty(NWORK)
+    cand = np.empty((NC, tabL.shape[3]))
     irec = 0
     for step in range(n_steps + 1):
         t = step * dt
@@ -573,7 +583,7 @@ def integrate_rk4(x0, dt, n_steps, rec_every, P, mass, lay_x, lay_k, lay_s, lay_
                 scratch[i] = 0.0
             rhs(t, x, dummy, P, mass, lay_x, lay_k, lay_s, lay_g, cant_sign, irr_x0, irr_dx,
                 irr_tab, tabL, cntL, tabR, cntR, tab_geo, trk_par, trk_mass, s_start,
-                scratch, True)
+                scratch, True, work, cand)
             for i in range(NREC):
                 recs[irec, i] = scratch[i]
             times[irec] = t
@@ -583,22 +593,23 @@ def integrate_rk4(x0, dt, n_steps, rec_every, P, mass, lay_x, lay_k, lay_s, lay_
         if step == n_steps:
             break
         rhs(t, x, k1, P, mass, lay_x, lay_k, lay_s, lay_g, cant_sign, irr_x0, irr_dx, irr_tab,
-            tabL, cntL, tabR, cntR, tab_geo, trk_par, trk_mass, s_start, scratch, False)
+            tabL, cntL, tabR, cntR, tab_geo, trk_par, trk_mass, s_start, scratch, False, work,
+            cand)
         for i in range(n):
             xt[i] = x[i] + 0.5 * dt * k1[i]
         rhs(t + 0.5 * dt, xt, k2, P, mass, lay_x, lay_k, lay_s, lay_g, cant_sign, irr_x0,
             irr_dx, irr_tab, tabL, cntL, tabR, cntR, tab_geo, trk_par, trk_mass, s_start,
-            scratch, False)
+            scratch, False, work, cand)
         for i in range(n):
             xt[i] = x[i] + 0.5 * dt * k2[i]
         rhs(t + 0.5 * dt, xt, k3, P, mass, lay_x, lay_k, lay_s, lay_g, cant_sign, irr_x0,
             irr_dx, irr_tab, tabL, cntL, tabR, cntR, tab_geo, trk_par, trk_mass, s_start,
-            scratch, False)
+            scratch, False, work, cand)
         for i in range(n):
             xt[i] = x[i] + dt * k3[i]
         rhs(t + dt, xt, k4, P, mass, lay_x, lay_k, lay_s, lay_g, cant_sign, irr_x0, irr_dx,
             irr_tab, tabL, cntL, tabR, cntR, tab_geo, trk_par, trk_mass, s_start, scratch,
-            False)
+            False, work, cand)
         for i in range(n):
             x[i] += dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
     return times[:irec], recs[:irec], x

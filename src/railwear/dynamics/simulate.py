@@ -78,8 +78,17 @@ class SimulationResult:
 
     def summary(self) -> dict:
         s = self.scenario
-        out = wear_summary(self.wear())
-        out.update(self.safety().summary())
+        try:
+            out = wear_summary(self.wear())
+            out.update(self.safety().summary())
+        except InputError:
+            if not self.derailed:
+                raise
+            # the run stopped (wheel off the contact table) before the measured zone filled
+            out = {"wear_number_N": {k: math.nan for k in ("inner_tread", "outer_tread",
+                                                           "outer_flange", "total")},
+                   "max_Y_over_Q": math.nan, "max_sum_Y_2m_kN": math.nan,
+                   "sum_Y_limit_kN": (10.0e3 + self.static_axle_load_N / 3.0) / 1e3}
         out["equilibrium_superelevation_m"] = s.equilibrium_superelevation_m
         out["simulated_s"] = float(self.t_s[-1])
         out["wall_s"] = self.wall_s
@@ -260,11 +269,20 @@ def build(scenario: Scenario, dt_s: float = DEFAULT_DT_S):
     require_range("dt_s", dt_s, 1e-6, 2e-3, "s")
     n_steps = int(math.ceil(t_end / dt_s))
     rec_every = max(1, int(round(1.0 / (OUTPUT_HZ * dt_s))))
+    # irregularities: zero under every wheelset at the start (the vehicle starts in static
+    # equilibrium on ideal track), then a half-cosine ramp to full amplitude over the rest of
+    # the lead-in (at most 20 m), so the run never starts with an impact
+    rail_tab = np.ascontiguousarray(irr.rail_table()).copy()
+    x_on = x_lead0 + 1.0
+    ramp = max(1.0, min(20.0, s.lead_in_m - x_on))
+    xi = irr.x_m
+    win = np.clip((xi - x_on) / ramp, 0.0, 1.0)
+    rail_tab *= 0.5 - 0.5 * np.cos(np.pi * win)
     tab_geo = np.array([[tab_l.y0, tab_l.dy, tab_l.roll0, tab_l.droll],
                         [tab_r.y0, tab_r.dy, tab_r.roll0, tab_r.droll]])
     args = (P, mass, lay.nodes_x_m, lay.nodes_curvature_1pm, lay.nodes_superelevation_m,
             lay.nodes_gauge_m, float(lay.cant_sign), float(irr.x_m[0]),
-            float(irr.x_m[1] - irr.x_m[0]), np.ascontiguousarray(irr.rail_table()),
+            float(irr.x_m[1] - irr.x_m[0]), rail_tab,
             tab_l.data, tab_l.count, tab_r.data, tab_r.count, tab_geo, trk.params, trk.mass,
             s_start)
     return {"x0": x0, "dt": dt_s, "n_steps": n_steps, "rec_every": rec_every, "args": args,

@@ -1,0 +1,93 @@
+"""``railwear simulate``: one run of the wagon through a curve (issue interface).
+
+``railwear simulate [SCENARIO.toml] [--radius-m 375] [--speed-kmh 51] [--superelevation-m 0.080]
+[--gauge-m 1.440] [--rail-inclination 1:40] [--curve-length-m 1000] [--irregularities
+erri-low|none] [--seed N] [--creep fastsim|fast] [--plot DIR] [--json]``; the defaults are the
+study's normal track; a straight track is ``--radius-m inf``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+from pathlib import Path
+
+from railwear.errors import InputError
+
+_FIELDS = (("radius_m", float), ("speed_kmh", float), ("superelevation_m", float),
+           ("gauge_m", float), ("rail_inclination", str), ("curve_length_m", float),
+           ("transition_length_m", float), ("lead_in_m", float), ("irregularities", str),
+           ("seed", int), ("creep", str), ("wheel", str), ("rail", str), ("vehicle", str),
+           ("friction_coefficient", float), ("track", str))
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("simulate", help="simulate the wagon through a curve; wear numbers and "
+                                        "EN 14363 safety indicators",
+                       description=__doc__.split("\n\n")[0])
+    p.add_argument("scenario", nargs="?", default=None, help="scenario TOML file (optional)")
+    for name, typ in _FIELDS:
+        p.add_argument("--" + name.replace("_", "-"), dest=name, default=None,
+                       type=(lambda v, t=typ: _parse(v, t)),
+                       help=f"scenario field {name}")
+    p.add_argument("--dt-s", type=float, default=None, help="integration step [s] (2e-4)")
+    p.add_argument("--plot", default=None, metavar="DIR", help="write history figures to DIR")
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.set_defaults(func=run)
+
+
+def _parse(value: str, typ):
+    if typ is float and value.strip().lower() in ("inf", "infinity", "straight"):
+        return math.inf
+    try:
+        return typ(value)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{value!r} is not a {typ.__name__}") from None
+
+
+def run(args: argparse.Namespace) -> int:
+    from railwear.dynamics.simulate import DEFAULT_DT_S, simulate
+    from railwear.scenario import Scenario
+
+    base = Scenario.from_toml(args.scenario) if args.scenario else Scenario()
+    changes = {name: getattr(args, name) for name, _ in _FIELDS if getattr(args, name) is not None}
+    if changes.get("radius_m") == math.inf and "superelevation_m" not in changes:
+        changes["superelevation_m"] = 0.0  # straight track has no cant
+    scenario = base.replace(**changes) if changes else base
+    result = simulate(scenario, dt_s=args.dt_s or DEFAULT_DT_S)
+    summary = result.summary()
+    if args.plot:
+        from railwear.dynamics.plots import plot_histories
+
+        plot_histories(result, Path(args.plot))
+    if args.json:
+        json.dump(_jsonable(summary), sys.stdout, indent=1)
+        print()
+    else:
+        w = summary["wear_number_N"]
+        print(f"wear number (leading wheelset) [N]: inner tread {w['inner_tread']:.2f}, outer "
+              f"tread {w['outer_tread']:.2f}, outer flange {w['outer_flange']:.2f}, total "
+              f"{w['total']:.2f}")
+        print(f"max Y/Q {summary['max_Y_over_Q']:.3f}; max sum-Y (2 m) "
+              f"{summary['max_sum_Y_2m_kN']:.2f} kN (limit {summary['sum_Y_limit_kN']:.2f} kN)")
+        print(f"equilibrium superelevation {summary['equilibrium_superelevation_m']:.4f} m; "
+              f"simulated {summary['simulated_s']:.1f} s in {summary['wall_s']:.1f} s wall")
+        if summary.get("derailed"):
+            print("WARNING: a wheel left the contact table (flange climb or derailment); the "
+                  "run was stopped")
+    if summary.get("derailed"):
+        return 3
+    return 0
+
+
+def _jsonable(obj):
+    if isinstance(obj, dict):
+        return {k: _jsonable(v) for k, v in obj.items()}
+    if isinstance(obj, float) and not math.isfinite(obj):
+        return None
+    return obj
+
+
+__all__ = ["register", "run", "InputError"]
