@@ -151,7 +151,9 @@ def test_zone_average_interpolates_zone_ends():
 
 
 def test_classify_zones_rule_and_bad_inputs():
-    ang = np.array([[0.0, 0.34, 0.35, -1.2]])
+    # threshold: the S1002 slope at the tread/flange-root boundary S = -26 mm, atan(0.2234)
+    assert ev.DEFAULT_FLANGE_ANGLE_RAD == pytest.approx(np.arctan(0.2234), abs=2e-4)
+    ang = np.array([[0.0, 0.21, 0.23, -1.2]])
     side = np.array([1, 1, 1, 0])
     np.testing.assert_array_equal(ev.classify_zones(ang, side), [[1, 1, 2, 3]])
     with pytest.raises(InputError, match=r"patch_side: entries must be 0 \(left wheel\) or 1"):

@@ -33,10 +33,14 @@ printed ``(1/s_t) int T-gamma dt`` is dimensionally ``int T-gamma ds / s_t`` wit
 over the measured zone [x0, x1] (trapezoid rule in x, the zone ends interpolated). Per contact
 zone the sum runs over the patches classified in that zone at each instant.
 
-Zone rule (documented choice; the study's Figure 1 regions A/B): a patch is a **flange** patch
-when its contact angle |delta| >= ``flange_angle_rad`` (default 0.35 rad = 20 deg: the S1002
-tread/root has |delta| below ~0.1 rad up to the flange root radius, the flank ~1.2 rad, so any
-threshold in 0.3-0.8 rad gives the same split for S1002/60E1), otherwise a **tread** patch.
+Zone rule (documented choice; the study's Figure 1 regions A "wheel tread - rail head" and B
+"wheel flange - gauge corner"): a patch is a **flange** patch when its contact angle |delta| >=
+``flange_angle_rad``, otherwise a **tread** patch. The default 0.2197 rad (12.6 deg) is the
+slope of S1002 where its definition passes from the tread polynomial (section B) to the flange
+root (section C), at S = -26 mm: contacts on the flange root against the rail's gauge corner
+(the two-point tread + flange-root contact of a leading wheelset in a 375 m curve, |delta| =
+0.25-0.35 rad) are flange contacts, tread contacts on the rail crown (|delta| < 0.12 rad) are
+not.
 With the outer side from the layout (the right wheel on a curve to the left): zones
 ``inner_tread``, ``outer_tread``, ``outer_flange`` and ``inner_flange`` (rare: back-of-flange or
 cant-excess contact; counted in ``total`` only in the summary, as the study has no such zone).
@@ -63,7 +67,7 @@ __all__ = [
 
 #: Zone codes returned by :func:`classify_zones`.
 ZONES = ("inner_tread", "outer_tread", "outer_flange", "inner_flange")
-DEFAULT_FLANGE_ANGLE_RAD = 0.35
+DEFAULT_FLANGE_ANGLE_RAD = 0.2197  # atan of the S1002 slope at S = -26 mm (tread/root)
 Q_FLOOR_N = 1.0e3
 
 
