@@ -112,6 +112,8 @@ def test_case_keys_depend_on_scenario_and_evaluator():
      "'csv'"),
     (lambda t: t.replace("levels = 3\n[variables.gauge_m]", "\n[variables.gauge_m]"),
      "variables.superelevation_m.levels: required by the grid plan"),
+    (lambda t: t + "[surrogate]\neval_noise = \"yes\"\n",
+     "surrogate.eval_noise: expected true or false, got 'yes'"),
     (lambda t: t + "[evaluator]\ndelay = 1\n",
      "evaluator.delay: unknown option for evaluator 'branin'"),
 ])

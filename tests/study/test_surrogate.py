@@ -92,3 +92,25 @@ def test_bad_training_sets():
         KrigingModel.fit("f", x, np.array([1.0, 2.0, 3.0]), np.zeros(2), np.ones(2))
     with pytest.raises(InputError, match="surrogate f: at least 2 finished cases"):
         KrigingModel.fit("f", x[:1], np.array([1.0]), np.zeros(2), np.ones(2))
+
+
+@pytest.mark.parametrize("eval_noise", [False, True])
+def test_correlation_matrix_is_smts(eval_noise):
+    """Our R (correlation + (nugget + noise) I) is the matrix of SMT's fit: SMT's gamma solves
+    R gamma = y_s - beta (standardised units) with a residual below 1e-6 of |y_s - beta|
+    (a backward-error check: gamma itself is ~1e7 without noise, R being ill-conditioned);
+    with a noise estimate the NumPy predictor still equals SMT's (1e-8 of the range)."""
+    rng = np.random.default_rng(2)
+    x = latin_hypercube(40, 2, seed=5)
+    y = np.sin(5 * x[:, 0]) + x[:, 1] + (0.05 * rng.standard_normal(40) if eval_noise else 0)
+    m = KrigingModel.fit("g", x, y, np.zeros(2), np.ones(2), eval_noise=eval_noise)
+    assert (m.noise > 0) == eval_noise
+    ys = (y - float(np.ravel(m.smt.y_mean)[0])) / float(np.ravel(m.smt.y_std)[0])
+    beta = float(np.ravel(m.smt.optimal_par["beta"])[0])
+    ref = np.ravel(m.smt.optimal_par["gamma"])
+    resid = m.correlation_matrix() @ ref - (ys - beta)
+    assert np.linalg.norm(resid) <= 1e-6 * np.linalg.norm(ys - beta)
+    xt = np.random.default_rng(3).random((200, 2))
+    assert np.max(np.abs(m.predict(xt) - m.predict_smt(xt))) <= 1e-8 * np.ptp(y)
+    if eval_noise:  # smoothing: the model no longer passes through the noisy data
+        assert np.max(np.abs(m.predict(x) - y)) > 1e-3

@@ -121,7 +121,8 @@ def _fit_level(spec: StudySpec, rows: list[dict[str, Any]], lo: np.ndarray, hi: 
         x = np.array([[row["values"][k] for k in vn] for row in good], float)
         y = np.array([row["responses"][r] for row in good], float)
         m = KrigingModel.fit(r, x, y, lo, hi, hyper_opt=spec.surrogate["hyper_opt"],
-                             n_start=spec.surrogate["n_start"], seed=41)
+                             n_start=spec.surrogate["n_start"], seed=41,
+                             eval_noise=spec.surrogate["eval_noise"])
         models[r] = m
         times[r] = m.fit_s
     return models, times
@@ -268,6 +269,7 @@ def analyse(spec: StudySpec, plan: list[dict[str, Any]], store: CaseStore, out: 
                 "n_points": int(len(m.y)), "loo_rmse": _r(m.loo_rmse()),
                 "loo_nrmse": _r(m.loo_rmse() / rng) if rng > 0 else 0.0,
                 "theta": None if m.theta is None else [_r(t) for t in m.theta],
+                "noise": _r(m.noise),
                 "constant": _r(m.constant), "validation_max_rel_error": None}
         # validation table (study Table 2)
         for e in plan:

@@ -11,7 +11,7 @@ Layout (every table optional except ``[study]`` and ``[variables]``)::
     [responses]    names = [...], objective = "wear_number_N"
     [sampling]     plan = "grid" | "uniform" | "lhs" | "list", n, seed, points = [{...}, ...]
     [[constraints]] response, and max = number or max_from = "RESPONSE" (a limit per case)
-    [surrogate]    hyper_opt, n_start, map_points
+    [surrogate]    hyper_opt, n_start, map_points, eval_noise
     [optimisation] line_variable, variable, line_points, pop_size, n_gen (PSO per line point),
                    pop_size_2d, n_gen_2d, swarms (the 2-D optimum), bruteforce_points,
                    bruteforce_points_2d, region_margin, constraint_margin, seed
@@ -52,7 +52,7 @@ SECTIONS: dict[str, tuple[str, ...]] = {
     "responses": ("names", "objective"),
     "sampling": ("plan", "n", "seed", "points"),
     "constraints": ("response", "max", "max_from", "label"),
-    "surrogate": ("hyper_opt", "n_start", "map_points"),
+    "surrogate": ("hyper_opt", "n_start", "map_points", "eval_noise"),
     "optimisation": ("line_variable", "variable", "line_points", "pop_size", "n_gen",
                      "bruteforce_points", "bruteforce_points_2d", "region_margin",
                      "constraint_margin", "seed", "swarms", "pop_size_2d", "n_gen_2d"),
@@ -379,7 +379,11 @@ def study_from_dict(data: dict[str, Any], *, base_dir: str | Path = ".",
                                     HYPER_OPTS),
         "n_start": _int("surrogate.n_start", su.get("n_start", 2), 1, 50),
         "map_points": _int("surrogate.map_points", su.get("map_points", 41), 5, 501),
+        "eval_noise": su.get("eval_noise", False),
     }
+    if not isinstance(surrogate["eval_noise"], bool):
+        raise InputError(f"surrogate.eval_noise: expected true or false, got "
+                         f"{surrogate['eval_noise']!r}")
 
     op = _table(data, "optimisation")
     default_line = vnames[1] if len(vnames) == 2 else None

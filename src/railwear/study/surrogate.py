@@ -56,8 +56,15 @@ class KrigingModel:
     # ------------------------------------------------------------------ fitting
     @classmethod
     def fit(cls, name: str, x: np.ndarray, y: np.ndarray, lo: np.ndarray, hi: np.ndarray, *,
-            hyper_opt: str = "Cobyla", n_start: int = 2, seed: int = 41) -> KrigingModel:
-        """Fit SMT ``KRG`` to points ``x`` (n, d) in physical units and values ``y`` (n,)."""
+            hyper_opt: str = "Cobyla", n_start: int = 2, seed: int = 41,
+            eval_noise: bool = False) -> KrigingModel:
+        """Fit SMT ``KRG`` to points ``x`` (n, d) in physical units and values ``y`` (n,).
+
+        ``eval_noise``: also estimate a noise variance by maximum likelihood (SMT's
+        ``eval_noise``; R gets ``noise`` added to its diagonal, so the model smooths instead of
+        interpolating). The study's Kriging interpolates (False); simulation output with
+        irregularities may be noisy enough to need it.
+        """
         from smt.surrogate_models import KRG
 
         x = np.atleast_2d(np.asarray(x, float))
@@ -76,14 +83,16 @@ class KrigingModel:
                              "distinct points)")
         t0 = time.perf_counter()
         spread = float(np.max(y) - np.min(y))
-        opts = {"hyper_opt": hyper_opt, "n_start": int(n_start), "seed": int(seed)}
+        opts = {"hyper_opt": hyper_opt, "n_start": int(n_start), "seed": int(seed),
+                "eval_noise": bool(eval_noise)}
         if spread <= 1e-12 * max(1.0, float(np.max(np.abs(y)))):
             return cls(name, lo, hi, xu, y, constant=float(np.mean(y)),
                        fit_s=time.perf_counter() - t0, options=opts)
         d = x.shape[1]
         model = KRG(poly="constant", corr="squar_exp", theta0=[1e-2] * d,
                     theta_bounds=[1e-6, 100.0], hyper_opt=hyper_opt, n_start=int(n_start),
-                    nugget=NUGGET, seed=int(seed), print_global=False)
+                    nugget=NUGGET, seed=int(seed), print_global=False,
+                    eval_noise=bool(eval_noise))
         model.set_training_values(xu, y)
         model.train()
         return cls(name, lo, hi, xu, y, smt=model, fit_s=time.perf_counter() - t0,
@@ -96,6 +105,19 @@ class KrigingModel:
     @property
     def theta(self) -> np.ndarray | None:
         return None if self.smt is None else np.asarray(self.smt.optimal_theta, float)
+
+    @property
+    def noise(self) -> float:
+        """Estimated noise variance (relative to the process variance); 0 if not estimated."""
+        if self.smt is None or not self.options.get("eval_noise"):
+            return 0.0
+        return float(np.ravel(self.smt.optimal_noise)[0])
+
+    def correlation_matrix(self) -> np.ndarray:
+        """R of the training sites as SMT builds it: exp(-sum theta d^2) + (nugget + noise) I."""
+        xs = self._standardised(self.x_unit)
+        d2 = ((xs[:, None, :] - xs[None, :, :]) ** 2) @ self.theta
+        return np.exp(-d2) + (NUGGET + self.noise) * np.eye(len(xs))
 
     def _standardised(self, xu: np.ndarray) -> np.ndarray:
         m = self.smt
@@ -150,17 +172,16 @@ class KrigingModel:
         """Leave-one-out residuals y_i - y_hat_(-i)(x_i) at the fitted theta (not re-fitted).
 
         Closed form of Dubrule (1983, Math. Geol. 15(6) 687-699) for Kriging with an estimated
-        constant trend: with R the correlation matrix (plus nugget) and F = 1,
+        constant trend: with R the correlation matrix (plus nugget and noise) and F = 1,
         Q = R^-1 - R^-1 F (F^T R^-1 F)^-1 F^T R^-1, e_i = (Q y)_i / Q_ii.
         """
         if self.smt is None:
             return np.zeros_like(self.y)
-        xs = self._standardised(self.x_unit)
-        d2 = ((xs[:, None, :] - xs[None, :, :]) ** 2) @ self.theta
-        R = np.exp(-d2) + NUGGET * np.eye(len(xs))
+        R = self.correlation_matrix()
+        n = R.shape[0]
         c = cho_factor(R, lower=True)
-        Ri = cho_solve(c, np.eye(len(xs)))
-        f = np.ones(len(xs))
+        Ri = cho_solve(c, np.eye(n))
+        f = np.ones(n)
         Rf = Ri @ f
         Q = Ri - np.outer(Rf, Rf) / (f @ Rf)
         return (Q @ self.y) / np.diag(Q)
@@ -176,6 +197,7 @@ class KrigingModel:
             "n_points": int(len(self.y)),
             "constant": self.constant,
             "theta": None if self.theta is None else self.theta.tolist(),
+            "noise": self.noise,
             "fit_s": self.fit_s,
             "smt": {"poly": "constant", "corr": "squar_exp", "nugget": NUGGET,
                     "theta0": 0.01, "theta_bounds": [1e-6, 100.0], **self.options},
