@@ -35,6 +35,8 @@ DEFAULT_DT_S = 2.0e-4
 OUTPUT_HZ = 500.0
 #: FASTSIM grid used inside the simulation (reference creep mode).
 FASTSIM_GRID = (10, 10)
+#: Regularisation exponent of the friction sliders (see build()).
+FRICTION_EXPONENT = 4.0
 
 
 @dataclass(frozen=True, eq=False)
@@ -204,7 +206,12 @@ def build(scenario: Scenario, dt_s: float = DEFAULT_DT_S):
     P[m.P_FNX], P[m.P_FNY] = FASTSIM_GRID
     P[m.P_GTAB] = s.gauge_m
     P[m.P_YTAPE] = geo.y_tape_m
-    P[m.P_NEXP] = 8.0
+    # exponent n of the friction sliders' regularisation (railwear.vehicle.force_elements): with
+    # n = 8 the slider equation is stiff while sliding (its rate grows like 8 |du/dt| / e_slip)
+    # and the default step is not converged (6 % change of the wear number on halving); with
+    # n = 4 halving the step changes it by 0.35 %, at the price of more pre-sliding creep
+    # (6 % of the sliding rate at half the friction limit instead of 0.4 %)
+    P[m.P_NEXP] = FRICTION_EXPONENT
 
     mass = np.zeros(m.NVEL)
     ma = v.axlebox_mass_kg

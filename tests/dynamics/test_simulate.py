@@ -1,0 +1,200 @@
+"""Vehicle-track simulation: the physics checks of issue 4 on shortened tracks (CI time).
+
+Every run uses the fast creep mode (Polach) unless stated; the tracks are shortened (curve
+120-150 m instead of 1 km) so that the suite stays within its time budget; the full-length
+figures are in benchmarks/bench_dynamics.py and the closing notes.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from railwear.dynamics import model as m
+from railwear.dynamics.evaluation import DEFAULT_FLANGE_ANGLE_RAD
+from railwear.dynamics.simulate import build, simulate
+from railwear.errors import InputError
+from railwear.scenario import Scenario
+from railwear.vehicle.parameters import load_vehicle
+from railwear.vehicle.quasi_static import quasi_static_loads
+
+G = 9.81
+CURVE = {"creep": "fast", "curve_length_m": 150.0}
+
+
+@pytest.fixture(scope="module")
+def vehicle():
+    return load_vehicle()
+
+
+@pytest.fixture(scope="module")
+def straight():
+    s = Scenario(radius_m=math.inf, superelevation_m=0.0, irregularities="none", creep="fast",
+                 curve_length_m=30.0, lead_in_m=20.0, transition_length_m=20.0)
+    return simulate(s)
+
+
+@pytest.fixture(scope="module")
+def curve_runs():
+    """The study's curve (shortened), ERRI low irregularities, gauge 1.440 and 1.460 m."""
+    return {g: simulate(Scenario(gauge_m=g, **CURVE)) for g in (1.440, 1.460)}
+
+
+def test_static_equilibrium_loads_sum_to_weight(straight, vehicle):
+    """On straight ideal track the wheel loads sum to the wagon's weight M g (within 0.05 %:
+    the vertical components of the small lateral creep forces of a centred coned wheelset)."""
+    q_sum = straight.Q_N.sum(axis=(1, 2))
+    assert np.all(np.abs(q_sum / (vehicle.total_mass_kg * G) - 1.0) < 5e-4)
+    # equal loads on all eight wheels
+    assert np.ptp(straight.Q_N[-1]) < 1e-3 * vehicle.static_wheel_load_N
+
+
+def test_straight_ideal_track_centred_without_flange_contact(straight):
+    assert np.abs(straight.wheelset_y_m).max() < 1e-5
+    assert np.abs(straight.angle_of_attack_rad).max() < 1e-6
+    assert np.abs(straight.patches["angle_rad"]).max() < DEFAULT_FLANGE_ANGLE_RAD
+    w = straight.summary()["wear_number_N"]
+    assert w["total"] < 0.05 and w["outer_flange"] == 0.0
+
+
+@pytest.fixture(scope="module")
+def quasi_static_runs():
+    out = {}
+    for name, cant in (("deficiency", 0.0), ("equilibrium", None), ("excess", 0.150)):
+        s = Scenario(irregularities="none", creep="fast", curve_length_m=120.0,
+                     transition_length_m=80.0)
+        s = s.replace(superelevation_m=s.equilibrium_superelevation_m if cant is None else cant)
+        r = simulate(s)
+        inside = r.x_m >= r.measured_m[0] + 40.0  # after the transition's after-effects
+        out[name] = (s, r.Y_N[inside].sum(axis=(1, 2)).mean(),
+                     r.Q_N[inside][:, :, 1].sum(axis=1).mean()
+                     - r.Q_N[inside][:, :, 0].sum(axis=1).mean(),
+                     r.Q_N[inside].sum(axis=(1, 2)).mean())
+    return out
+
+
+def test_quasi_static_lateral_balance(quasi_static_runs, vehicle):
+    """In steady curving the rails' lateral forces on the wheels balance the unbalanced
+    acceleration: sum Y = M a_q (railwear.vehicle.quasi_static), within 2 % of M a_q for the cant
+    deficiency and excess (each body's forces are taken in its own track frame; the frames of
+    the leading and trailing wheelsets are turned by up to k x = 0.02 rad, which projects the
+    longitudinal curving forces by about 1 %), and sum Y ~ 0 (within 0.1 % of M g) at
+    equilibrium cant; the wheel loads sum to M a_n within 0.1 %."""
+    for name, (s, sum_y, _dq, sum_q) in quasi_static_runs.items():
+        qs = quasi_static_loads(vehicle, s.speed_kmh / 3.6, s.radius_m, s.superelevation_m)
+        expected = 4.0 * qs.sum_y_per_wheelset_N
+        if name == "equilibrium":
+            assert abs(sum_y) < 1e-3 * vehicle.total_mass_kg * G
+        else:
+            assert sum_y == pytest.approx(expected, rel=0.02), name
+        assert sum_q == pytest.approx(vehicle.total_mass_kg * qs.a_n_ms2, rel=1e-3)
+
+
+def test_cant_deficiency_transfers_load_to_the_outer_wheels(quasi_static_runs, vehicle):
+    """With cant deficiency the outer wheels carry more load, with cant excess less, by the
+    amount the roll balance predicts: the change of sum(Q_outer - Q_inner) from equilibrium cant
+    equals (sum m_i h_i) a_q / b0 within 5 %. (At equilibrium cant the simulated transfer is
+    +19 kN, not 0: the leading wheelsets run near the outer rail, the outer contact sits on the
+    flange root closer to the track centre than the inner one; the quasi-static model places
+    all contacts at +-0.75 m, so the comparison is made on the change.)"""
+    _s, _y, dq_eq, _q = quasi_static_runs["equilibrium"]
+    assert dq_eq > 0.0
+    for name in ("deficiency", "excess"):
+        s, _y, dq, _q = quasi_static_runs[name]
+        qs = quasi_static_loads(vehicle, s.speed_kmh / 3.6, s.radius_m, s.superelevation_m)
+        expected = 4.0 * qs.delta_q_N
+        assert (dq - dq_eq) == pytest.approx(expected, rel=0.05), name
+    assert quasi_static_runs["deficiency"][2] > dq_eq > quasi_static_runs["excess"][2]
+
+
+def test_leading_wheelset_runs_in_outer_flange_contact(curve_runs):
+    """On the study's 375 m curve at 51 km/h (S = 0.080 m, G = 1.440 m) the leading wheelset's
+    outer (right) wheel has a flange contact (|contact angle| >= the flange threshold) during
+    most of the curve, together with its tread contact (two-point contact)."""
+    r = curve_runs[1.440]
+    inside = (r.x_m >= r.measured_m[0]) & (r.x_m <= r.measured_m[1])
+    ang = np.abs(r.patches["angle_rad"][inside])
+    n = r.patches["normal_N"][inside]
+    outer_flange = ((ang[:, 4:] >= DEFAULT_FLANGE_ANGLE_RAD) & (n[:, 4:] > 0)).any(axis=1)
+    outer_tread = ((ang[:, 4:] < DEFAULT_FLANGE_ANGLE_RAD) & (n[:, 4:] > 0)).any(axis=1)
+    assert outer_flange.mean() > 0.5
+    assert (outer_flange & outer_tread).mean() > 0.3
+    assert r.summary()["wear_number_N"]["outer_flange"] > 0.0
+    assert not r.derailed
+
+
+def test_gauge_widening_lowers_outer_flange_wear(curve_runs):
+    w40 = curve_runs[1.440].summary()["wear_number_N"]
+    w60 = curve_runs[1.460].summary()["wear_number_N"]
+    assert w60["outer_flange"] < w40["outer_flange"]
+
+
+def test_same_seed_same_numbers(curve_runs):
+    again = simulate(Scenario(gauge_m=1.440, **CURVE))
+    a, b = curve_runs[1.440].summary(), again.summary()
+    for key in ("wear_number_N", "max_Y_over_Q", "max_sum_Y_2m_kN"):
+        assert a[key] == b[key]
+    other = simulate(Scenario(gauge_m=1.440, seed=2, **CURVE)).summary()
+    assert other["wear_number_N"]["total"] != a["wear_number_N"]["total"]
+
+
+def test_step_halving_changes_wear_less_than_half_a_percent(curve_runs):
+    """Issue 4: halving the step changes the total wear number by less than 0.5 %."""
+    fine = simulate(Scenario(gauge_m=1.440, **CURVE), dt_s=1.0e-4)
+    coarse = curve_runs[1.440]
+    a = coarse.summary()["wear_number_N"]["total"]
+    b = fine.summary()["wear_number_N"]["total"]
+    assert abs(a / b - 1.0) < 5e-3
+
+
+def test_energy_sanity(curve_runs):
+    """The power dissipated by the creep forces, computed from the force and slip-velocity
+    vectors, never exceeds V sum T-gamma (T-gamma = |Fx xi| + |Fy eta| bounds -(Fx xi + Fy eta)
+    by the triangle inequality) and matches it within 10 % over the curve (the difference is
+    Polach's spin part of Fy, which is not aligned with eta)."""
+    r = curve_runs[1.440]
+    p_vec, p_tg = r.power_W[:, 0], r.power_W[:, 1]
+    assert np.all(p_vec <= p_tg * (1 + 1e-9) + 1e-9)
+    inside = (r.x_m >= r.measured_m[0]) & (r.x_m <= r.measured_m[1])
+    ratio = p_vec[inside].mean() / p_tg[inside].mean()
+    assert 0.9 < ratio <= 1.0
+    # and V sum T-gamma of the leading wheelset is what the wear number averages
+    v = r.scenario.speed_kmh / 3.6
+    tg_lead = r.patches["tgamma_N"][inside].sum(axis=1).mean()
+    assert 0.0 < v * tg_lead < p_tg[inside].mean()
+
+
+def test_fastsim_mode_runs_and_agrees_in_order(curve_runs):
+    """The reference creep mode (FASTSIM 10 x 10) on a short curve gives wear numbers of the
+    same order as the fast mode (Polach): within a factor 1.6 on the total (the two models
+    differ at the saturated flange contact; the benchmark reports the full-length difference)."""
+    s = Scenario(gauge_m=1.440, creep="fastsim", curve_length_m=60.0)
+    ref = simulate(s).summary()["wear_number_N"]["total"]
+    fast = simulate(s.replace(creep="fast")).summary()["wear_number_N"]["total"]
+    assert 1 / 1.6 < ref / fast < 1.6
+
+
+def test_compiled_rhs_matches_its_python_source():
+    """The numba right-hand side and the same function run as plain Python (its ``py_func``)
+    agree at a perturbed state (catches compilation/typing problems; rtol 1e-9)."""
+    b = build(Scenario(creep="fast", curve_length_m=50.0))
+    args = b["args"]
+    rng = np.random.default_rng(3)
+    x = b["x0"].copy()
+    x[: m.NPOS] += rng.normal(0, 2e-4, m.NPOS)
+    x[m.NPOS: 2 * m.NPOS] += rng.normal(0, 1e-3, m.NPOS)
+    out_c, out_p = np.empty(m.NSTATE), np.empty(m.NSTATE)
+    work, cand = np.empty(m.NWORK), np.empty((m.NC, args[10].shape[3]))
+    rec = np.zeros(m.NREC)
+    m.rhs(3.0, x, out_c, *args, rec, False, work, cand)
+    m.rhs.py_func(3.0, x, out_p, *args, rec, False, work, cand)
+    np.testing.assert_allclose(out_c, out_p, rtol=1e-9, atol=1e-9)
+
+
+def test_bad_scenario_rejected():
+    with pytest.raises(InputError, match="radius_m"):
+        simulate({"radius_m": -5})
+    with pytest.raises(InputError, match="dt_s"):
+        simulate(Scenario(curve_length_m=50.0), dt_s=0.1)
