@@ -6,8 +6,9 @@ Figures:
 - Kriging fit time per response for 441 points (21 x 21 grid, study defaults); goal <= 3 s;
 - optimal-line time: 41 gauges, PSO per gauge with brute-force check, two constraints, on
   441-point surrogates; goal <= 2 s;
-- projected time of the full paper study (2 x 441 + 8 + 2 + 2 runs) on 2 cores from the
-  measured per-run time of the simulator (or from --per-run-s when it is not available).
+- projected time of the full paper study (its distinct cases + 2 re-simulated optima) on
+  2 cores from the measured per-run time of the simulator (or from --per-run-s when it is not
+  available).
 
 Prints the figures; the last line is JSON. ``--quick`` uses fewer sweep cases.
 """
@@ -32,7 +33,16 @@ from railwear.study.store import CaseStore, case_key
 from railwear.study.studyfile import full_case
 from railwear.study.surrogate import KrigingModel
 
-PAPER_RUNS = 2 * 441 + 8 + 2 + 2
+EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
+
+
+def paper_runs() -> int:
+    """Distinct cases of examples/paper_375m.toml (2 x 441 + 8 + 2, less the normal track that
+    lies on the grid) plus the two re-simulated optima."""
+    from railwear.study.pipeline import build_plan
+    from railwear.study.studyfile import load_study
+
+    return len({e["key"] for e in build_plan(load_study(EXAMPLES / "paper_375m.toml"))}) + 2
 
 
 def bench_sweep(n: int, runner_name: str) -> tuple[float, float]:
@@ -150,10 +160,12 @@ def main(argv: list[str] | None = None) -> int:
         per_run = t_one * (1000.0 / length) if args.quick else t_one
         source = f"measured ({length:g} m curve{', scaled to 1 km' if args.quick else ''})"
     if per_run is not None:
-        proj = PAPER_RUNS * per_run / 2.0
+        n_runs = paper_runs()
+        proj = n_runs * per_run / 2.0
         res["per_run_s"] = round(per_run, 3)
         res["paper_projected_h_2_cores"] = round(proj / 3600.0, 3)
-        print(f"paper study: {PAPER_RUNS} runs x {per_run:.1f} s / 2 cores = {proj / 3600:.2f} h"
+        res["paper_runs"] = n_runs
+        print(f"paper study: {n_runs} runs x {per_run:.1f} s / 2 cores = {proj / 3600:.2f} h"
               f" (per-run time {source})")
     else:
         res["per_run_s"] = None
