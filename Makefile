@@ -22,7 +22,9 @@ run: install
 	    --json > $(OUT)/contact_geometry.json
 	$(BIN)/railwear conicity --wheel S1002 --rail UIC60E1 --gauge-mm 1435 \
 	    --rail-inclination 1:40 --plot $(OUT)/conicity.png > $(OUT)/conicity.txt
-	@echo "report written to $(OUT)/ (contact_geometry.png, contact_geometry.json, conicity.png, conicity.txt)"
+	$(BIN)/railwear study run examples/paper_375m.toml --quick --out $(OUT)/study --report
+	@echo "contact-geometry report: $(OUT)/contact_geometry.png, $(OUT)/conicity.png"
+	@echo "layout study report (quick size): $(OUT)/study/report/index.html"
 
 test: install
 	$(BIN)/python -m pytest -q

@@ -105,7 +105,10 @@ def test_tabulated_hertz_constants(setup):
     from railwear.contact.tables import T_A1, T_B1, T_BCLAMP, T_KH
 
     _, (table, _) = setup
-    c = table.lookup(0.003, 0.0)[0]
+    # at a table node (no interpolation between nodes), roll 0
+    y_node = table.y0 + round((0.003 - table.y0) / table.dy) * table.dy
+    roll_node = table.roll0 + round(-table.roll0 / table.droll) * table.droll
+    c = table.lookup(y_node, roll_node)[0]
     assert c[T_BCLAMP] == 0.0
     a_curv, b_curv = 0.5 * c[F_KWX], 0.5 * (c[F_KWY] + c[F_KRY])
     delta = 8e-5
