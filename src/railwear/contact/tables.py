@@ -60,6 +60,7 @@ T_A1 = N_FIELDS + 1  # semi-axis along x per sqrt(approach): a = T_A1 sqrt(delta
 T_B1 = N_FIELDS + 2  # semi-axis along y per sqrt(approach): b = T_B1 sqrt(delta_n)
 T_BCLAMP = N_FIELDS + 3  # 1.0 where B was raised to B_MIN_RATIO * A
 NT_FIELDS = N_FIELDS + 4
+ALL_FIELDS = np.arange(NT_FIELDS)
 #: Smallest lateral relative curvature used for Hertz, as a fraction of A: conformal or
 #: concave-over-convex contacts (B <= 0) have no Hertz solution; they are treated as the very
 #: elongated ellipse of B = 0.05 A (a/b ~ 1/9), and flagged.
@@ -124,9 +125,10 @@ def _match(data, count, j, i, s_ref):
 
 
 @njit(cache=True)
-def table_lookup(data, count, y0, dy, roll0, droll, y, roll, out):
+def table_lookup_fields(data, count, y0, dy, roll0, droll, y, roll, out, fields):
     """Contact candidates at (y, roll) from a contact table; returns their count, -1 if (y, roll)
-    lies outside the table. ``out`` is (NC, NT_FIELDS). Compiled.
+    lies outside the table. ``out`` is (NC, NT_FIELDS); only the columns listed in ``fields``
+    (int array; column 1, the wheel position, must be among them) are filled. Compiled.
 
     The candidates are those of the nearest node; each is matched by wheel position (within
     2 mm) with the candidates of the four surrounding nodes and interpolated bilinearly. A corner
@@ -150,14 +152,36 @@ def table_lookup(data, count, y0, dy, roll0, droll, y, roll, out):
     ii = i + 1 if wy >= 0.5 else i
     jj = j + 1 if wr >= 0.5 else j
     n = count[jj, ii]
-    nf = data.shape[3]
+    nf = fields.size
+    w00 = (1.0 - wr) * (1.0 - wy)
+    w01 = (1.0 - wr) * wy
+    w10 = wr * (1.0 - wy)
+    w11 = wr * wy
+    # fast path (most lookups): the four nodes hold the same candidates in the same order
+    same = (count[j, i] == n and count[j, i + 1] == n and count[j + 1, i] == n
+            and count[j + 1, i + 1] == n)
+    if same:
+        for k in range(n):
+            s0 = data[j, i, k, 1]
+            if (abs(data[j, i + 1, k, 1] - s0) > 2e-3 or abs(data[j + 1, i, k, 1] - s0) > 2e-3
+                    or abs(data[j + 1, i + 1, k, 1] - s0) > 2e-3):
+                same = False
+                break
+    if same:
+        for k in range(n):
+            for iq in range(nf):
+                q = fields[iq]
+                out[k, q] = (w00 * data[j, i, k, q] + w01 * data[j, i + 1, k, q]
+                             + w10 * data[j + 1, i, k, q] + w11 * data[j + 1, i + 1, k, q])
+        return n
     for k in range(n):
         sk = data[jj, ii, k, 1]
         m00 = _match(data, count, j, i, sk)
         m01 = _match(data, count, j, i + 1, sk)
         m10 = _match(data, count, j + 1, i, sk)
         m11 = _match(data, count, j + 1, i + 1, sk)
-        for q in range(nf):
+        for iq in range(nf):
+            q = fields[iq]
             base = data[jj, ii, k, q]
             v00 = data[j, i, m00, q] if m00 >= 0 else math.nan
             v01 = data[j, i + 1, m01, q] if m01 >= 0 else math.nan
@@ -187,6 +211,12 @@ def table_lookup(data, count, y0, dy, roll0, droll, y, roll, out):
             out[k, q] = ((1.0 - wr) * ((1.0 - wy) * v00 + wy * v01)
                          + wr * ((1.0 - wy) * v10 + wy * v11))
     return n
+
+
+@njit(cache=True)
+def table_lookup(data, count, y0, dy, roll0, droll, y, roll, out):
+    """Contact candidates at (y, roll), all columns (see :func:`table_lookup_fields`)."""
+    return table_lookup_fields(data, count, y0, dy, roll0, droll, y, roll, out, ALL_FIELDS)
 
 
 @dataclass(frozen=True, eq=False)

@@ -32,7 +32,8 @@ def register(sub: argparse._SubParsersAction) -> None:
         p.add_argument("--" + name.replace("_", "-"), dest=name, default=None,
                        type=(lambda v, t=typ: _parse(v, t)),
                        help=f"scenario field {name}")
-    p.add_argument("--dt-s", type=float, default=None, help="integration step [s] (2e-4)")
+    p.add_argument("--dt-s", type=float, default=None,
+                   help="integration step [s] (default 2e-4 at >= 50 km/h, less below)")
     p.add_argument("--plot", default=None, metavar="DIR", help="write history figures to DIR")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=run)
@@ -48,7 +49,7 @@ def _parse(value: str, typ):
 
 
 def run(args: argparse.Namespace) -> int:
-    from railwear.dynamics.simulate import DEFAULT_DT_S, simulate
+    from railwear.dynamics.simulate import simulate
     from railwear.scenario import Scenario
 
     base = Scenario.from_toml(args.scenario) if args.scenario else Scenario()
@@ -56,7 +57,7 @@ def run(args: argparse.Namespace) -> int:
     if changes.get("radius_m") == math.inf and "superelevation_m" not in changes:
         changes["superelevation_m"] = 0.0  # straight track has no cant
     scenario = base.replace(**changes) if changes else base
-    result = simulate(scenario, dt_s=args.dt_s or DEFAULT_DT_S)
+    result = simulate(scenario, dt_s=args.dt_s)
     summary = result.summary()
     if args.plot:
         from railwear.dynamics.plots import plot_histories

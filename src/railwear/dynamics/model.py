@@ -57,7 +57,7 @@ from numba import njit
 from railwear.contact.fastsim import fastsim_forces
 from railwear.contact.geometry import F_ANGLE, F_GAP, F_RADIUS, F_S, F_X
 from railwear.contact.polach import polach_forces
-from railwear.contact.tables import T_A1, T_B1, T_KH, table_lookup, taping_point
+from railwear.contact.tables import T_A1, T_B1, T_KH, table_lookup_fields, taping_point
 from railwear.track.flexible import comoving_track_forces
 from railwear.track.irregularities import rail_lookup
 from railwear.track.layout import track_lookup
@@ -87,6 +87,8 @@ SB_S = FRIC + 16  # side bearers: 4
 CBW_S = FRIC + 20  # centre bowls: 2
 NSTATE = FRIC + 22
 NC = 4  # candidates per wheel
+#: the contact-table columns the equations of motion use (the lookup interpolates only these)
+DYN_FIELDS = np.array([F_GAP, F_S, F_X, F_ANGLE, F_RADIUS, T_KH, T_A1, T_B1], dtype=np.int64)
 NWORK = NVEL + 37  # scratch of the right-hand side
 
 # ---------------------------------------------------------------- parameter vector P
@@ -418,11 +420,13 @@ def rhs(t, x, dxdt, P, mass, lay_x, lay_k, lay_s, lay_g, cant_sign, irr_x0, irr_
             sph = math.sin(phi_w)
             y_rel, z_rel = taping_point(y_loc, r0 + z_w - z_rail, phi_loc, P[P_YTAPE], r0)
             if side == 0:
-                n = table_lookup(tabL, cntL, tab_geo[0, 0], tab_geo[0, 1], tab_geo[0, 2],
-                                 tab_geo[0, 3], y_rel, phi_loc, cand)
+                n = table_lookup_fields(tabL, cntL, tab_geo[0, 0], tab_geo[0, 1],
+                                        tab_geo[0, 2], tab_geo[0, 3], y_rel, phi_loc, cand,
+                                        DYN_FIELDS)
             else:
-                n = table_lookup(tabR, cntR, tab_geo[1, 0], tab_geo[1, 1], tab_geo[1, 2],
-                                 tab_geo[1, 3], y_rel, phi_loc, cand)
+                n = table_lookup_fields(tabR, cntR, tab_geo[1, 0], tab_geo[1, 1],
+                                        tab_geo[1, 2], tab_geo[1, 3], y_rel, phi_loc, cand,
+                                        DYN_FIELDS)
             if n < 0:
                 # outside the table: derailment-like state; stop the contact (flagged)
                 if record:

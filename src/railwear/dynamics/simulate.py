@@ -30,9 +30,17 @@ from railwear.track.layout import TrackLayout
 from railwear.vehicle.force_elements import nested_springs
 from railwear.vehicle.parameters import load_track, load_vehicle
 
-#: Default integration step [s] and output rate [Hz].
+#: Default integration step [s] (at and above 14 m/s, about 50 km/h; below, the step shrinks in
+#: proportion to the speed, because the creep damping, the stiffest part of the model, grows
+#: like 1/V) and output rate [Hz].
 DEFAULT_DT_S = 2.0e-4
-OUTPUT_HZ = 500.0
+DT_REFERENCE_SPEED_MS = 14.0
+OUTPUT_HZ = 250.0  # well above the 20 Hz low-pass of the EN 14363 evaluation
+
+
+def default_dt_s(speed_kmh: float) -> float:
+    """The default step for a speed: DEFAULT_DT_S above 14 m/s, proportionally smaller below."""
+    return DEFAULT_DT_S * min(1.0, speed_kmh / 3.6 / DT_REFERENCE_SPEED_MS)
 #: FASTSIM grid used inside the simulation (reference creep mode).
 FASTSIM_GRID = (10, 10)
 #: Regularisation exponent of the friction sliders (see build()).
@@ -121,15 +129,37 @@ def _tables(wheel: str, rail: str, gauge_m: float, inclination: str, r0: float, 
     return geo, left, right
 
 
-def build(scenario: Scenario, dt_s: float = DEFAULT_DT_S):
+@lru_cache(maxsize=8)
+def _irregularities_cached(irregularities: str, seed: int, length_m: float, lead_in_m: float,
+                           wl_min: float, wl_max: float):
+    probe = Scenario(irregularities=irregularities, seed=seed, lead_in_m=lead_in_m,
+                     irregularity_min_wavelength_m=wl_min, irregularity_max_wavelength_m=wl_max)
+    return for_scenario(probe.replace(curve_length_m=max(
+        1.0, length_m - probe.total_length_m + probe.curve_length_m)))
+
+
+def _irregularities(s: Scenario):
+    """The scenario's irregularities; synthesised once per (level, seed, length, band) and
+    reused (a study's cases share one track, the synthesis takes ~0.2 s)."""
+    if s.irregularities not in ("erri-low", "erri-high"):
+        return for_scenario(s)
+    irr = _irregularities_cached(s.irregularities, s.seed, s.total_length_m, s.lead_in_m,
+                                 s.irregularity_min_wavelength_m,
+                                 s.irregularity_max_wavelength_m)
+    return irr
+
+
+def build(scenario: Scenario, dt_s: float | None = None):
     """Everything the integrator needs, as a dict of arrays and floats."""
     s = scenario
+    if dt_s is None:
+        dt_s = default_dt_s(s.speed_kmh)
     v = load_vehicle(s.vehicle)
     r0 = v.wheel_radius_m
     geo, tab_l, tab_r = _tables(s.wheel, s.rail, s.gauge_m, s.rail_inclination, r0,
                                 v.wheelset_flange_back_distance_m, v.contact_poisson_ratio)
     lay = TrackLayout.from_scenario(s)
-    irr = for_scenario(s)
+    irr = _irregularities(s)
     if s.track == "rigid":
         trk = ComovingTrack.from_parameters()
         rigid_track = True
@@ -296,11 +326,14 @@ def build(scenario: Scenario, dt_s: float = DEFAULT_DT_S):
             "layout": lay, "vehicle": v, "x_lead0": x_lead0, "geometry": geo}
 
 
-def simulate(scenario: Scenario | dict, *, dt_s: float = DEFAULT_DT_S,
+def simulate(scenario: Scenario | dict, *, dt_s: float | None = None,
              max_time_s: float | None = None) -> SimulationResult:
-    """Run one scenario; see the module docstring. ``max_time_s`` truncates the run (tests)."""
+    """Run one scenario; see the module docstring. ``dt_s`` defaults to
+    :func:`default_dt_s`; ``max_time_s`` truncates the run (tests)."""
     if isinstance(scenario, dict):
         scenario = Scenario.from_dict(scenario)
+    if dt_s is None:
+        dt_s = default_dt_s(scenario.speed_kmh)
     t0 = time.perf_counter()
     b = build(scenario, dt_s)
     n_steps = b["n_steps"]

@@ -39,6 +39,19 @@ import math
 import numpy as np
 from numba import njit
 
+
+@njit(cache=True)
+def _power(r, n):
+    """r**n, by multiplication for the integer exponents 4 and 8 (the hot path)."""
+    if n == 4.0:
+        r2 = r * r
+        return r2 * r2
+    if n == 8.0:
+        r2 = r * r
+        r4 = r2 * r2
+        return r4 * r4
+    return r**n
+
 __all__ = [
     "bump_stop",
     "bump_stop_reference",
@@ -203,7 +216,7 @@ def friction_1d(u, s, du, f_max, e_slip, n):
     outward = sgn * du
     if outward < 0.0:
         outward = 0.0
-    rate = sgn * outward * (ae / e_slip) ** n
+    rate = sgn * outward * _power(ae / e_slip, n)
     return f, rate, f_max * e * rate / e_slip
 
 
@@ -243,7 +256,7 @@ def friction_2d(u1, u2, s1, s2, du1, du2, f_max, e_slip, n):
     outward = h1 * du1 + h2 * du2
     if outward < 0.0:
         outward = 0.0
-    lam = outward * (ae / e_slip) ** n
+    lam = outward * _power(ae / e_slip, n)
     r1 = h1 * lam
     r2 = h2 * lam
     return f1, f2, r1, r2, k * (e1 * r1 + e2 * r2)
