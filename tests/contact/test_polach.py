@@ -110,3 +110,23 @@ def test_checked_entry_messages():
         polach_checked(-1e-3, 4e-3, FN, G, NU, MU, 0, 0, 0)
     with pytest.raises(InputError, match=r"mu: 0 is outside the allowed range"):
         polach_checked(6e-3, 4e-3, FN, G, NU, 0.0, 0, 0, 0)
+
+
+def test_polach_with_given_kalker_coefficients_is_the_same_law():
+    """polach_forces_kalker (coefficients tabulated per contact candidate, used by the vehicle
+    simulation) equals polach_forces when given the coefficients of the same a/b and nu."""
+    import numpy as np
+
+    from railwear.contact.kalker import kalker_coefficients
+    from railwear.contact.polach import polach_forces, polach_forces_kalker
+
+    rng = np.random.default_rng(11)
+    for _ in range(200):
+        a, b = rng.uniform(2e-3, 9e-3, 2)
+        fn = rng.uniform(1e4, 1.2e5)
+        xi, eta = rng.normal(0, 3e-3, 2)
+        phi = rng.normal(0, 1.0)
+        c11, c22, c23, _ = kalker_coefficients(a / b, 0.28)
+        ref = polach_forces(a, b, fn, 8.2e10, 0.28, 0.35, xi, eta, phi)
+        got = polach_forces_kalker(a, b, fn, 8.2e10, 0.35, xi, eta, phi, 1.0, 1.0, c11, c22, c23)
+        assert got == ref

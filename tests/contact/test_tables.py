@@ -116,6 +116,11 @@ def test_tabulated_hertz_constants(setup):
     assert c[T_KH] * delta**1.5 == pytest.approx(ref.fn_n, rel=1e-6)
     assert c[T_A1] * math.sqrt(delta) == pytest.approx(ref.a_m, rel=1e-6)
     assert c[T_B1] * math.sqrt(delta) == pytest.approx(ref.b_m, rel=1e-6)
+    from railwear.contact.kalker import kalker_coefficients
+    from railwear.contact.tables import T_C11, T_C22, T_C23
+
+    kc = kalker_coefficients(c[T_A1] / c[T_B1], 0.28)
+    assert (c[T_C11], c[T_C22], c[T_C23]) == pytest.approx(kc[:3], rel=1e-12)
     # a wheel load of the Sgnss wagon (~55 kN) gives a tread approach of 50-150 um
     d55 = (55e3 / c[T_KH]) ** (2 / 3)
     assert 3e-5 < d55 < 1.5e-4

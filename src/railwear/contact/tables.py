@@ -52,6 +52,7 @@ from railwear.contact.geometry import (
     contact_candidates,
 )
 from railwear.contact.hertz import hertz_kernel_approach
+from railwear.contact.kalker import kalker_coefficients
 from railwear.errors import require_range
 
 # Hertz constants tabulated with each candidate (columns after the geometry fields F_*):
@@ -59,7 +60,10 @@ T_KH = N_FIELDS  # Hertz stiffness K_H [N/m^1.5]: Fn = K_H delta_n^1.5
 T_A1 = N_FIELDS + 1  # semi-axis along x per sqrt(approach): a = T_A1 sqrt(delta_n)
 T_B1 = N_FIELDS + 2  # semi-axis along y per sqrt(approach): b = T_B1 sqrt(delta_n)
 T_BCLAMP = N_FIELDS + 3  # 1.0 where B was raised to B_MIN_RATIO * A
-NT_FIELDS = N_FIELDS + 4
+T_C11 = N_FIELDS + 4  # Kalker creepage coefficients of the patch (a/b from T_A1/T_B1 and nu)
+T_C22 = N_FIELDS + 5
+T_C23 = N_FIELDS + 6
+NT_FIELDS = N_FIELDS + 7
 ALL_FIELDS = np.arange(NT_FIELDS)
 #: Smallest lateral relative curvature used for Hertz, as a fraction of A: conformal or
 #: concave-over-convex contacts (B <= 0) have no Hertz solution; they are treated as the very
@@ -82,7 +86,7 @@ def taping_point(y_c, z_c, phi, y_tape, r0):
 
 @njit(cache=True)
 def _build(s, f, f1, f2, r0, y_tape, ry0, rdy, rz, rz1, rz2, ys, rolls, prominence, window,
-           e_star, data, count):
+           e_star, nu, data, count):
     buf = np.empty((4, s.size))
     tmp = np.empty((data.shape[2], N_FIELDS))
     for j in range(rolls.size):
@@ -108,6 +112,10 @@ def _build(s, f, f1, f2, r0, y_tape, ry0, rdy, rz, rz1, rz2, ys, rolls, prominen
                 data[j, i, k, T_A1] = a1
                 data[j, i, k, T_B1] = b1
                 data[j, i, k, T_BCLAMP] = clamp
+                c11, c22, c23, _c33 = kalker_coefficients(a1 / b1, nu)
+                data[j, i, k, T_C11] = c11
+                data[j, i, k, T_C22] = c22
+                data[j, i, k, T_C23] = c23
 
 
 @njit(cache=True)
@@ -224,8 +232,9 @@ class ContactTable:
     """The contact table of one wheel/rail pair (see the module docstring).
 
     ``data[j, i, k, :]`` holds candidate k at roll ``roll0 + j droll`` and lateral displacement
-    ``y0 + i dy``: the geometry fields ``F_*`` then the Hertz constants ``T_*`` (for steel on
-    steel, E and nu of the build); ``count[j, i]`` the number of candidates there.
+    ``y0 + i dy``: the geometry fields ``F_*`` then the Hertz constants and the Kalker
+    coefficients ``T_*`` (for steel on steel, E and nu of the build); ``count[j, i]`` the number
+    of candidates there.
     """
 
     y0: float
@@ -302,7 +311,7 @@ def build_contact_table(geometry: WheelsetOnTrack, side: int, *,
     count = np.zeros((nr, ny), np.int64)
     _build(sd.wheel.s, sd.wheel.f, sd.wheel.f1, sd.wheel.f2, sd.r0, sd.y_tape,
            sd.rail.y0, sd.rail.dy, sd.rail.z, sd.rail.z1, sd.rail.z2, ys, rolls,
-           prominence_m, window_m, e_star, data, count)
+           prominence_m, window_m, e_star, poisson_ratio, data, count)
     return ContactTable(float(ys[0]), dy_m, float(rolls[0]), float(rolls[1] - rolls[0]), data,
                         count, side, sd.r0, geometry.gauge_m, geometry.rail_inclination_rad)
 

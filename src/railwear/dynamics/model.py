@@ -56,8 +56,17 @@ from numba import njit
 
 from railwear.contact.fastsim import fastsim_forces
 from railwear.contact.geometry import F_ANGLE, F_GAP, F_RADIUS, F_S, F_X
-from railwear.contact.polach import polach_forces
-from railwear.contact.tables import T_A1, T_B1, T_KH, table_lookup_fields, taping_point
+from railwear.contact.polach import polach_forces_kalker
+from railwear.contact.tables import (
+    T_A1,
+    T_B1,
+    T_C11,
+    T_C22,
+    T_C23,
+    T_KH,
+    table_lookup_fields,
+    taping_point,
+)
 from railwear.track.flexible import comoving_track_forces
 from railwear.track.irregularities import rail_lookup
 from railwear.track.layout import track_lookup
@@ -88,7 +97,8 @@ CBW_S = FRIC + 20  # centre bowls: 2
 NSTATE = FRIC + 22
 NC = 4  # candidates per wheel
 #: the contact-table columns the equations of motion use (the lookup interpolates only these)
-DYN_FIELDS = np.array([F_GAP, F_S, F_X, F_ANGLE, F_RADIUS, T_KH, T_A1, T_B1], dtype=np.int64)
+DYN_FIELDS = np.array([F_GAP, F_S, F_X, F_ANGLE, F_RADIUS, T_KH, T_A1, T_B1, T_C11, T_C22, T_C23],
+                      dtype=np.int64)
 NWORK = NVEL + 37  # scratch of the right-hand side
 
 # ---------------------------------------------------------------- parameter vector P
@@ -484,8 +494,9 @@ def rhs(t, x, dxdt, P, mass, lay_x, lay_k, lay_s, lay_g, cant_sign, irr_x0, irr_
                 spin = (wx * nx_ + wy * ny_ + wz * nz_) / V
                 if fn > 0.0:
                     if P[P_CREEP] < 0.5:
-                        fx, fy, mz = polach_forces(a_, b_, fn, P[P_GMOD], P[P_NU], P[P_MU],
-                                                   xi, eta, spin)
+                        fx, fy, mz = polach_forces_kalker(
+                            a_, b_, fn, P[P_GMOD], P[P_MU], xi, eta, spin, 1.0, 1.0,
+                            cand[k, T_C11], cand[k, T_C22], cand[k, T_C23])
                     else:
                         fx, fy, mz = fastsim_forces(a_, b_, fn, P[P_GMOD], P[P_NU], P[P_MU],
                                                     xi, eta, spin, int(P[P_FNX]),
