@@ -1,0 +1,39 @@
+"""`railwear simulate`: JSON interface and bad-input messages."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from railwear.cli import main
+
+
+def test_simulate_json_interface(capsys, tmp_path):
+    code = main(["simulate", "--curve-length-m", "40", "--creep", "fast", "--irregularities",
+                 "none", "--json", "--plot", str(tmp_path)])
+    out, _err = capsys.readouterr()
+    assert code == 0
+    doc = json.loads(out)
+    for key in ("wear_number_N", "max_Y_over_Q", "max_sum_Y_2m_kN", "sum_Y_limit_kN",
+                "equilibrium_superelevation_m", "simulated_s", "wall_s", "provenance"):
+        assert key in doc
+    assert set(doc["wear_number_N"]) >= {"inner_tread", "outer_tread", "outer_flange", "total"}
+    # S_e = 11.8 v^2 / R [mm]: 11.8 * 51^2 / 375 = 81.84 mm
+    assert doc["equilibrium_superelevation_m"] == pytest.approx(0.0818448, rel=1e-9)
+    # sum-Y limit 10 + P0/3 from the wagon's masses (study: 74.9 kN)
+    assert doc["sum_Y_limit_kN"] == pytest.approx(74.95, abs=0.01)
+    assert doc["provenance"]["seed"] == 1 and len(doc["provenance"]["scenario_hash"]) == 16
+    assert (tmp_path / "histories.png").stat().st_size > 10_000
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["--radius-m", "-5"], "radius_m: -5 m is outside the allowed range"),
+    (["--superelevation-m", "80"], "superelevation is in metres"),
+    (["--gauge-m", "1440"], "gauge is in metres"),
+    (["--rail-inclination", "1/20"], "not of the form '1:N'"),
+])
+def test_simulate_bad_inputs(capsys, argv, message):
+    code = main(["simulate", *argv])
+    _out, err = capsys.readouterr()
+    assert code == 2 and message in err and "Traceback" not in err
