@@ -140,18 +140,11 @@ def _strip_fastsim(
 
 
 @njit(cache=True)
-def _fastrip_maps(
-    a: float, b: float, fn: float, g_mod: float, nu: float, mu: float,
-    xi: float, eta: float, phi: float, nx: int, ny: int,
-    store: bool, maps: np.ndarray,
-) -> tuple[float, float, float]:
-    """Strip-by-strip FaStrip that also fills ``maps`` when ``store`` (non-hot path)."""
-    if store and (maps.shape[0] < N_MAPS or maps.shape[1] < ny or maps.shape[2] < nx):
-        raise ValueError("maps must have shape (N_MAPS, ny, nx)")
-    if fn <= 0.0:
-        if store:
-            maps[:] = 0.0
-        return 0.0, 0.0, 0.0
+def _strip_parameters(a, b, fn, g_mod, nu, mu, xi, eta, phi):
+    """FaStrip steps 1-3 (contact-facts.md 4.2): flexibilities L1-L3 and the weighted L, peak
+    pressure p0 = 1.5 Fn/(pi a b), the compensated parabolic bound 2 Fn_mod/(pi a b) with
+    Fn_mod = (1 + (1 - a/b)^4) Fn for a/b < 1, mu p0, and the strip-theory creepages
+    xi*, eta*, phi*. Shared by the maps and the forces-only kernels."""
     pi = math.pi
     aob = a / b
     c11, c22, c23, _ = kalker_coefficients(aob, nu)
@@ -166,6 +159,25 @@ def _fastrip_maps(
     xs = -g_mod * 4.0 * (1.0 - nu) * c11 * xi / (2.0 * mp0 * pi * pi)
     es = -g_mod * 4.0 * (1.0 - nu) * c22 * eta / (2.0 * mp0 * pi * pi)
     ps = -g_mod * 3.0 * math.sqrt(a * b) * c23 * phi / (2.0 * mp0 * pi)
+    return l1, l2, l3, lw, p0, pmod, mp0, xs, es, ps
+
+
+@njit(cache=True)
+def _fastrip_maps(
+    a: float, b: float, fn: float, g_mod: float, nu: float, mu: float,
+    xi: float, eta: float, phi: float, nx: int, ny: int,
+    store: bool, maps: np.ndarray,
+) -> tuple[float, float, float]:
+    """Strip-by-strip FaStrip that also fills ``maps`` when ``store`` (non-hot path)."""
+    if store and (maps.shape[0] < N_MAPS or maps.shape[1] < ny or maps.shape[2] < nx):
+        raise ValueError("maps must have shape (N_MAPS, ny, nx)")
+    if fn <= 0.0:
+        if store:
+            maps[:] = 0.0
+        return 0.0, 0.0, 0.0
+    pi = math.pi
+    l1, l2, l3, lw, p0, pmod, mp0, xs, es, ps = _strip_parameters(a, b, fn, g_mod, nu, mu, xi,
+                                                                  eta, phi)
     # cell-edge antiderivatives (depend on nx only): edges u_k = 1 - 2k/nx, k = 0..nx
     cu = np.empty(nx + 1)
     cm = np.empty(nx + 1)
@@ -268,19 +280,8 @@ def _fastrip_fast(
     if fn <= 0.0:
         return 0.0, 0.0, 0.0
     pi = math.pi
-    aob = a / b
-    c11, c22, c23, _ = kalker_coefficients(aob, nu)
-    l1, l2, l3 = flexibilities(a, b, g_mod, nu)
-    lw = weighted_flexibility(l1, l2, l3, a, b, xi, eta, phi)
-    p0 = 1.5 * fn / (pi * a * b)
-    fn_mod = fn
-    if aob < 1.0:
-        fn_mod = (1.0 + (1.0 - aob) ** 4) * fn
-    pmod = 2.0 * fn_mod / (pi * a * b)
-    mp0 = mu * p0
-    xs = -g_mod * 4.0 * (1.0 - nu) * c11 * xi / (2.0 * mp0 * pi * pi)
-    es = -g_mod * 4.0 * (1.0 - nu) * c22 * eta / (2.0 * mp0 * pi * pi)
-    ps = -g_mod * 3.0 * math.sqrt(a * b) * c23 * phi / (2.0 * mp0 * pi)
+    l1, l2, l3, lw, p0, pmod, mp0, xs, es, ps = _strip_parameters(a, b, fn, g_mod, nu, mu, xi,
+                                                                  eta, phi)
     dy = 2.0 * b / ny
     inv_nx = 1.0 / nx
     work = np.zeros((17, ny))  # one allocation, rows are per-strip vectors
