@@ -47,9 +47,6 @@ from railwear.contact.fastsim import (
     MAP_PN,
     MAP_PX,
     MAP_PY,
-    MAP_SLIP,
-    MAP_SX,
-    MAP_SY,
     MAP_WORK,
     MAP_X,
     N_MAPS,
@@ -57,6 +54,7 @@ from railwear.contact.fastsim import (
     _normalise_strip_work,
     _solution_from_maps,
     _step_work,
+    _store_slip_cell,
 )
 from railwear.contact.kalker import (
     check_patch,
@@ -478,18 +476,8 @@ def _store_strip(
         maps[MAP_PN, j, i] = pn_int / dx
         dq = x_prev - xc
         xm = 0.5 * (x_prev + xc)
-        if xc < x0:
-            sx_, sy_, wk = _step_work(px_prev, py_prev, px, py, dq, xi - y * phi,
-                                      eta + xm * phi, lw)
-            maps[MAP_SX, j, i] = sx_
-            maps[MAP_SY, j, i] = sy_
-            maps[MAP_SLIP, j, i] = 1.0
-            maps[MAP_WORK, j, i] = wk / dx
-        else:
-            maps[MAP_SX, j, i] = 0.0
-            maps[MAP_SY, j, i] = 0.0
-            maps[MAP_SLIP, j, i] = 0.0
-            maps[MAP_WORK, j, i] = 0.0
+        _store_slip_cell(maps, j, i, xc < x0, px_prev, py_prev, px, py, dq, xi - y * phi,
+                         eta + xm * phi, lw, dx)
         px_prev = px
         py_prev = py
         x_prev = xc

@@ -86,6 +86,23 @@ def _step_work(
 
 
 @njit(cache=True)
+def _store_slip_cell(maps, j, i, slip, px0, py0, px1, py1, dq, wx, wy, lw, dx):
+    """Write the slip and frictional-work maps of cell (j, i): the step's slip and work
+    (:func:`_step_work`) per unit length in a slip cell, zeros in an adhesion cell."""
+    if slip:
+        sx, sy, wk = _step_work(px0, py0, px1, py1, dq, wx, wy, lw)
+        maps[MAP_SX, j, i] = sx
+        maps[MAP_SY, j, i] = sy
+        maps[MAP_SLIP, j, i] = 1.0
+        maps[MAP_WORK, j, i] = wk / dx
+    else:
+        maps[MAP_SX, j, i] = 0.0
+        maps[MAP_SY, j, i] = 0.0
+        maps[MAP_SLIP, j, i] = 0.0
+        maps[MAP_WORK, j, i] = 0.0
+
+
+@njit(cache=True)
 def _normalise_strip_work(
     maps: np.ndarray, j: int, nx: int, y: float, xi: float, eta: float, phi: float,
 ) -> None:
@@ -208,18 +225,8 @@ def _fastsim_maps(
                 maps[MAP_PX, j, i] = px
                 maps[MAP_PY, j, i] = py
                 maps[MAP_PN, j, i] = pn
-                if slip:
-                    sx_, sy_, wk = _step_work(px_old, py_old, px, py, dq, xi - y * phi,
-                                              eta + xm * phi, lw)
-                    maps[MAP_SX, j, i] = sx_
-                    maps[MAP_SY, j, i] = sy_
-                    maps[MAP_SLIP, j, i] = 1.0
-                    maps[MAP_WORK, j, i] = wk / dx
-                else:
-                    maps[MAP_SX, j, i] = 0.0
-                    maps[MAP_SY, j, i] = 0.0
-                    maps[MAP_SLIP, j, i] = 0.0
-                    maps[MAP_WORK, j, i] = 0.0
+                _store_slip_cell(maps, j, i, slip, px_old, py_old, px, py, dq,
+                                 xi - y * phi, eta + xm * phi, lw, dx)
             x_prev = x
         if store and nx > 0:
             # exit step: the traction falls to zero at the trailing edge by sliding
