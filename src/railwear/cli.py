@@ -14,7 +14,7 @@ import re
 import sys
 
 from railwear import __version__
-from railwear.errors import InputError
+from railwear.errors import InputError, SolverError
 
 #: Modules that provide ``register(subparsers)``; each registers one or more subcommands.
 COMMAND_MODULES: list[str] = [
@@ -69,6 +69,9 @@ def main(argv: list[str] | None = None) -> int:
     except InputError as exc:
         print(f"railwear {args.command}: error: {exc}", file=sys.stderr)
         return 2
+    except SolverError as exc:
+        print(f"railwear {args.command}: {exc}", file=sys.stderr)
+        return 1
     except FileNotFoundError as exc:
         print(f"railwear {args.command}: error: file not found: {exc.filename}", file=sys.stderr)
         return 2

@@ -72,3 +72,9 @@ def require_choice(name: str, value: str, choices: Iterable[str]) -> str:
 
 def _u(unit: str, sep: str = " in ") -> str:
     return f"{sep}{unit}" if unit else ""
+
+
+class SolverError(RuntimeError):
+    """A numerical solver did not reach its tolerance (not an input error): the command line
+    prints it as one line and exits with status 1."""
+

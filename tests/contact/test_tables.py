@@ -15,7 +15,14 @@ from railwear.contact.geometry import (
     WheelsetOnTrack,
     parse_rail_inclination,
 )
-from railwear.contact.tables import build_wheelset_tables, table_lookup, taping_point
+from railwear.contact.tables import (
+    NT_OUT,
+    T_KH,
+    T_WEIGHT,
+    build_wheelset_tables,
+    table_lookup,
+    taping_point,
+)
 from railwear.profiles.standard import s1002_wheel, uic60e1_rail
 
 
@@ -89,7 +96,7 @@ def test_wide_gauge_table_reaches_flange_contact():
 
 def test_lookup_outside_table_reports(setup):
     _, (table, _) = setup
-    out = np.empty((table.data.shape[2], table.data.shape[3]))
+    out = np.empty((table.data.shape[2], NT_OUT))
     n = table_lookup(table.data, table.count, table.y0, table.dy, table.roll0, table.droll,
                      1.0, 0.0, out)
     assert n == -1
@@ -124,3 +131,48 @@ def test_tabulated_hertz_constants(setup):
     # a wheel load of the Sgnss wagon (~55 kN) gives a tread approach of 50-150 um
     d55 = (55e3 / c[T_KH]) ** (2 / 3)
     assert 3e-5 < d55 < 1.5e-4
+
+
+def _jump_cells(table, j):
+    """Lateral cells (i, i + 1) of roll row j whose two nodes hold different contacts."""
+    cells = []
+    for i in range(table.count.shape[1] - 1):
+        n0, n1 = table.count[j, i], table.count[j, i + 1]
+        s0 = np.sort(table.data[j, i, :n0, 1])
+        s1 = np.sort(table.data[j, i + 1, :n1, 1])
+        if n0 != n1 or np.any(np.abs(s0 - s1) > 2e-3):
+            cells.append(i)
+    return cells
+
+
+def test_contact_forces_continuous_across_contact_jumps(setup):
+    """Where a contact appears or disappears between two table nodes (a contact jump), the
+    lookup returns the union of the nodes' contacts with weights (the bilinear weights of the
+    nodes holding each), so the Hertz force sum_k w_k K_H,k delta_k^1.5 is continuous across
+    the cell. Checked on S1002/60E1 1:40 at roll 0 in every jump cell of +-12 mm: weights in
+    (0, 1], and between 41 samples across the cell the force changes by less than 5 % of the
+    wheel load (a smooth change over 0.05 mm; the nearest-node lookup of railwear 0.1 jumped
+    at the midline, by up to 46 kN of ~100 kN at the tread jump near 2.7 mm, which this test
+    fails)."""
+    _, (table, _) = setup
+    j = int(round(-table.roll0 / table.droll))
+    assert abs(table.roll0 + j * table.droll) < 1e-12
+    cells = [i for i in _jump_cells(table, j)
+             if abs(table.y0 + i * table.dy) < 0.012]
+    assert len(cells) >= 2  # S1002/60E1 has tread jumps inside +-12 mm
+    out = np.empty((table.data.shape[2], NT_OUT))
+    for i in cells:
+        y_a = table.y0 + i * table.dy
+        # reference height: the lowest gap at the cell's left node penetrates 80 um
+        z = -(np.min(table.data[j, i, :table.count[j, i], F_GAP]) + 8e-5)
+        forces = []
+        for y in np.linspace(y_a, y_a + table.dy, 41):
+            n = table_lookup(table.data, table.count, table.y0, table.dy, table.roll0,
+                             table.droll, float(y), 0.0, out)
+            assert n >= 1
+            w = out[:n, T_WEIGHT]
+            assert np.all((w > 0.0) & (w <= 1.0 + 1e-12))
+            d = np.maximum(-(out[:n, F_GAP] + z), 0.0)
+            forces.append(float(np.sum(w * out[:n, T_KH] * d**1.5)))
+        f = np.array(forces)
+        assert np.max(np.abs(np.diff(f))) < 0.05 * max(f.max(), 50e3), (i, y_a, f)

@@ -1,15 +1,30 @@
-"""Steady-state curving solver (issue 8 item 3, work in progress: see docs/vehicle-track.md
-section 11.4). What is tested is what works today: the equilibrium machinery on straight track."""
+"""Steady-state curving solver (issue 8 item 3): the equilibrium on straight track, the
+friction return mapping, and the cross-checks against the time-domain run (docs/vehicle-track.md
+section 11.4).
+
+Tolerances of the cross-checks are the issue's: 1 mm of lateral displacement, 0.5 mrad of
+attack angle and 10 % of the guiding force Y, or 1 kN (1 % of the static wheel load) where that
+is larger: a trailing wheelset's Y of a few hundred newtons is the difference of two creep
+forces, and its time-domain mean over the curve moves by a few hundred newtons with the curve
+length (1.3, 1.1 and 1.0 kN on the inner wheel of wheelset 1 over 150 m, 300 m and 1 km)."""
 
 from __future__ import annotations
 
+import json
 import math
 
 import numpy as np
+import pytest
 
+from railwear.cli import main
 from railwear.dynamics import model as m
-from railwear.dynamics.curving import equilibrium_residual, steady_curving
+from railwear.dynamics.curving import equilibrium_residual, return_map, steady_curving
+from railwear.dynamics.evaluation import GUIDE_SIGN
+from railwear.dynamics.simulate import build
+from railwear.errors import InputError
 from railwear.scenario import Scenario
+
+LAT_MM, ATT_MRAD, Y_REL, Y_ABS_N = 1.0, 0.5, 0.10, 1.0e3
 
 
 def test_straight_track_equilibrium_is_centred_and_stuck():
@@ -34,3 +49,110 @@ def test_straight_track_equilibrium_is_centred_and_stuck():
     d = r.to_dict()
     assert d["wheelsets"][0]["wheels"][0]["side"] == "outer"
     assert "provenance" in d and d["provenance"]["parameter_set"] == "sgnss_y25"
+
+
+def test_return_map_stick_slip_release_and_turn():
+    """Coulomb return mapping (elastic-perfectly plastic, e_slip = 0.2 mm): inside the limit the
+    slider holds; beyond it the elastic part is e_slip along the trial direction; a reversal
+    sticks again (release); a 2-D face slides in a new direction (turn); s is continuous in
+    u (the map is non-expansive: |s(u + du) - s(u)| <= |du|)."""
+    groups = [([0, 1], 2e-4), ([2], 2e-4)]
+    s0 = np.zeros(3)
+    s, at = return_map(np.array([1e-4, 0.0, 1.5e-4]), s0, groups)
+    assert np.array_equal(s, s0) and at == [False, False]
+    s, at = return_map(np.array([1e-3, 0.0, -1e-3]), s0, groups)
+    assert s == pytest.approx([8e-4, 0.0, -8e-4], abs=1e-15) and at == [True, True]
+    # release: the load comes back by 0.1 mm, the slider stays where it slid
+    s2, at = return_map(np.array([9e-4, 0.0, -9e-4]), s, groups)
+    assert np.array_equal(s2, s) and at == [False, False]
+    # turn: pushed sideways, the 2-D face slides along the new trial direction
+    s3, at = return_map(np.array([8e-4, 1e-3]), s[:2], groups[:1])
+    e = np.array([8e-4, 1e-3]) - s3
+    assert np.hypot(*e) == pytest.approx(2e-4, rel=1e-12) and e[0] == pytest.approx(0.0)
+    assert at == [True]
+    u = np.array([1e-3, 3e-4, 5e-4])
+    a, _ = return_map(u, s0, groups)
+    du = np.array([1e-9, -2e-9, 1e-9])
+    b, _ = return_map(u + du, s0, groups)
+    assert np.linalg.norm(a - b) <= np.linalg.norm(du) * (1.0 + 1e-9)
+    with pytest.raises(InputError, match="friction"):
+        steady_curving(Scenario(creep="fast"), friction="sticky")
+    with pytest.raises(InputError, match="path"):
+        steady_curving(Scenario(creep="fast"), path="spiral")
+
+
+def _compare(steady, wheelsets_td, what):
+    for w, (st, td) in enumerate(zip(steady.wheelsets(), wheelsets_td, strict=True)):
+        assert abs(st["lateral_mm"] - td["lateral_mm"]) < LAT_MM, (what, w, st, td)
+        assert abs(st["attack_outward_mrad"] - td["attack_outward_mrad"]) < ATT_MRAD, (what, w)
+        for wh, y_td in zip(st["wheels"], td["Y_N"], strict=True):
+            assert abs(wh["Y_N"] - y_td) < max(Y_REL * abs(y_td), Y_ABS_N), (what, w, wh, y_td)
+
+
+def test_steady_state_reproduces_the_settled_time_domain_run():
+    """Ideal 375 m curve (S 0.080 m, 51 km/h, 300 m of constant curve, fast creep): the
+    time-domain run settles (lateral std < 0.01 mm over the last quarter of the curve). With
+    that run's friction memory (its final slider positions) the steady solver, started from its
+    own quasi-static path state and moved to the run's memory by a homotopy, finds the run's
+    state within the issue's tolerances (1 mm, 0.5 mrad, 10 % of Y); measured 0.01 mm, 0.01
+    mrad, 0.1 kN. Without the run's memory the equilibrium differs: the Y25's friction keeps
+    the history of the entry (docs/vehicle-track.md 11.4)."""
+    s = Scenario(creep="fast", irregularities="none", curve_length_m=300.0)
+    b = build(s)
+    times, recs, xf = m.integrate_rk4(b["x0"], b["dt"], b["n_steps"], b["rec_every"],
+                                      *b["args"])
+    nt = times.size
+    last = slice(int(0.9 * nt), nt)  # the leading wheelset's last 10 % of the run: in the curve
+    ws = recs[last, m.REC_WS:m.REC_WS + 8].reshape(-1, 4, 2)
+    assert np.max(ws[:, :, 0].std(axis=0)) < 1e-5  # settled
+    Y = recs[last, m.REC_Y:m.REC_Y + 8].reshape(-1, 4, 2).mean(axis=0)
+    outer = 1 if b["layout"].outer_side == "right" else 0
+    sign = -1.0 if outer == 1 else 1.0
+    td = [{"lateral_mm": 1e3 * xf[m.WS + 4 * w],
+           "attack_outward_mrad": 1e3 * sign * xf[m.WS + 4 * w + 3],
+           "Y_N": [GUIDE_SIGN[sd] * Y[w, sd] for sd in (outer, 1 - outer)]} for w in range(4)]
+    r = steady_curving(s, sliders=xf[m.FRIC:m.FRIC + 22])
+    assert r.residual_N < 50.0
+    _compare(r, td, "memory of the run")
+    assert "memory given" in r.to_dict()["provenance"]["method"]
+
+
+def test_released_friction_matches_the_mean_of_the_run_on_irregular_track():
+    """Normal track of the study (375 m, S 0.080 m, 1 km of curve, ERRI low, seed 1, fast
+    creep): the irregularities make the friction elements slip back and forth (the Lenoir faces
+    about half the time) until they carry no mean force; the steady state with the friction
+    released matches the run's means over the curve within the issue's tolerances (measured:
+    leading wheelset -12.87 against -12.86 mm, 4.63 against 4.67 mrad, outer Y 27.2 against
+    27.4 kN). Slow (a 1 km run, about 6 s)."""
+    s = Scenario(creep="fast")
+    from railwear.dynamics.simulate import simulate
+
+    d = simulate(s).summary()
+    td = [{"lateral_mm": w["mean_lateral_mm"], "attack_outward_mrad": w["mean_attack_outward_mrad"],
+           "Y_N": [wh["mean_Y_N"] for wh in w["wheels"]]} for w in d["wheelsets"]]
+    r = steady_curving(s, friction="released")
+    _compare(r, td, "released")
+    # the leading wheelset steers like a Y25's: outward attack of a few mrad
+    assert 2.0 < r.wheelsets()[0]["attack_outward_mrad"] < 6.0
+
+
+def test_curving_cli_json(capsys):
+    code = main(["curving", "--creep", "fast", "--radius-m", "1500", "--superelevation-m",
+                 "0.02", "--friction", "released", "--json"])
+    out, _ = capsys.readouterr()
+    assert code == 0
+    doc = json.loads(out)
+    assert set(doc) >= {"wheelsets", "friction_state", "provenance"}
+    w0 = doc["wheelsets"][0]
+    assert set(w0) >= {"lateral_mm", "attack_outward_mrad", "wheels"}
+    assert [wh["side"] for wh in w0["wheels"]] == ["outer", "inner"]
+    assert set(w0["wheels"][0]) >= {"side", "Y_N", "Q_N", "creepages", "tgamma_N"}
+    assert set(w0["wheels"][0]["creepages"]) == {"xi", "eta", "spin_per_m"}
+    assert "released" in doc["provenance"]["method"]
+    q = sum(wh["Q_N"] for w in doc["wheelsets"] for wh in w["wheels"])
+    assert q > 7.0e5  # the wheel loads carry the wagon (79.5 t, 780 kN with the cant)
+
+
+def test_curving_cli_reports_bad_options(capsys):
+    assert main(["curving", "--friction", "sticky"]) == 2
+    assert "friction" in capsys.readouterr().err

@@ -210,7 +210,7 @@ def test_compiled_rhs_matches_its_python_source():
     x[: m.NPOS] += rng.normal(0, 2e-4, m.NPOS)
     x[m.NPOS: 2 * m.NPOS] += rng.normal(0, 1e-3, m.NPOS)
     out_c, out_p = np.empty(m.NSTATE), np.empty(m.NSTATE)
-    work, cand = np.empty(m.NWORK), np.empty((m.NC, args[10].shape[3]))
+    work, cand = np.empty(m.NWORK), np.empty((m.NC, m.NCAND_COLS))
     rec = np.zeros(m.NREC)
     m.rhs(3.0, x, out_c, *args, rec, False, work, cand)
     m.rhs.py_func(3.0, x, out_p, *args, rec, False, work, cand)

@@ -23,9 +23,12 @@ and the normal approach delta_n,k = delta_v,k cos(angle_k) (locally parallel sur
 goes into the Hertz force-approach law with the curvatures of the candidate. The right wheel uses
 its own table (or the left one when both sides are equal) with y -> -y, phi -> -phi.
 
-Interpolation (:func:`table_lookup`): the candidates of the nearest node, each matched by wheel
-position with the candidates of the four surrounding nodes and interpolated bilinearly in
-(y, phi); a contact never blends with a different one across a contact jump.
+Interpolation (:func:`table_lookup`): each candidate is matched by wheel position with the
+candidates of the four surrounding nodes and interpolated bilinearly in (y, phi); a contact
+never blends with a different one across a contact jump. In a cell where a contact appears or
+disappears, every contact of the cell is returned with a weight (the bilinear weight of the
+nodes that hold it), by which the caller multiplies its forces: a contact jump is spread over
+one table cell and the contact forces are continuous in (y, phi).
 
 Accuracy (tests/contact/test_tables.py, S1002 on 60E1 1:40): against a direct search with the
 wheel sampled every 0.02 mm, 99 % of random states (y +-12 mm, roll +-8 mrad) have the lowest
@@ -64,6 +67,10 @@ T_C11 = N_FIELDS + 4  # Kalker creepage coefficients of the patch (a/b from T_A1
 T_C22 = N_FIELDS + 5
 T_C23 = N_FIELDS + 6
 NT_FIELDS = N_FIELDS + 7
+#: column of a lookup's output that holds the candidate's weight (0..1; 1 except inside a cell
+#: with a contact jump, :func:`table_lookup_fields`); lookup outputs have NT_OUT columns
+T_WEIGHT = NT_FIELDS
+NT_OUT = NT_FIELDS + 1
 ALL_FIELDS = np.arange(NT_FIELDS)
 #: Smallest lateral relative curvature used for Hertz, as a fraction of A: conformal or
 #: concave-over-convex contacts (B <= 0) have no Hertz solution; they are treated as the very
@@ -133,16 +140,65 @@ def _match(data, count, j, i, s_ref):
 
 
 @njit(cache=True)
+def _interpolate(data, count, j, i, wy, wr, sk, base_j, base_i, k, out, row, fields):
+    """Bilinear interpolation in the cell (j, i) of the contact that is candidate k of node
+    (base_j, base_i) (wheel position sk), written to ``out[row]``: the candidate is matched by
+    wheel position (within 2 mm) at the four corners; a corner where the same contact does not
+    exist is filled from the others (parallelogram rule for one missing corner, linear along an
+    edge for two), so a contact never blends with a different one."""
+    m00 = _match(data, count, j, i, sk)
+    m01 = _match(data, count, j, i + 1, sk)
+    m10 = _match(data, count, j + 1, i, sk)
+    m11 = _match(data, count, j + 1, i + 1, sk)
+    for iq in range(fields.size):
+        q = fields[iq]
+        base = data[base_j, base_i, k, q]
+        v00 = data[j, i, m00, q] if m00 >= 0 else math.nan
+        v01 = data[j, i + 1, m01, q] if m01 >= 0 else math.nan
+        v10 = data[j + 1, i, m10, q] if m10 >= 0 else math.nan
+        v11 = data[j + 1, i + 1, m11, q] if m11 >= 0 else math.nan
+        # fill one missing corner by the parallelogram rule
+        if math.isnan(v00) and not (math.isnan(v01) or math.isnan(v10) or math.isnan(v11)):
+            v00 = v01 + v10 - v11
+        elif math.isnan(v01) and not (math.isnan(v00) or math.isnan(v10)
+                                      or math.isnan(v11)):
+            v01 = v00 + v11 - v10
+        elif math.isnan(v10) and not (math.isnan(v00) or math.isnan(v01)
+                                      or math.isnan(v11)):
+            v10 = v00 + v11 - v01
+        elif math.isnan(v11) and not (math.isnan(v00) or math.isnan(v01)
+                                      or math.isnan(v10)):
+            v11 = v01 + v10 - v00
+        # two or more missing: copy along the edges from the available corners
+        if math.isnan(v00):
+            v00 = v10 if not math.isnan(v10) else (v01 if not math.isnan(v01) else base)
+        if math.isnan(v01):
+            v01 = v11 if not math.isnan(v11) else v00
+        if math.isnan(v10):
+            v10 = v00
+        if math.isnan(v11):
+            v11 = v01 if not math.isnan(v01) else v10
+        out[row, q] = ((1.0 - wr) * ((1.0 - wy) * v00 + wy * v01)
+                       + wr * ((1.0 - wy) * v10 + wy * v11))
+
+
+@njit(cache=True)
 def table_lookup_fields(data, count, y0, dy, roll0, droll, y, roll, out, fields):
     """Contact candidates at (y, roll) from a contact table; returns their count, -1 if (y, roll)
-    lies outside the table. ``out`` is (NC, NT_FIELDS); only the columns listed in ``fields``
-    (int array; column 1, the wheel position, must be among them) are filled. Compiled.
+    lies outside the table. ``out`` is (rows, NT_OUT): only the columns listed in ``fields``
+    (int array; column 1, the wheel position, must be among them) are filled, and column
+    ``T_WEIGHT`` with each candidate's weight. Compiled.
 
-    The candidates are those of the nearest node; each is matched by wheel position (within
-    2 mm) with the candidates of the four surrounding nodes and interpolated bilinearly. A corner
-    where the same contact does not exist (a contact jump between the nodes) is filled from the
-    others (parallelogram rule for one missing corner, linear along an edge for two), so a
-    contact never blends with a different one and stays interpolated in both directions.
+    Inside a cell whose four nodes hold the same contacts (nearly everywhere) these are
+    interpolated bilinearly and have weight 1. In a cell with a contact jump (a contact present
+    at some nodes only), the output is the union of the nodes' contacts, each interpolated over
+    the cell (see ``_interpolate``) and weighted by the sum of the bilinear weights of the nodes
+    that hold it: a contact fades in or out across the one cell (0.05 mm, 1 mrad by default)
+    where it appears or disappears, so that the forces, which the caller multiplies by the
+    weight, are continuous functions of (y, roll) (a contact jump is spread over one table
+    cell; before 2026-12-14 the candidates of the nearest node were taken, and the force jumped
+    at the cell's midline, up to 46 kN at S1002/60E1's tread jump near y = 2.7 mm). At most
+    ``out.shape[0]`` candidates are returned, the heaviest nodes' first.
     """
     nr, ny = count.shape
     ty = (y - y0) / dy
@@ -157,17 +213,16 @@ def table_lookup_fields(data, count, y0, dy, roll0, droll, y, roll, out, fields)
         j = nr - 2
     wy = ty - i
     wr = tr - j
-    ii = i + 1 if wy >= 0.5 else i
-    jj = j + 1 if wr >= 0.5 else j
-    n = count[jj, ii]
     nf = fields.size
     w00 = (1.0 - wr) * (1.0 - wy)
     w01 = (1.0 - wr) * wy
     w10 = wr * (1.0 - wy)
     w11 = wr * wy
+    n = count[j, i]
+    cap = out.shape[0]
     # fast path (most lookups): the four nodes hold the same candidates in the same order
-    same = (count[j, i] == n and count[j, i + 1] == n and count[j + 1, i] == n
-            and count[j + 1, i + 1] == n)
+    same = (count[j, i + 1] == n and count[j + 1, i] == n and count[j + 1, i + 1] == n
+            and n <= cap)
     if same:
         for k in range(n):
             s0 = data[j, i, k, 1]
@@ -181,44 +236,47 @@ def table_lookup_fields(data, count, y0, dy, roll0, droll, y, roll, out, fields)
                 q = fields[iq]
                 out[k, q] = (w00 * data[j, i, k, q] + w01 * data[j, i + 1, k, q]
                              + w10 * data[j + 1, i, k, q] + w11 * data[j + 1, i + 1, k, q])
+            out[k, T_WEIGHT] = 1.0
         return n
-    for k in range(n):
-        sk = data[jj, ii, k, 1]
-        m00 = _match(data, count, j, i, sk)
-        m01 = _match(data, count, j, i + 1, sk)
-        m10 = _match(data, count, j + 1, i, sk)
-        m11 = _match(data, count, j + 1, i + 1, sk)
-        for iq in range(nf):
-            q = fields[iq]
-            base = data[jj, ii, k, q]
-            v00 = data[j, i, m00, q] if m00 >= 0 else math.nan
-            v01 = data[j, i + 1, m01, q] if m01 >= 0 else math.nan
-            v10 = data[j + 1, i, m10, q] if m10 >= 0 else math.nan
-            v11 = data[j + 1, i + 1, m11, q] if m11 >= 0 else math.nan
-            # fill one missing corner by the parallelogram rule
-            if math.isnan(v00) and not (math.isnan(v01) or math.isnan(v10) or math.isnan(v11)):
-                v00 = v01 + v10 - v11
-            elif math.isnan(v01) and not (math.isnan(v00) or math.isnan(v10)
-                                          or math.isnan(v11)):
-                v01 = v00 + v11 - v10
-            elif math.isnan(v10) and not (math.isnan(v00) or math.isnan(v01)
-                                          or math.isnan(v11)):
-                v10 = v00 + v11 - v01
-            elif math.isnan(v11) and not (math.isnan(v00) or math.isnan(v01)
-                                          or math.isnan(v10)):
-                v11 = v01 + v10 - v00
-            # two or more missing: copy along the edges from the available corners
-            if math.isnan(v00):
-                v00 = v10 if not math.isnan(v10) else (v01 if not math.isnan(v01) else base)
-            if math.isnan(v01):
-                v01 = v11 if not math.isnan(v11) else v00
-            if math.isnan(v10):
-                v10 = v00
-            if math.isnan(v11):
-                v11 = v01 if not math.isnan(v01) else v10
-            out[k, q] = ((1.0 - wr) * ((1.0 - wy) * v00 + wy * v01)
-                         + wr * ((1.0 - wy) * v10 + wy * v11))
-    return n
+    # contact-jump cell: the weighted union of the corners' contacts
+    cj = np.empty(4, np.int64)
+    ci = np.empty(4, np.int64)
+    cw = np.empty(4)
+    cj[0], ci[0], cw[0] = j, i, w00
+    cj[1], ci[1], cw[1] = j, i + 1, w01
+    cj[2], ci[2], cw[2] = j + 1, i, w10
+    cj[3], ci[3], cw[3] = j + 1, i + 1, w11
+    # heaviest corner first (capacity goes to the contacts that carry the most weight)
+    for a in range(4):
+        for b in range(a + 1, 4):
+            if cw[b] > cw[a]:
+                cj[a], cj[b] = cj[b], cj[a]
+                ci[a], ci[b] = ci[b], ci[a]
+                cw[a], cw[b] = cw[b], cw[a]
+    base_j = np.empty(cap, np.int64)
+    base_i = np.empty(cap, np.int64)
+    base_k = np.empty(cap, np.int64)
+    nout = 0
+    for c in range(4):
+        if cw[c] <= 0.0:
+            continue
+        for k in range(count[cj[c], ci[c]]):
+            sk = data[cj[c], ci[c], k, 1]
+            found = -1
+            for o in range(nout):
+                if _match(data, count, cj[c], ci[c], data[base_j[o], base_i[o], base_k[o], 1]) == k:
+                    found = o
+                    break
+            if found >= 0:
+                out[found, T_WEIGHT] += cw[c]
+            elif nout < cap:
+                _interpolate(data, count, j, i, wy, wr, sk, cj[c], ci[c], k, out, nout, fields)
+                out[nout, T_WEIGHT] = cw[c]
+                base_j[nout] = cj[c]
+                base_i[nout] = ci[c]
+                base_k[nout] = k
+                nout += 1
+    return nout
 
 
 @njit(cache=True)
@@ -257,10 +315,10 @@ class ContactTable:
         return self.roll0, self.roll0 + self.droll * (self.count.shape[0] - 1)
 
     def lookup(self, y_m: float, roll_rad: float) -> np.ndarray:
-        """Candidates (n, NT_FIELDS) at the side-local taping-point displacement ``y_m`` and roll
-        (Python entry;
-        inside compiled code call :func:`table_lookup` on ``data``/``count`` directly)."""
-        out = np.empty((self.data.shape[2], NT_FIELDS))
+        """Candidates (n, NT_OUT: the fields, then the weight ``T_WEIGHT``) at the side-local
+        taping-point displacement ``y_m`` and roll (Python entry; inside compiled code call
+        :func:`table_lookup` on ``data``/``count`` directly)."""
+        out = np.empty((self.data.shape[2], NT_OUT))
         n = table_lookup(self.data, self.count, self.y0, self.dy, self.roll0, self.droll,
                          float(y_m), float(roll_rad), out)
         if n < 0:

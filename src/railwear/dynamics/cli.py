@@ -1,4 +1,5 @@
-"""``railwear simulate``: one run of the wagon through a curve (issue interface).
+"""``railwear simulate``: one run of the wagon through a curve; ``railwear curving``: the
+steady curving state on the ideal curve (issue interface).
 
 ``railwear simulate [SCENARIO.toml] [--radius-m 375] [--speed-kmh 51] [--superelevation-m 0.080]
 [--gauge-m 1.440] [--rail-inclination 1:40] [--curve-length-m 1000] [--irregularities
@@ -37,6 +38,30 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--plot", default=None, metavar="DIR", help="write history figures to DIR")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=run)
+    c = sub.add_parser("curving", help="steady curving state on an ideal curve: per wheelset "
+                                       "lateral displacement, attack angle, Y, Q, creepages",
+                       description="Nonlinear steady-state curving of the vehicle on an ideal "
+                       "curve of constant radius and cant (railwear.dynamics.curving), the "
+                       "same options as simulate (irregularities, lengths and seed do not "
+                       "apply).")
+    c.add_argument("scenario", nargs="?", default=None, help="scenario TOML file (optional)")
+    for name, typ in _FIELDS:
+        c.add_argument("--" + name.replace("_", "-"), dest=name, default=None,
+                       type=(lambda v, t=typ: _parse(v, t)), help=f"scenario field {name}")
+    c.add_argument("--path", default="transition",
+                   help="quasi-static entry path that sets the friction memory: transition "
+                        "(the vehicle driven slowly through the scenario's entry transition, "
+                        "default) or uniform (curvature and cant of the whole track grown "
+                        "together)")
+    c.add_argument("--friction", default="memory",
+                   help="memory (stick/slip along the path, default) or released (no mean "
+                        "friction force: the limit of strong dither by irregularities, which "
+                        "matches the time-domain means on irregular track)")
+    c.add_argument("--steps", type=int, default=None,
+                   help="load increments of the path (default: one per metre of the "
+                        "transition path, 20 for the uniform path)")
+    c.add_argument("--json", action="store_true", help="print one JSON object")
+    c.set_defaults(func=run_curving)
 
 
 def _parse(value: str, typ):
@@ -48,15 +73,42 @@ def _parse(value: str, typ):
         raise argparse.ArgumentTypeError(f"{value!r} is not a {typ.__name__}") from None
 
 
-def run(args: argparse.Namespace) -> int:
-    from railwear.dynamics.simulate import simulate
+def _scenario(args: argparse.Namespace):
     from railwear.scenario import Scenario
 
     base = Scenario.from_toml(args.scenario) if args.scenario else Scenario()
     changes = {name: getattr(args, name) for name, _ in _FIELDS if getattr(args, name) is not None}
     if changes.get("radius_m") == math.inf and "superelevation_m" not in changes:
         changes["superelevation_m"] = 0.0  # straight track has no cant
-    scenario = base.replace(**changes) if changes else base
+    return base.replace(**changes) if changes else base
+
+
+def run_curving(args: argparse.Namespace) -> int:
+    from railwear.dynamics.curving import steady_curving
+
+    result = steady_curving(_scenario(args), path=args.path, friction=args.friction,
+                            steps=args.steps)
+    d = result.to_dict()
+    if args.json:
+        json.dump(_jsonable(d), sys.stdout, indent=1)
+        print()
+        return 0
+    print(f"steady curving (residual {d['residual_N']:.2g} N): wheelset, lateral [mm], outward "
+          "attack [mrad], outer Y/Q [kN], inner Y/Q [kN]")
+    for w in d["wheelsets"]:
+        o, i = w["wheels"]
+        print(f"  {w['index']}  {w['lateral_mm']:8.2f}  {w['attack_outward_mrad']:7.2f}  "
+              f"{o['Y_N'] / 1e3:6.1f}/{o['Q_N'] / 1e3:6.1f}  {i['Y_N'] / 1e3:6.1f}/"
+              f"{i['Q_N'] / 1e3:6.1f}")
+    print("sliding at the limit: " + (", ".join(d["friction_state"]["sliding_at_limit"])
+                                       or "none"))
+    return 0
+
+
+def run(args: argparse.Namespace) -> int:
+    from railwear.dynamics.simulate import simulate
+
+    scenario = _scenario(args)
     result = simulate(scenario, dt_s=args.dt_s)
     summary = result.summary()
     if args.plot:
@@ -91,4 +143,4 @@ def _jsonable(obj):
     return obj
 
 
-__all__ = ["register", "run", "InputError"]
+__all__ = ["register", "run", "run_curving", "InputError"]

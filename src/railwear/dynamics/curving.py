@@ -17,25 +17,28 @@ difference and the curve give longitudinal creep, the contact angle and the curv
 ``railwear.vehicle.force_elements``) do not fix their slider positions s in a steady state (any
 s with the element below its limit is an equilibrium): they are determined by the loading path.
 The solver follows the path of a quasi-static entry into the curve: curvature and cant grow
-together from 0 (straight track, sliders at 0 = the static state the simulation starts from) to
-their full values in ``steps`` increments. Within a step an active set is iterated: after each
-equilibrium every stuck element whose elastic displacement |e| = |u - s| exceeds its pre-slip
-travel e_slip starts sliding, i.e. acts with its limit force in the direction it had (its
-slider carried with the state), and the equilibrium is solved again until no element changes.
-Sliding elements are not released within the step, nor do they turn (monotonic loading; see
-``_update_active_set``). The result states, per element, whether it ends **stuck** or
-**sliding at its limit**. A time-domain run that enters the curve through a transition follows
-a similar path, with dynamic overshoot and (with irregularities) dither, so the two should agree
-where the time-domain solution settles. Status: converges on straight track; on curves it does
-not yet (docs/vehicle-track.md 11.4).
+together (load factor lambda from 0, straight track with the sliders at 0 = the static state the
+simulation starts from, to 1) in ``steps`` increments, each increment cut in half where its
+equilibrium is not found (continuation). In each increment the sliders follow the
+rate-independent return mapping of Coulomb friction (:func:`return_map`: an element stays
+stuck, or slides at mu N along its trial direction, or sticks again, or turns, as the increment
+asks), which is the n -> infinity limit of the model's friction law and a continuous function
+of the positions, so it lives inside the residual. The result states, per element, whether it
+ends **stuck** or **sliding at its limit**. A time-domain run that enters the curve through a
+transition follows a similar path, with dynamic overshoot and (with irregularities) dither, so
+the two agree where the time-domain solution settles (tests/dynamics/test_curving.py).
 
-Newton solve: damped Newton with a forward-difference Jacobian and a least-squares step,
-unknowns in mm / mrad and residuals in kN / kN m (MINPACK's hybrd, tried first, stalls where a
-contact, guide face or stop leaves its stiff range and the Jacobian turns singular); where the
-Newton steps stall at such a kink, Levenberg-Marquardt (``scipy.optimize.least_squares``,
-MINPACK lmdif) finishes the solve. Output: per wheelset lateral displacement and angle of
-attack (positive: leading end toward the outer rail), per wheel the guiding force Y, load Q,
-creepages and T-gamma; the friction state; the provenance.
+Newton solve per increment: damped Newton with a forward-difference Jacobian and a
+least-squares step, unknowns in mm / mrad and residuals in kN / kN m, a Levenberg-Marquardt
+finish (``scipy.optimize.least_squares``, MINPACK lmdif) where Newton stalls at a kink (a
+contact, guide face or stop entering its stiff range). The residual is continuous because the
+contact tables spread a contact jump over one table cell
+(``railwear.contact.tables.table_lookup_fields``); with the nearest-node candidates of
+railwear 0.1 the force jumped by up to 46 kN at S1002/60E1's tread contact jump (y about
+2.7 mm, where the wheelsets of the leading bogie sit on wide curves), and Newton could not
+converge on any curve. Output: per wheelset lateral displacement and angle of attack (positive:
+leading end toward the outer rail), per wheel the guiding force Y, load Q, creepages and
+T-gamma; the friction state; the provenance.
 """
 
 from __future__ import annotations
@@ -49,7 +52,7 @@ from scipy.optimize import least_squares
 from railwear.dynamics import model as m
 from railwear.dynamics.evaluation import GUIDE_SIGN, attack_outward_sign
 from railwear.dynamics.simulate import build, creep_model_name
-from railwear.errors import InputError
+from railwear.errors import InputError, SolverError
 from railwear.provenance import provenance
 from railwear.scenario import Scenario
 
@@ -74,6 +77,7 @@ class CurvingResult:
     residual_N: float
     iterations: int
     args: tuple = field(repr=False, default=())
+    method: str = ""
 
     @property
     def outward_sign(self) -> float:
@@ -113,8 +117,7 @@ class CurvingResult:
         return {"wheelsets": self.wheelsets(), "friction_state": self.friction_state,
                 "residual_N": self.residual_N, "iterations": self.iterations,
                 "provenance": provenance(s.to_dict(), seed=s.seed, parameter_set=s.vehicle)
-                | {"creep_model": creep_model_name(s), "method": "steady-state curving, "
-                   "quasi-static entry path, active-set stick/slip friction"}}
+                | {"creep_model": creep_model_name(s), "method": self.method}}
 
 
 def _constant_curve_args(args: tuple, curvature: float, superelevation: float, gauge: float,
@@ -131,14 +134,56 @@ def _constant_curve_args(args: tuple, curvature: float, superelevation: float, g
     return tuple(a)
 
 
-class _Model:
-    """Wraps the compiled right-hand side for the equilibrium solve."""
+def _friction_groups(P: np.ndarray) -> list[tuple[list[int], float]]:
+    """The friction elements as (slider components within the 22, pre-slip travel e_slip [m]):
+    8 two-dimensional Lenoir faces (y, z), 4 side bearers, 2 centre bowls [rad]."""
+    groups = [([2 * j, 2 * j + 1], float(P[m.P_LEN_E])) for j in range(8)]
+    groups += [([16 + k], float(P[m.P_FR_E])) for k in range(4)]
+    groups += [([20 + k], float(P[m.P_CB_E])) for k in range(2)]
+    return groups
 
-    def __init__(self, x0: np.ndarray, args: tuple):
+
+def return_map(u: np.ndarray, s_old: np.ndarray, groups: list[tuple[list[int], float]],
+               released: bool = False) -> tuple[np.ndarray, list[bool]]:
+    """Slider positions after a quasi-static load increment (rate-independent return mapping).
+
+    Each friction element is elastic-perfectly plastic, the n -> infinity limit of the model's
+    spring-slider law (``railwear.vehicle.force_elements.friction_2d``): elastic displacement
+    e = u - s with |e| <= e_slip, force -F_max e / e_slip. With the trial e_tr = u - s_old of
+    the increment (the slider held),
+
+        s = s_old                                   if |e_tr| <= e_slip   (stuck)
+        s = u - e_slip e_tr / |e_tr|                otherwise   (sliding at mu N, along e_tr)
+
+    (backward-Euler return mapping of Coulomb friction; Simo & Hughes, Computational
+    Inelasticity, 1998, ch. 1-2). s is a continuous function of u, and an element that slid in
+    an earlier increment sticks again, or slides in a new direction (a 2-D face turns), as its
+    load asks. Returns s and per element whether it is at its limit (sliding)."""
+    if released:
+        # the dither limit: every slider follows its element (s = u), no friction force
+        return u.copy(), [False] * len(groups)
+    s = s_old.copy()
+    flags = []
+    for comps, lim in groups:
+        e = u[comps] - s_old[comps]
+        ae = float(np.sqrt(np.sum(e * e)))
+        if ae > lim:
+            s[comps] = u[comps] - lim * e / ae
+        flags.append(ae >= lim * (1.0 - 1e-6))
+    return s, flags
+
+
+class _Model:
+    """Wraps the compiled right-hand side for the equilibrium solve of one load increment."""
+
+    def __init__(self, x0: np.ndarray, args: tuple, s_old: np.ndarray, released: bool = False):
         self.args = args
+        self.released = released
         self.mass = args[1]
         self.x = x0.copy()
         self.x[m.NPOS:2 * m.NPOS] = 0.0
+        self.s_old = s_old.copy()
+        self.groups = _friction_groups(args[0])
         # unknowns: positions (except rigid-track DOFs) and the spin perturbations
         free_pos = [i for i in range(m.NPOS) if self.mass[i] < 1e20]
         self.pos_idx = np.array(free_pos, dtype=np.int64)
@@ -147,10 +192,7 @@ class _Model:
         self.dxdt = np.empty(m.NSTATE)
         self.rec = np.zeros(m.NREC)
         self.work = np.empty(m.NWORK)
-        self.cand = np.empty((m.NC, args[10].shape[3]))
-        #: sliding elements: slider component (0..21) -> e_slip x direction; their sliders
-        #: follow the state, s = u - e, so that they act with their limit force
-        self.sliding: dict[int, float] = {}
+        self.cand = np.empty((m.NC, m.NCAND_COLS))
 
     def unpack(self, z: np.ndarray) -> np.ndarray:
         x = self.x.copy()
@@ -168,22 +210,22 @@ class _Model:
         acc = self.dxdt[m.NPOS:m.NPOS + m.NVEL]
         return acc * self.mass
 
-    def place_sliders(self, x: np.ndarray) -> np.ndarray:
-        if self.sliding:
-            self.forces(x, record=True)
-            u = self.rec[m.REC_FU:m.REC_FU + 22]
-            for j, e in self.sliding.items():
-                x[m.FRIC + j] = u[j] - e
-        return x
+    def place_sliders(self, x: np.ndarray) -> tuple[np.ndarray, list[bool]]:
+        """The state with the sliders returned-mapped from the increment's start."""
+        self.forces(x, record=True)
+        u = self.rec[m.REC_FU:m.REC_FU + 22].copy()
+        s, flags = return_map(u, self.s_old, self.groups, self.released)
+        x[m.FRIC:m.FRIC + 22] = s
+        return x, flags
 
     def residual(self, z: np.ndarray) -> np.ndarray:
-        f = self.forces(self.place_sliders(self.unpack(z)))
+        f = self.forces(self.place_sliders(self.unpack(z))[0])
         return f[self.eq_idx] * _F_SCALE
 
 
 def equilibrium_residual(x: np.ndarray, args: tuple) -> np.ndarray:
     """Generalised forces [N, N m] at state ``x`` with zero velocities (the steady residual)."""
-    mod = _Model(x, args)
+    mod = _Model(x, args, x[m.FRIC:m.FRIC + 22])
     return mod.forces(mod.x)
 
 
@@ -231,52 +273,87 @@ def _newton(mod: _Model, z: np.ndarray, tol: float, max_iter: int = 8,
     return z, nfev
 
 
-def _update_active_set(x: np.ndarray, rec: np.ndarray, P: np.ndarray,
-                       sliding: dict[int, float]) -> tuple[float, list[bool]]:
-    """Active-set update of the friction elements after an equilibrium solve.
-
-    A stuck element whose elastic displacement |e| = |u - s| exceeds its pre-slip travel e_slip
-    starts sliding: its slider is then carried with the state at the fixed e = e_slip e_hat
-    (e_hat the direction at the moment it started), so it acts with its limit force in that
-    direction. **Limitation:** within a load step a sliding element keeps its direction (a 2-D
-    Lenoir face does not turn) and is never released back to sticking when its load would
-    drop below the limit (monotonic loading is assumed); an equilibrium that needs a release
-    or a turn is not found (docs/vehicle-track.md 11.4). Returns lim when an element started
-    sliding (0 when the set is settled) and per element (8 Lenoir, 4 bearers, 2 bowls)
-    'sliding'."""
-    change = 0.0
-    u = rec[m.REC_FU:m.REC_FU + 22]
-    flags = []
-    groups = [([2 * j, 2 * j + 1], P[m.P_LEN_E]) for j in range(8)]
-    groups += [([16 + k], P[m.P_FR_E]) for k in range(4)]
-    groups += [([20 + k], P[m.P_CB_E]) for k in range(2)]
-    for comps, lim in groups:
-        e = np.array([u[j] - x[m.FRIC + j] for j in comps])
-        ae = float(np.sqrt(np.sum(e * e)))
-        is_sliding = comps[0] in sliding
-        if is_sliding or ae > lim * (1.0 + 1e-9):
-            new = lim * e / ae if ae > 0.0 else e
-            for j, ej in zip(comps, new, strict=True):
-                change = max(change, abs(ej - sliding.get(j, 0.0)) if is_sliding else lim)
-                sliding[j] = float(ej)
-                x[m.FRIC + j] = u[j] - ej
-            flags.append(True)
+def _follow(x: np.ndarray, s_old: np.ndarray, args_at, memory_at, steps: int, tol: float,
+            min_increment: float, released: bool, verbose: bool):
+    """Continuation in a load factor lambda from 0 to 1 (``args_at(lambda)`` the model
+    arguments) in ``steps`` increments, each cut in half where its equilibrium is not found.
+    The friction memory is carried along the path (the sliders of the last equilibrium), or,
+    with ``memory_at``, is ``memory_at(lambda)``. Returns (state, sliders, per-element limit
+    flags, residual evaluations, the last increment's model)."""
+    iterations = 0
+    at_limit: list[bool] = []
+    mod = None
+    r = np.array([np.inf])
+    lam, dlam, lam_prev = 0.0, 1.0 / steps, 0.0
+    while True:
+        ref = s_old if memory_at is None else memory_at(lam)
+        mod = _Model(x, args_at(lam), ref, released)
+        z, nfev = _newton(mod, mod.pack(mod.x), tol)
+        iterations += nfev
+        r = mod.residual(z)
+        # the path's intermediate states only carry the friction memory forward: they are
+        # accepted at 10 tol (0.5 % of a wheel load by default), the final state at tol
+        ok = bool(np.all(np.isfinite(r))) and float(np.max(np.abs(r))) < (
+            tol if lam >= 1.0 else 10.0 * tol)
+        if verbose:
+            print(f"load {lam:.4f} (increment {dlam:.4f}): residual "
+                  f"{np.max(np.abs(r)) / _F_SCALE:.3g} N, {nfev} evaluations; wheelsets y "
+                  f"{np.round(z[[m.WS + 4 * w for w in range(4)]], 3)} mm")
+        if ok:
+            x, at_limit = mod.place_sliders(mod.unpack(z))
+            s_old = x[m.FRIC:m.FRIC + 22].copy()
+            if lam >= 1.0:
+                return x, s_old, at_limit, iterations, mod
+            lam_prev = lam
+            dlam = min(1.5 * dlam, 1.0 / steps)
+            lam = min(1.0, lam + dlam)
         else:
-            flags.append(False)
-    return change, flags
+            if lam == 0.0 or dlam < min_increment:
+                raise SolverError(
+                    f"steady curving: the solver did not converge at load factor {lam:.4f} "
+                    f"(largest residual {np.max(np.abs(r)) / _F_SCALE:.3g} N against the "
+                    f"tolerance {tol / _F_SCALE:g} N)")
+            # cut the increment back (continuation), from the last converged state
+            dlam *= 0.5
+            lam = lam_prev + dlam
 
 
-def steady_curving(scenario: Scenario | dict, *, steps: int = 10, max_slip_iterations: int = 40,
-                   tol_N: float = 50.0) -> CurvingResult:
+#: entry paths of the steady solver (module docstring)
+PATHS = ("transition", "uniform")
+#: friction treatments of the steady solver (:func:`steady_curving`)
+FRICTION_MODES = ("memory", "released")
+
+
+def steady_curving(scenario: Scenario | dict, *, path: str = "transition",
+                   friction: str = "memory", sliders: np.ndarray | None = None,
+                   steps: int | None = None, tol_N: float = 50.0, min_increment: float = 1e-4,
+                   verbose: bool = False) -> CurvingResult:
     """Steady curving state of ``scenario``'s vehicle on an ideal curve of its radius, cant,
-    gauge and rail inclination (module docstring). ``steps`` load increments of the entry path;
-    the equilibrium is accepted when every generalised force is below ``tol_N`` [N, N m]
-    (default 50 N: 0.05 % of a static wheel load, far below the 10 % of Y of the cross-check)."""
+    gauge and rail inclination (module docstring).
+
+    ``path`` is the quasi-static loading path that sets the friction elements' memory:
+    ``"transition"`` (default) drives the vehicle slowly along the scenario's own layout from
+    the straight, through the entry transition, until its rear wheelset is 5 m into the curve
+    (the path of the time-domain run, without its dynamics), in ``steps`` increments (default:
+    one per metre); ``"uniform"`` grows the curvature and the cant of the whole track together
+    from 0 (the straight) to their full values in ``steps`` increments (default 20).
+
+    ``friction``: ``"memory"`` (default) returns-maps the sliders along the path;
+    ``"released"`` lets every slider follow its element (no friction force in the steady
+    state: the limit of strong dither, e.g. by track irregularities, which makes the friction
+    elements slip back and forth until they carry no mean force), solved along the uniform path.
+    ``sliders`` (22 values, state order of ``model.FRIC``) gives the friction memory instead:
+    the equilibrium is then sought along the uniform path with the sliders return-mapped from
+    these values at every increment (the cross-check against a time-domain run's final state).
+    The
+    equilibrium is accepted when every generalised force is below ``tol_N`` [N, N m] (default
+    50 N: 0.05 % of a static wheel load, far below the 10 % of Y of the cross-check); the
+    intermediate states of the path at 10 ``tol_N``."""
     if isinstance(scenario, dict):
         scenario = Scenario.from_dict(scenario)
+    if path not in PATHS:
+        raise InputError(f"path: {path!r} is not one of {', '.join(PATHS)}")
     s = scenario.replace(irregularities="none")
-    if steps < 1:
-        raise InputError(f"steps: {steps} must be >= 1")
     b = build(s)
     lay = b["layout"]
     args_full = b["args"]
@@ -284,47 +361,74 @@ def steady_curving(scenario: Scenario | dict, *, steps: int = 10, max_slip_itera
     cant_sign = float(lay.cant_sign)
     x = b["x0"].copy()
     P = args_full[0]
-    a_star, a_plus = P[m.P_ASTAR], P[m.P_APLUS]
-    iterations = 0
-    at_limit: list[bool] = []
-    res_max = math.inf
-    mod = None
-    for lam in np.linspace(0.0, 1.0, steps + 1)[1:]:
-        args = _constant_curve_args(args_full, lam * k_full, lam * s.superelevation_m, s.gauge_m,
-                                    cant_sign)
-        # kinematic guess: the straight carbody's centre sits k a*^2 / 2 inside the chord of
-        # its pivots, the frames' centres k a+^2 / 2 inside their wheelsets'
-        k = lam * k_full
-        x[m.CB] = 0.5 * k * a_star**2
-        for i in range(2):
-            x[m.FR + 5 * i] = 0.5 * k * a_plus**2
-        sliding: dict[int, float] = {}
-        for _ in range(max_slip_iterations):
-            mod = _Model(x, args)
-            mod.sliding = sliding
-            z, nfev = _newton(mod, mod.pack(mod.x), tol_N * _F_SCALE)
-            iterations += nfev
-            x = mod.place_sliders(mod.unpack(z))
-            mod.forces(x, record=True)
-            moved, at_limit = _update_active_set(x, mod.rec, P, sliding)
-            if moved < 1e-3 * P[m.P_LEN_E]:
-                break
-        else:
-            raise InputError("steady curving: the friction return mapping did not converge in "
-                             f"{max_slip_iterations} iterations at load factor {lam:.2f}")
+    a_star, a_plus = float(P[m.P_ASTAR]), float(P[m.P_APLUS])
+    reach = a_star + a_plus  # carbody centre to the leading (and trailing) wheelset
+    if path == "transition" and math.isfinite(s.radius_m):
+        x_tr = s.lead_in_m  # start of the entry transition
+        s_a = min(float(args_full[-1]), x_tr - reach - 1.0)
+        s_b = x_tr + s.transition_length_m + reach + 5.0
+        n_default = max(int(math.ceil(s_b - s_a)), 1)
+
+        def args_at(lam: float) -> tuple:
+            a = list(args_full)
+            a[-1] = s_a + lam * (s_b - s_a)
+            return tuple(a)
+    else:
+        n_default = 20
+
+        def args_at(lam: float) -> tuple:
+            return _constant_curve_args(args_full, lam * k_full, lam * s.superelevation_m,
+                                        s.gauge_m, cant_sign)
+    if friction not in FRICTION_MODES:
+        raise InputError(f"friction: {friction!r} is not one of {', '.join(FRICTION_MODES)}")
+    released = friction == "released"
+    fixed_memory = sliders is not None
+    if released or fixed_memory:
+        path = "uniform"
+        n_default = 20
+
+        def args_at(lam: float) -> tuple:
+            return _constant_curve_args(args_full, lam * k_full, lam * s.superelevation_m,
+                                        s.gauge_m, cant_sign)
+    if fixed_memory:
+        sliders = np.asarray(sliders, dtype=float)
+        if sliders.shape != (22,) or not np.all(np.isfinite(sliders)):
+            raise InputError(f"sliders: expected 22 finite values, got shape {sliders.shape}")
+    steps = n_default if steps is None else int(steps)
+    if steps < 1:
+        raise InputError(f"steps: {steps} must be >= 1")
+    tol = tol_N * _F_SCALE
+    x, s_old, at_limit, iterations, mod = _follow(
+        x, x[m.FRIC:m.FRIC + 22].copy(), args_at, None, steps, tol, min_increment, released,
+        verbose)
+    if fixed_memory:
+        # homotopy on the constant curve from the path's friction memory to the given one
+        s_path = s_old.copy()
+        x, s_old, at_limit, it2, mod = _follow(
+            x, s_old, lambda lam: args_at(1.0), lambda mu: (1.0 - mu) * s_path + mu * sliders,
+            10, tol, min_increment, False, verbose)
+        iterations += it2
     assert mod is not None
-    mod.sliding = {}
+    # the state on the constant curve (on the "transition" path every body is in the curve by
+    # now, so this changes nothing but the layout's reference)
+    mod = _Model(x, _constant_curve_args(args_full, k_full, s.superelevation_m, s.gauge_m,
+                                         cant_sign), s_old, released)
     f = mod.forces(x, record=True)
     res_max = float(np.max(np.abs(f[mod.eq_idx])))
     if not math.isfinite(res_max) or res_max > tol_N or math.isnan(mod.rec[m.REC_POWER]):
-        raise InputError(f"steady curving: the solver did not converge (largest residual "
-                         f"{res_max:.3g} N against the tolerance {tol_N:g} N); on curves this is a "
-                         "known limitation of the solver (docs/vehicle-track.md 11.4), not a "
-                         "verdict on the vehicle")
+        raise SolverError(f"steady curving: the solver did not converge (largest residual "
+                         f"{res_max:.3g} N against the tolerance {tol_N:g} N)")
     names = ([f"lenoir_{w}_{side}" for w in range(4) for side in ("left", "right")]
              + [f"side_bearer_{i}_{side}" for i in range(2) for side in ("left", "right")]
              + [f"centre_bowl_{i}" for i in range(2)])
     state = {"stuck": [n for n, a in zip(names, at_limit, strict=True) if not a],
              "sliding_at_limit": [n for n, a in zip(names, at_limit, strict=True) if a]}
+    if released:
+        method = "steady curving, friction released (dither limit)"
+    elif fixed_memory:
+        method = "steady curving, friction memory given (sliders), return-mapped"
+    else:
+        method = (f"steady curving, quasi-static {path} entry path in {steps} increments, "
+                  "return-mapped stick/slip friction")
     return CurvingResult(s, x, mod.rec.copy(), lay.outer_side, state, res_max, iterations,
-                         mod.args)
+                         mod.args, method)

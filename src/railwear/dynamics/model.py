@@ -70,6 +70,7 @@ from railwear.contact.tables import (
     T_C22,
     T_C23,
     T_KH,
+    T_WEIGHT,
     table_lookup_fields,
     taping_point,
 )
@@ -108,6 +109,7 @@ NC = 4  # candidates per wheel
 DYN_FIELDS = np.array([F_GAP, F_S, F_X, F_ANGLE, F_RADIUS, T_KH, T_A1, T_B1, T_C11, T_C22, T_C23],
                       dtype=np.int64)
 NWORK = NVEL + 37  # scratch of the right-hand side
+NCAND_COLS = T_WEIGHT + 1  # columns of the contact-candidate scratch (fields, then weight)
 
 # ---------------------------------------------------------------- parameter vector P
 (P_V, P_MC, P_ICX, P_ICY, P_ICZ, P_HC, P_MB, P_IBX, P_IBY, P_IBZ, P_HB, P_MW, P_IWX, P_IWY,
@@ -556,6 +558,14 @@ def rhs(t, x, dxdt, P, mass, lay_x, lay_k, lay_s, lay_g, cant_sign, irr_x0, irr_
                     fx = 0.0
                     fy = 0.0
                     mz = 0.0
+                # a contact fading in or out across a contact-jump cell of the table carries
+                # its weight of the forces (railwear.contact.tables.table_lookup_fields)
+                wk = cand[k, T_WEIGHT]
+                if wk != 1.0:
+                    fn *= wk
+                    fx *= wk
+                    fy *= wk
+                    mz *= wk
                 # force on the wheel (track frame)
                 Fx = fn * nx_ + fx
                 Fy = fn * ny_ + fy * tyy
@@ -658,7 +668,7 @@ def integrate_rk4(x0, dt, n_steps, rec_every, P, mass, lay_x, lay_k, lay_s, lay_
     scratch = np.zeros(NREC)
     dummy = np.empty(n)
     work = np.empty(NWORK)
-    cand = np.empty((NC, tabL.shape[3]))
+    cand = np.empty((NC, NCAND_COLS))
     irec = 0
     for step in range(n_steps + 1):
         t = step * dt
