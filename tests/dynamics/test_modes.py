@@ -1,0 +1,90 @@
+"""Linear modes about the steady curving state (issue 8 item 4): the kinematic wavelengths, the
+linearisation held to the nonlinear time integration, and the stability of the normal track's
+steady state."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from railwear.dynamics import model as m
+from railwear.dynamics.curving import steady_curving
+from railwear.dynamics.modes import dof_names, klingel_wavelength_m, linear_modes, linearise
+from railwear.scenario import Scenario
+
+
+@pytest.fixture(scope="module")
+def released():
+    """The study's normal track (375 m, S 0.080 m, 51 km/h), friction released."""
+    return steady_curving(Scenario(creep="fast"), friction="released")
+
+
+def test_klingel_wavelengths():
+    """Free wheelset 2 pi sqrt(r0 b0 / lambda_e): r0 0.46 m, b0 0.75 m, lambda_e 0.24 gives
+    7.53 m (docs/vehicle-track.md 11.6); a rigid bogie of a+ = 0.9 m is longer by
+    sqrt(1 + 1.2^2) = 1.562; invalid inputs are refused."""
+    w = klingel_wavelength_m(0.46, 0.75, 0.24)
+    assert w == pytest.approx(2 * math.pi * math.sqrt(0.46 * 0.75 / 0.24), rel=1e-12)
+    assert w == pytest.approx(7.533, abs=1e-3)
+    assert klingel_wavelength_m(0.46, 0.75, 0.24, 0.9) / w == pytest.approx(
+        math.sqrt(1 + 1.2**2), rel=1e-12)
+    with pytest.raises(ValueError):
+        klingel_wavelength_m(0.46, 0.75, 0.0)
+
+
+def test_linearisation_predicts_a_free_decay_of_the_nonlinear_model(released):
+    """The carbody's lateral mode of the linearised model (about 2.1 Hz, damping ratio about
+    0.04) against a free decay of the full nonlinear model (RK4, 0.2 ms) started from the
+    steady state with the carbody displaced by 0.1 mm: frequency within 2 %, decay rate within
+    10 % (measured 0.2 % and 1.6 %; the decay rate is fitted over the first 8 peaks, and the
+    other modes excited by the displacement perturb it)."""
+    modes = linear_modes(released.state, released.args, 51 / 3.6)
+    cb = [md for md in modes if md.dominant[0][0] == "carbody_y" and md.frequency_hz > 0.5][0]
+    assert 1.0 < cb.frequency_hz < 4.0
+    dt = 2e-4
+    x = released.state.copy()
+    x[m.CB] += 1e-4
+    t, y = [], []
+    for k in range(400):  # 4 s in 10 ms chunks
+        _, _, x = m.integrate_rk4(x, dt, 50, 50, *released.args)
+        t.append((k + 1) * 50 * dt)
+        y.append(x[m.CB] - released.state[m.CB])
+    t, y = np.array(t), np.array(y)
+    zc = np.where(np.diff(np.sign(y)) != 0)[0]
+    f_td = 1.0 / (2.0 * np.mean(np.diff(t[zc])))
+    assert f_td == pytest.approx(cb.frequency_hz, rel=0.02)
+    peaks = [i for i in range(1, y.size - 1) if abs(y[i]) > abs(y[i - 1])
+             and abs(y[i]) >= abs(y[i + 1])][:8]
+    rate = np.polyfit(t[peaks], np.log(np.abs(y[peaks])), 1)[0]
+    assert rate == pytest.approx(cb.eigenvalue.real, rel=0.10)
+
+
+def test_linearisation_matches_finite_steps(released):
+    """A dx for a small random state change dx (1e-6 m / rad in positions, 1e-5 m/s in rates)
+    agrees with f(x + dx) - f(x) of the compiled right-hand side within 1 % (the central-
+    difference Jacobian is accurate; what is left is the curvature of the contact law)."""
+    A, idx = linearise(released.state, released.args)
+    assert len(dof_names()) == m.NVEL
+    rng = np.random.default_rng(3)
+    d = np.where(idx < m.NPOS, 1e-6, 1e-5) * rng.standard_normal(idx.size)
+    x1 = released.state.copy()
+    x1[idx] += d
+    out0, out1 = np.empty(m.NSTATE), np.empty(m.NSTATE)
+    rec, work = np.zeros(m.NREC), np.empty(m.NWORK)
+    cand = np.empty((m.NC, m.NCAND_COLS))
+    m.rhs(0.0, released.state, out0, *released.args, rec, False, work, cand)
+    m.rhs(0.0, x1, out1, *released.args, rec, False, work, cand)
+    df = (out1 - out0)[idx]
+    assert np.linalg.norm(A @ d - df) < 0.01 * np.linalg.norm(df)
+
+
+def test_steady_state_of_the_normal_track_is_stable(released):
+    """No self-excited mode about the steady state of the normal track at 51 km/h (every
+    eigenvalue has a negative real part), with the friction released or with the memory of the
+    entry; the oscillation of railwear 0.1 has no counterpart (docs/vehicle-track.md 11.6)."""
+    memory = steady_curving(Scenario(creep="fast"))
+    for r in (released, memory):
+        modes = linear_modes(r.state, r.args, 51 / 3.6)
+        assert max(md.eigenvalue.real for md in modes) < 0.0
