@@ -50,7 +50,7 @@ import numpy as np
 from scipy.optimize import least_squares
 
 from railwear.dynamics import model as m
-from railwear.dynamics.evaluation import GUIDE_SIGN, attack_outward_sign
+from railwear.dynamics.evaluation import GUIDE_SIGN, attack_outward_sign, wear_numbers
 from railwear.dynamics.simulate import build, creep_model_name
 from railwear.errors import InputError, SolverError
 from railwear.provenance import provenance
@@ -112,9 +112,23 @@ class CurvingResult:
             })
         return out
 
+    def wear_numbers(self) -> dict[str, float]:
+        """The leading wheelset's wear number per zone [N] in the steady state (its T-gamma
+        per contact, zoned by contact angle as in the time-domain evaluation,
+        ``railwear.dynamics.evaluation.wear_numbers``): {inner_tread, outer_tread,
+        outer_flange, inner_flange, total}."""
+        patch = self.record[m.REC_PATCH:m.REC_PATCH + 2 * m.NC * m.NPF].reshape(2 * m.NC, m.NPF)
+        tg = np.repeat(patch[None, :, m.PF_TG], 2, axis=0)
+        ang = np.repeat(patch[None, :, m.PF_ANG], 2, axis=0)
+        side = np.array([0] * m.NC + [1] * m.NC)
+        return wear_numbers(np.array([0.0, 1.0]), tg, ang, side, (0.0, 1.0), self.outer_side)
+
     def to_dict(self) -> dict:
         s = self.scenario
+        wear = self.wear_numbers()
         return {"wheelsets": self.wheelsets(), "friction_state": self.friction_state,
+                "wear_number_N": {k: wear[k] for k in ("inner_tread", "outer_tread",
+                                                       "outer_flange", "total")},
                 "residual_N": self.residual_N, "iterations": self.iterations,
                 "provenance": provenance(s.to_dict(), seed=s.seed, parameter_set=s.vehicle)
                 | {"creep_model": creep_model_name(s), "method": self.method}}

@@ -56,6 +56,19 @@ def register(subparsers: Any) -> None:
     rep.add_argument("dir", help="study folder")
     rep.set_defaults(func=cmd_report)
 
+    c = subparsers.add_parser(
+        "calibrate", help="calibrate vehicle parameters against published results",
+        description="Calibrate vehicle parameters (each inside its physical range) against "
+                    "published targets, with held-out targets that never enter the fit "
+                    "(railwear.study.calibrate). Resumable: only missing cases are computed.")
+    c.add_argument("calibration", help="calibration file (TOML)")
+    c.add_argument("--out", required=True, help="calibration folder (created if absent)")
+    c.add_argument("--quick", action="store_true", help="apply the file's [quick] sizes")
+    c.add_argument("--workers", type=int, default=None,
+                   help="worker processes (default: CPU cores; 1 = serial in this process)")
+    c.add_argument("--no-progress", action="store_true", help="no progress output")
+    c.set_defaults(func=cmd_calibrate)
+
 
 def _on_sigterm(signum: int, frame: Any) -> None:
     raise KeyboardInterrupt
@@ -94,6 +107,39 @@ def cmd_run(args: argparse.Namespace) -> int:
         from railwear.study.report import write_report
 
         print(f"report written to {write_report(args.out)}")
+    return 0
+
+
+def cmd_calibrate(args: argparse.Namespace) -> int:
+    from railwear.study.calibrate import load_calibration, run_calibration
+
+    if args.workers is not None and args.workers < 1:
+        raise InputError(f"--workers: {args.workers} is outside the allowed range [1, inf)")
+    spec = load_calibration(args.calibration, quick=args.quick)
+    old = signal.signal(signal.SIGTERM, _on_sigterm)
+    try:
+        res = run_calibration(spec, args.out, workers=args.workers,
+                              progress=not args.no_progress, command=" ".join(sys.argv))
+    except KeyboardInterrupt:
+        print(f"railwear calibrate: interrupted; finished cases are stored in {args.out}; run "
+              "the same command again to resume", file=sys.stderr)
+        return 130
+    finally:
+        signal.signal(signal.SIGTERM, old)
+    kept = [p["path"] for p in res["parameters"] if p["kept"]]
+    print(f"calibration {spec.name}: kept {', '.join(kept) or 'no parameter'}; misfit (RMS "
+          f"relative error of the fit targets) {res['misfit_fit']['base']:.3f} -> "
+          f"{res['misfit_fit']['calibrated']:.3f} ({spec.model}), "
+          f"{res['misfit_fit']['confirm_calibrated']:.3f} ({spec.confirm_model})")
+    print(f"{'target':<28} {'role':<8} {'value':>9} {'calibrated':>11} {'error':>8}")
+    for row in res["fit_table"]:
+        v = row[f"{spec.confirm_model}_confirm_calibrated"]
+        e = row[f"{spec.confirm_model}_confirm_calibrated_error_rel"]
+        print(f"{row['target']:<28} {row['role']:<8} {row['value']:>9.4g} "
+              f"{v if v is None else format(v, '.4g'):>11} "
+              f"{'' if e is None else format(100 * e, '+.1f') + ' %':>8}")
+    print(f"calibrated parameter file: {res['calibrated_file']}; fit table: "
+          f"{Path(args.out) / 'fit_table.csv'}")
     return 0
 
 

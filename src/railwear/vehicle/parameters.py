@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import re
 import tomllib
 from dataclasses import dataclass, field
 from importlib import resources
@@ -37,6 +38,7 @@ __all__ = [
     "VehicleParameters",
     "load_track",
     "load_vehicle",
+    "override_parameter_text",
     "read_parameter_file",
 ]
 
@@ -52,6 +54,7 @@ class Entry:
     source: str
     estimate: bool = False
     note: str = ""
+    calibrated: str = ""
 
 
 def read_parameter_file(path: str | Path) -> tuple[dict[str, str], dict[str, Entry]]:
@@ -86,13 +89,61 @@ def read_parameter_file(path: str | Path) -> tuple[dict[str, str], dict[str, Ent
             if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
                 raise InputError(f"{p.name}: [{section}] {key}: value {v!r} is not a finite "
                                  "number")
-            extra = set(item) - {"value", "source", "estimate", "note"}
+            extra = set(item) - {"value", "source", "estimate", "note", "calibrated"}
             if extra:
                 raise InputError(f"{p.name}: [{section}] {key}: unknown field(s) "
                                  f"{', '.join(sorted(extra))}")
             entries[name] = Entry(float(v), src, bool(item.get("estimate", False)),
-                                  str(item.get("note", "")))
+                                  str(item.get("note", "")), str(item.get("calibrated", "")))
     return meta, entries
+
+
+_LINE_KEY = re.compile(r"^(\s*)([A-Za-z0-9_]+)(\s*=\s*\{)(.*)\}(\s*(#.*)?)$")
+_VALUE = re.compile(r"(\bvalue\s*=\s*)([-+0-9.eE_]+|inf|nan)")
+
+
+def override_parameter_text(text: str, values: dict[str, float], *,
+                            calibrated: str | None = None,
+                            meta_name: str | None = None) -> str:
+    """A parameter file's text with some values replaced, everything else (sources, comments,
+    layout) kept: ``values`` maps "section.key" to the new value [SI unit of the key]. With
+    ``calibrated``, each replaced entry gains ``calibrated = "<calibrated>"`` beside its
+    source (the original source stays: it states where the value range came from); with
+    ``meta_name`` the [meta] name is replaced. Every key must exist in the text, on one line
+    (the bundled files' layout); a missing one is an :class:`InputError` naming it."""
+    lines = text.splitlines()
+    section = ""
+    todo = dict(values)
+    for i, line in enumerate(lines):
+        stripped = line.strip()
+        if stripped.startswith("[") and stripped.endswith("]"):
+            section = stripped[1:-1].strip()
+            continue
+        if section == "meta" and meta_name is not None and stripped.startswith("name"):
+            lines[i] = f'name = "{meta_name}"'
+            continue
+        mt = _LINE_KEY.match(line)
+        if not mt:
+            continue
+        dotted = f"{section}.{mt.group(2)}"
+        if dotted not in todo:
+            continue
+        v = float(todo.pop(dotted))
+        if not math.isfinite(v):
+            raise InputError(f"{dotted}: value {v!r} is not finite")
+        body = mt.group(4)
+        if not _VALUE.search(body):
+            raise InputError(f"{dotted}: no 'value = ...' on its line")
+        new = repr(v)
+        body = _VALUE.sub(lambda g, new=new: g.group(1) + new, body, count=1)
+        if calibrated is not None:
+            body = re.sub(r',\s*calibrated\s*=\s*"[^"]*"', "", body)
+            body = body.rstrip() + f', calibrated = "{calibrated}" '
+        lines[i] = f"{mt.group(1)}{mt.group(2)}{mt.group(3)}{body}}}{mt.group(5) or ''}"
+    if todo:
+        raise InputError(f"parameter file: no entry {', '.join(sorted(todo))} (expected "
+                         "'section.key' of an existing one-line entry)")
+    return "\n".join(lines) + "\n"
 
 
 def _check_value(name: str, v: float, allow_zero: frozenset[str]) -> None:

@@ -1,0 +1,734 @@
+"""Vehicle-model calibration against published results, with held-out targets (issue 8 item 5).
+
+``railwear calibrate CAL.toml --out DIR [--quick] [--workers N]``. A calibration file names
+
+- the base vehicle parameter set and the model that evaluates a parameter set
+  (``model = "steady"``: the steady curving state with the friction released,
+  :func:`railwear.dynamics.curving.steady_curving`, which reproduces the time-domain wear
+  numbers on irregular track within about 1 % at a twentieth of the cost, docs/vehicle-track.md
+  11.8; or ``"simulation"``: :func:`railwear.dynamics.simulate`);
+- ``[[parameter]]``: the vehicle parameters to vary, each as ``section.key`` of the parameter
+  file with ``bounds`` inside its physical range and the ``range_source`` of that range;
+- ``[[target]]``: published results, each with its ``value``, ``source`` and ``role``:
+  ``"fit"`` targets enter the misfit, ``"holdout"`` targets never do (they are computed for the
+  final parameter set only). A target is a response of one scenario (``response``: a wear
+  number, a zone's share of the total, the leading wheelset's attack angle, ...) or, with
+  ``kind = "optimum"``, the value of a layout variable that minimises a response (e.g. Fig. 13's
+  optimal superelevation at a given gauge), found from ``points`` evaluations over ``range``
+  and the vertex of the parabola through the best three;
+- the misfit: the weighted RMS of the fit targets' relative errors,
+  J = sqrt(sum w_i ((m_i - t_i) / t_i)^2 / sum w_i).
+
+The run reuses the study machinery (resumable case store, parallel runners, Latin hypercube,
+SMT Kriging, pymoo PSO), in stages:
+
+1. **screen**: the base set and each parameter alone at its two bounds, with ``screen.model``
+   (default: the calibration's model; the steady model releases the friction elements and so
+   cannot see friction coefficients: screen with ``"simulation"`` where they are varied); a
+   parameter is kept when it moves some fit target by at least ``screen.keep_threshold`` of
+   the target's value;
+2. **sample**: a seeded Latin hypercube of ``sampling.n`` sets over the kept parameters (the
+   others at their base values);
+3. **surrogate and optimise**: a Kriging model of every fit target over the kept parameters,
+   PSO on the predicted misfit, the predicted optimum evaluated (``optimise.infill`` rounds,
+   refitting each time); the final set is the evaluated set with the lowest misfit;
+4. **confirm**: the fit and held-out targets for the final set with the ``[confirm]`` model
+   (e.g. the time-domain simulation with the reference creep model FASTSIM).
+
+Every case is keyed by its content: the parameter values, the full scenario, the SHA-256 of the
+base vehicle file and railwear's version, so a changed base file or target is a new case and a
+rerun computes only what is missing. ``DIR`` receives ``cases.sqlite``, ``plan.json``,
+``calibration.json`` (stages, kept parameters, fit table, misfits, runs and time spent,
+provenance), ``fit_table.csv`` and the calibrated parameter file ``<name>.toml``, in which every
+calibrated value carries ``calibrated = "<calibration file>, <date>"`` beside its original
+source.
+"""
+
+from __future__ import annotations
+
+import csv
+import dataclasses
+import hashlib
+import io
+import json
+import math
+import sys
+import tempfile
+import time
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from railwear import __version__
+from railwear.errors import InputError, require_range
+from railwear.provenance import provenance
+from railwear.study.evaluators import Evaluator, flatten_summary
+from railwear.study.runners import make_runner
+from railwear.study.sampling import latin_hypercube, scale
+from railwear.study.store import CaseStore, atomic_write_text, case_key, utc_now, write_plan
+
+__all__ = ["CalibrationSpec", "load_calibration", "run_calibration", "CalibrationEvaluator",
+           "MODELS", "RESPONSES"]
+
+#: Models that evaluate a parameter set on one scenario.
+MODELS = ("steady", "simulation")
+#: Responses a target can name (``wear_share_*`` = zone / total; attack: the leading wheelset's
+#: outward angle of attack; lateral: its lateral displacement; ``max_*`` only from the
+#: simulation).
+RESPONSES = ("wear_inner_tread_N", "wear_outer_tread_N", "wear_outer_flange_N", "wear_number_N",
+             "wear_share_inner_tread", "wear_share_outer_tread", "wear_share_outer_flange",
+             "leading_attack_outward_mrad", "leading_lateral_mm", "max_Y_over_Q",
+             "max_sum_Y_2m_kN")
+_ZONES = {"inner_tread": "wear_inner_tread_N", "outer_tread": "wear_outer_tread_N",
+          "outer_flange": "wear_outer_flange_N", "total": "wear_number_N"}
+
+
+# --------------------------------------------------------------------------- specification
+@dataclass(frozen=True)
+class Parameter:
+    path: str  # "section.key" of the parameter file
+    lo: float
+    hi: float
+    base: float
+    range_source: str
+    log: bool = False  # sampled and modelled in log(value) (a range of a decade or more)
+
+    def to_model(self, v: float | np.ndarray) -> float | np.ndarray:
+        """Value [unit of the key] -> the coordinate of sampling, Kriging and PSO."""
+        return np.log(v) if self.log else v
+
+    def from_model(self, u: float | np.ndarray) -> float | np.ndarray:
+        return np.exp(u) if self.log else u
+
+
+@dataclass(frozen=True)
+class Target:
+    name: str
+    role: str  # "fit" | "holdout"
+    response: str
+    value: float
+    source: str
+    case: dict[str, Any]
+    weight: float = 1.0
+    kind: str = "response"  # "response" | "optimum"
+    variable: str = ""
+    range: tuple[float, float] = (0.0, 0.0)
+    points: int = 0
+
+
+@dataclass(frozen=True)
+class CalibrationSpec:
+    name: str
+    path: str
+    vehicle_file: str
+    vehicle_sha256: str
+    model: str
+    scenario: dict[str, Any]
+    parameters: list[Parameter]
+    targets: list[Target]
+    seed: int = 1
+    keep_threshold: float = 0.02
+    n_samples: int = 24
+    infill: int = 2
+    pop_size: int = 40
+    n_gen: int = 60
+    confirm_model: str = "simulation"
+    confirm_scenario: dict[str, Any] = field(default_factory=dict)
+    quick: bool = False
+    screen_model: str = "steady"
+
+    @property
+    def fit_targets(self) -> list[Target]:
+        return [t for t in self.targets if t.role == "fit"]
+
+    @property
+    def holdout_targets(self) -> list[Target]:
+        return [t for t in self.targets if t.role == "holdout"]
+
+
+def _sha256(path: Path) -> str:
+    return hashlib.sha256(path.read_bytes()).hexdigest()
+
+
+def _vehicle_path(name_or_path: str, base_dir: Path) -> Path:
+    from railwear.scenario import BUNDLED_VEHICLES
+    from railwear.vehicle.parameters import _data_path
+
+    if name_or_path in BUNDLED_VEHICLES:
+        return _data_path(name_or_path, "vehicle")
+    p = Path(name_or_path)
+    if not p.is_absolute():
+        p = base_dir / p
+    if not p.is_file():
+        raise InputError(f"calibration.vehicle: {name_or_path!r} is neither a bundled parameter "
+                         f"set ({', '.join(BUNDLED_VEHICLES)}) nor a file")
+    return p
+
+
+def _table(d: Any, where: str) -> dict[str, Any]:
+    if not isinstance(d, dict):
+        raise InputError(f"{where}: expected a table")
+    return d
+
+
+def _unknown(d: dict[str, Any], allowed: set[str], where: str) -> None:
+    extra = sorted(set(d) - allowed)
+    if extra:
+        raise InputError(f"{where}: unknown key(s) {', '.join(extra)}; valid keys are "
+                         f"{', '.join(sorted(allowed))}")
+
+
+def _num(d: dict[str, Any], key: str, where: str) -> float:
+    v = d.get(key)
+    if isinstance(v, bool) or not isinstance(v, int | float) or not math.isfinite(v):
+        raise InputError(f"{where}.{key}: expected a finite number, got {v!r}")
+    return float(v)
+
+
+def _str(d: dict[str, Any], key: str, where: str) -> str:
+    v = d.get(key)
+    if not isinstance(v, str) or not v.strip():
+        raise InputError(f"{where}.{key}: expected a non-empty string, got {v!r}")
+    return v
+
+
+def _merge_quick(raw: dict[str, Any]) -> dict[str, Any]:
+    """Apply ``[quick]``: its tables override the same tables of the file, key by key."""
+    quick = _table(raw.get("quick", {}), "quick")
+    out = {k: v for k, v in raw.items() if k != "quick"}
+    for sec, over in quick.items():
+        if sec == "target":
+            over = _table(over, "quick.target")
+            tg = [dict(t) for t in out.get("target", [])]
+            for t in tg:
+                if t.get("kind") == "optimum" and "optimum_points" in over:
+                    t["points"] = over["optimum_points"]
+            out["target"] = tg
+            continue
+        base = dict(_table(out.get(sec, {}), sec))
+        base.update(_table(over, f"quick.{sec}"))
+        out[sec] = base
+    return out
+
+
+def load_calibration(path: str | Path, *, quick: bool = False) -> CalibrationSpec:
+    """Read and validate a calibration file (module docstring); every bad entry is an
+    :class:`InputError` naming it."""
+    from railwear.scenario import Scenario
+    from railwear.vehicle.parameters import read_parameter_file
+
+    p = Path(path)
+    try:
+        raw = tomllib.loads(p.read_text())
+    except FileNotFoundError:
+        raise InputError(f"calibration file {str(p)!r} not found") from None
+    except (UnicodeDecodeError, tomllib.TOMLDecodeError) as exc:
+        raise InputError(f"calibration file {str(p)!r}: not valid TOML ({exc})") from None
+    _unknown(raw, {"calibration", "scenario", "parameter", "target", "screen", "sampling",
+                   "optimise", "confirm", "quick"}, p.name)
+    if quick:
+        raw = _merge_quick(raw)
+    cal = _table(raw.get("calibration", {}), "calibration")
+    _unknown(cal, {"name", "vehicle", "model", "seed"}, "calibration")
+    name = _str(cal, "name", "calibration")
+    if not all(c.isalnum() or c in "_-" for c in name):
+        raise InputError(f"calibration.name: {name!r} may hold letters, digits, '_' and '-'")
+    vfile = _vehicle_path(str(cal.get("vehicle", "sgnss_y25")), p.parent)
+    _, entries = read_parameter_file(vfile)
+    model = str(cal.get("model", "steady"))
+    if model not in MODELS:
+        raise InputError(f"calibration.model: {model!r} is not one of {', '.join(MODELS)}")
+    seed = int(_num(cal, "seed", "calibration")) if "seed" in cal else 1
+    scen = dict(_table(raw.get("scenario", {}), "scenario"))
+    if "vehicle" in scen:
+        raise InputError("scenario.vehicle: the vehicle is calibration.vehicle (with the "
+                         "parameters varied), not a scenario field here")
+    Scenario.from_dict(scen)  # validates every field and value
+    params = []
+    seen = set()
+    for i, item in enumerate(raw.get("parameter", [])):
+        where = f"parameter[{i}]"
+        item = _table(item, where)
+        _unknown(item, {"path", "bounds", "range_source", "scale"}, where)
+        ppath = _str(item, "path", where)
+        if ppath.count(".") != 1:
+            raise InputError(f"{where}.path: {ppath!r} must be 'section.key'")
+        flat = ppath.replace(".", "_")
+        if flat not in entries:
+            raise InputError(f"{where}.path: {ppath!r} is not an entry of {vfile.name}")
+        if ppath in seen:
+            raise InputError(f"{where}.path: {ppath!r} is listed twice")
+        seen.add(ppath)
+        b = item.get("bounds")
+        if not (isinstance(b, list) and len(b) == 2):
+            raise InputError(f"{where}.bounds: expected [min, max]")
+        lo, hi = (_num({"v": b[0]}, "v", f"{where}.bounds[0]"),
+                  _num({"v": b[1]}, "v", f"{where}.bounds[1]"))
+        if not lo < hi:
+            raise InputError(f"{where}.bounds: min {lo:g} must be below max {hi:g}")
+        if lo <= 0.0:
+            raise InputError(f"{where}.bounds: {lo:g} must be > 0 (parameter files hold "
+                             "positive values)")
+        scale_ = str(item.get("scale", "linear"))
+        if scale_ not in ("linear", "log"):
+            raise InputError(f"{where}.scale: {scale_!r} is not 'linear' or 'log'")
+        params.append(Parameter(ppath, lo, hi, entries[flat].value,
+                                _str(item, "range_source", where), scale_ == "log"))
+    if not params:
+        raise InputError("parameter: a calibration needs at least one [[parameter]]")
+    targets = []
+    names = set()
+    for i, item in enumerate(raw.get("target", [])):
+        where = f"target[{i}]"
+        item = _table(item, where)
+        _unknown(item, {"name", "role", "response", "value", "source", "case", "weight",
+                        "kind", "variable", "range", "points"}, where)
+        tname = _str(item, "name", where)
+        if tname in names:
+            raise InputError(f"{where}.name: {tname!r} is used twice")
+        names.add(tname)
+        role = str(item.get("role", "fit"))
+        if role not in ("fit", "holdout"):
+            raise InputError(f"{where}.role: {role!r} is not 'fit' or 'holdout'")
+        resp = _str(item, "response", where)
+        if resp not in RESPONSES:
+            raise InputError(f"{where}.response: {resp!r} is not one of {', '.join(RESPONSES)}")
+        if resp.startswith("max_") and model == "steady" and role == "fit":
+            raise InputError(f"{where}.response: {resp} needs model = 'simulation' (the steady "
+                             "state has no time history)")
+        value = _num(item, "value", where)
+        if value == 0.0:
+            raise InputError(f"{where}.value: 0 (the misfit uses relative errors)")
+        case = dict(_table(item.get("case", {}), f"{where}.case"))
+        Scenario.from_dict({**scen, **case})
+        weight = _num(item, "weight", where) if "weight" in item else 1.0
+        require_range(f"{where}.weight", weight, 0.0, 1e6, lo_open=True)
+        kind = str(item.get("kind", "response"))
+        if kind not in ("response", "optimum"):
+            raise InputError(f"{where}.kind: {kind!r} is not 'response' or 'optimum'")
+        extra: dict[str, Any] = {}
+        if kind == "optimum":
+            var = _str(item, "variable", where)
+            if var not in Scenario.field_names() or var in case:
+                raise InputError(f"{where}.variable: {var!r} must be a scenario field that "
+                                 "the target's case does not fix")
+            rg = item.get("range")
+            if not (isinstance(rg, list) and len(rg) == 2 and rg[0] < rg[1]):
+                raise InputError(f"{where}.range: expected [min, max] with min < max")
+            pts = int(_num(item, "points", where))
+            require_range(f"{where}.points", pts, 3, 101)
+            extra = {"variable": var, "range": (float(rg[0]), float(rg[1])), "points": pts}
+        targets.append(Target(tname, role, resp, value, _str(item, "source", where), case,
+                              weight, kind, **extra))
+    if not any(t.role == "fit" for t in targets):
+        raise InputError("target: a calibration needs at least one target with role = 'fit'")
+    screen = _table(raw.get("screen", {}), "screen")
+    _unknown(screen, {"keep_threshold", "model"}, "screen")
+    keep = _num(screen, "keep_threshold", "screen") if "keep_threshold" in screen else 0.02
+    require_range("screen.keep_threshold", keep, 0.0, 1.0)
+    smodel = str(screen.get("model", model))
+    if smodel not in MODELS:
+        raise InputError(f"screen.model: {smodel!r} is not one of {', '.join(MODELS)}")
+    smp = _table(raw.get("sampling", {}), "sampling")
+    _unknown(smp, {"n"}, "sampling")
+    n = int(_num(smp, "n", "sampling")) if "n" in smp else 24
+    require_range("sampling.n", n, 2, 10000)
+    op = _table(raw.get("optimise", {}), "optimise")
+    _unknown(op, {"infill", "pop_size", "n_gen"}, "optimise")
+    infill = int(op.get("infill", 2))
+    require_range("optimise.infill", infill, 0, 50)
+    pop = int(op.get("pop_size", 40))
+    require_range("optimise.pop_size", pop, 4, 1000)
+    ngen = int(op.get("n_gen", 60))
+    require_range("optimise.n_gen", ngen, 1, 10000)
+    conf = _table(raw.get("confirm", {}), "confirm")
+    _unknown(conf, {"model", "scenario"}, "confirm")
+    cmodel = str(conf.get("model", "simulation"))
+    if cmodel not in MODELS:
+        raise InputError(f"confirm.model: {cmodel!r} is not one of {', '.join(MODELS)}")
+    cscen = dict(_table(conf.get("scenario", {}), "confirm.scenario"))
+    Scenario.from_dict({**scen, **cscen})
+    return CalibrationSpec(name, str(p), str(vfile), _sha256(vfile), model, scen, params,
+                           targets, seed, keep, n, infill, pop, ngen, cmodel, cscen, quick,
+                           smodel)
+
+
+# --------------------------------------------------------------------------- evaluation
+def _variant_file(base_file: str, base_sha: str, values: dict[str, float]) -> str:
+    """A content-addressed parameter file with ``values`` applied (written once, reused)."""
+    from railwear.vehicle.parameters import override_parameter_text
+
+    text = Path(base_file).read_text()
+    if hashlib.sha256(text.encode()).hexdigest() != base_sha:
+        raise RuntimeError(f"the base vehicle file {base_file} changed since the calibration "
+                           "was planned; rerun the calibration")
+    out = override_parameter_text(text, values)
+    h = hashlib.sha256(out.encode()).hexdigest()[:20]
+    folder = Path(tempfile.gettempdir()) / f"railwear-variants-{__version__}"
+    folder.mkdir(exist_ok=True)
+    path = folder / f"vehicle_{h}.toml"
+    if not path.is_file():
+        tmp = path.with_suffix(f".{time.monotonic_ns()}.tmp")
+        tmp.write_text(out)
+        tmp.replace(path)
+    return str(path)
+
+
+def _shares(out: dict[str, float]) -> None:
+    tot = out.get("wear_number_N", 0.0)
+    for zone in ("inner_tread", "outer_tread", "outer_flange"):
+        out[f"wear_share_{zone}"] = out[_ZONES[zone]] / tot if tot > 0 else 0.0
+
+
+class CalibrationEvaluator(Evaluator):
+    """One parameter set on one scenario. Case: ``{"parameters": {path: value}, "scenario":
+    {...}, "model": "steady" | "simulation", "vehicle_file": path, "vehicle_sha256": hex}``;
+    responses :data:`RESPONSES` (the ``max_*`` ones from the simulation only)."""
+
+    name = "calibration"
+    responses = RESPONSES
+    inputs = ("parameters", "scenario", "model", "vehicle_file", "vehicle_sha256")
+    option_defaults: dict[str, Any] = {}
+
+    def __call__(self, case: dict[str, Any], want_history: bool = False) -> dict[str, Any]:
+        from railwear.scenario import Scenario
+
+        vfile = _variant_file(case["vehicle_file"], case["vehicle_sha256"], case["parameters"])
+        s = Scenario.from_dict({**case["scenario"], "vehicle": vfile})
+        if case["model"] == "steady":
+            from railwear.dynamics.curving import steady_curving
+
+            r = steady_curving(s, friction="released")
+            w = r.wear_numbers()
+            out = {_ZONES[z]: float(w[z]) for z in _ZONES}
+            lead = r.wheelsets()[0]
+            out["leading_attack_outward_mrad"] = lead["attack_outward_mrad"]
+            out["leading_lateral_mm"] = lead["lateral_mm"]
+        else:
+            from railwear.dynamics.simulate import simulate
+
+            summary = simulate(s).summary()
+            if summary.get("derailed"):
+                raise RuntimeError("the simulation derailed or diverged; not used")
+            flat = flatten_summary(summary)
+            out = {k: flat[k] for k in ("wear_inner_tread_N", "wear_outer_tread_N",
+                                        "wear_outer_flange_N", "wear_number_N",
+                                        "max_Y_over_Q", "max_sum_Y_2m_kN")}
+            lead = summary["leading_wheelset"]
+            out["leading_attack_outward_mrad"] = lead["mean_attack_outward_mrad"]
+            out["leading_lateral_mm"] = lead["mean_lateral_mm"]
+        _shares(out)
+        return out
+
+
+# --------------------------------------------------------------------------- planning
+def _target_cases(spec: CalibrationSpec, t: Target, scenario_extra: dict[str, Any]
+                  ) -> list[dict[str, Any]]:
+    base = {**spec.scenario, **scenario_extra, **t.case}
+    if t.kind == "response":
+        return [base]
+    xs = np.round(np.linspace(t.range[0], t.range[1], t.points), 12)
+    return [{**base, t.variable: float(x)} for x in xs]
+
+
+def _full_scenario(d: dict[str, Any]) -> dict[str, Any]:
+    from railwear.scenario import Scenario
+
+    return Scenario.from_dict(d).to_dict() | {"vehicle": "<calibrated>"}
+
+
+def _entries(spec: CalibrationSpec, stage: str, sets: list[dict[str, float]],
+             targets: list[Target], model: str, scenario_extra: dict[str, Any] | None = None
+             ) -> list[dict[str, Any]]:
+    ev = CalibrationEvaluator()
+    out = []
+    for k, values in enumerate(sets):
+        for t in targets:
+            for c in _target_cases(spec, t, scenario_extra or {}):
+                scen = _full_scenario(c)
+                scen.pop("vehicle")
+                case = {"parameters": {p: float(v) for p, v in values.items()},
+                        "scenario": scen, "model": model, "vehicle_file": spec.vehicle_file,
+                        "vehicle_sha256": spec.vehicle_sha256}
+                out.append({"key": case_key(case, ev.identity()), "role": stage,
+                            "set": k, "target": t.name, "case": case})
+    return out
+
+
+def _response_of(t: Target, rows: list[dict[str, Any]]) -> float:
+    """A target's model value from its finished cases (NaN if one failed)."""
+    if any(r is None or r["status"] != "done" for r in rows):
+        return math.nan
+    if t.kind == "response":
+        return float(rows[0]["responses"][t.response])
+    xs = np.array([r["case"]["scenario"][t.variable] for r in rows])
+    ys = np.array([r["responses"][t.response] for r in rows])
+    i = int(np.argmin(ys))
+    if 0 < i < len(xs) - 1:
+        a, b, c = np.polyfit(xs[i - 1:i + 2], ys[i - 1:i + 2], 2)
+        if a > 0:
+            return float(np.clip(-b / (2 * a), xs[i - 1], xs[i + 1]))
+    return float(xs[i])
+
+
+def misfit(values: dict[str, float], targets: list[Target]) -> float:
+    """Weighted RMS relative error of ``targets`` (module docstring); NaN if one is missing."""
+    num = den = 0.0
+    for t in targets:
+        m = values.get(t.name, math.nan)
+        num += t.weight * ((m - t.value) / t.value) ** 2
+        den += t.weight
+    return math.sqrt(num / den)
+
+
+def _friction_parameter(path: str) -> bool:
+    """True for a friction coefficient (the steady model with released friction ignores it)."""
+    return "friction_coefficient" in path and not path.startswith("contact.")
+
+
+# --------------------------------------------------------------------------- the run
+def _sweep(store: CaseStore, entries: list[dict[str, Any]], workers: int | None, run_id: str,
+           out: Path, progress: bool, label: str) -> dict[str, Any]:
+    from railwear.study.pipeline import sweep
+
+    if progress:
+        print(f"calibrate: {label}: {len(entries)} cases", file=sys.stderr)
+    runner = make_runner(CalibrationEvaluator(), workers=workers)
+    return sweep(store, entries, runner, run_id, out, progress=progress)
+
+
+def _values_by_set(spec: CalibrationSpec, store: CaseStore, entries: list[dict[str, Any]],
+                   targets: list[Target]) -> dict[int, dict[str, float]]:
+    rows = store.rows(e["key"] for e in entries)
+    out: dict[int, dict[str, float]] = {}
+    for k in sorted({e["set"] for e in entries}):
+        vals = {}
+        for t in targets:
+            keys = [e["key"] for e in entries if e["set"] == k and e["target"] == t.name]
+            vals[t.name] = _response_of(t, [rows.get(key) for key in keys])
+        out[k] = vals
+    return out
+
+
+class _Misfit:
+    """The misfit predicted by the fit targets' Kriging models (``predict(x)``, x physical)."""
+
+    def __init__(self, models: dict[str, Any], targets: list[Target]):
+        self.models = models
+        self.targets = targets
+
+    def predict(self, x: np.ndarray) -> np.ndarray:
+        x = np.atleast_2d(x)
+        num = np.zeros(len(x))
+        den = 0.0
+        for t in self.targets:
+            m = self.models[t.name].predict(x)
+            num += t.weight * ((m - t.value) / t.value) ** 2
+            den += t.weight
+        return np.sqrt(num / den)
+
+
+def run_calibration(spec: CalibrationSpec, out_dir: str | Path, *, workers: int | None = None,
+                    progress: bool = True, command: str = "") -> dict[str, Any]:
+    """Run or resume the calibration of ``spec`` in ``out_dir`` (module docstring); returns
+    the content of ``calibration.json``."""
+    from railwear.study import optimise as opt
+    from railwear.study.surrogate import KrigingModel
+    from railwear.vehicle.parameters import override_parameter_text
+
+    out = Path(out_dir)
+    if out.exists() and not out.is_dir():
+        raise InputError(f"--out: {str(out)!r} exists and is not a folder")
+    out.mkdir(parents=True, exist_ok=True)
+    t_start = time.perf_counter()
+    fit = spec.fit_targets
+    base = {p.path: p.base for p in spec.parameters}
+    plan: list[dict[str, Any]] = []
+    stages: dict[str, Any] = {}
+    with CaseStore(out) as store:
+        run_id = store.start_run(command)
+        # 1. screen: the base set and each parameter alone at its bounds
+        sets = [dict(base)]
+        for p in spec.parameters:
+            for v in (p.lo, p.hi):
+                sets.append({**base, p.path: v})
+        ent = _entries(spec, "screen", sets, fit, spec.screen_model)
+        plan += ent
+        write_plan(out, plan)
+        t0 = time.perf_counter()
+        _sweep(store, ent, workers, run_id, out, progress, "screen")
+        vals = _values_by_set(spec, store, ent, fit)
+        screen = []
+        kept = []
+        for i, p in enumerate(spec.parameters):
+            lo_v, hi_v = vals[1 + 2 * i], vals[2 + 2 * i]
+            effect = {t.name: abs(hi_v[t.name] - lo_v[t.name]) / abs(t.value) for t in fit}
+            worst = max(effect.values())
+            keep = bool(worst >= spec.keep_threshold)
+            screen.append({"parameter": p.path, "lo": p.lo, "hi": p.hi,
+                           "misfit_lo": misfit(lo_v, fit), "misfit_hi": misfit(hi_v, fit),
+                           "largest_effect_rel": worst, "effect_rel": effect, "kept": keep})
+            if keep:
+                kept.append(p)
+        stages["screen"] = {"parameters": screen, "base_misfit": misfit(vals[0], fit),
+                            "base_values": vals[0], "wall_s": time.perf_counter() - t0}
+        if spec.screen_model != spec.model:
+            # the base set with the exploration model (the screen's values are of another)
+            ent = _entries(spec, "base", [dict(base)], fit, spec.model)
+            plan += ent
+            write_plan(out, plan)
+            _sweep(store, ent, workers, run_id, out, progress, "base set")
+            vals = {**vals, 0: _values_by_set(spec, store, ent, fit)[0]}
+            evaluated: list[tuple[dict[str, float], dict[str, float]]] = [(sets[0], vals[0])]
+        else:
+            evaluated = [(sets[0], vals[0])]
+            for i, p in enumerate(spec.parameters):
+                if p in kept:
+                    evaluated += [(sets[1 + 2 * i], vals[1 + 2 * i]),
+                                  (sets[2 + 2 * i], vals[2 + 2 * i])]
+        notes = []
+        if spec.model == "steady":
+            blind = [p.path for p in kept if _friction_parameter(p.path)]
+            if blind:
+                notes.append("the steady model releases the friction elements, so it cannot "
+                             f"see {', '.join(blind)}: use model = 'simulation' to calibrate "
+                             "them")
+        # 2. sample the kept parameters (in their model coordinates: log for a 'log' scale)
+        if kept:
+            lo = np.array([p.to_model(p.lo) for p in kept])
+            hi = np.array([p.to_model(p.hi) for p in kept])
+            u = scale(latin_hypercube(spec.n_samples, len(kept), spec.seed), lo, hi)
+
+            def physical(row: np.ndarray) -> dict[str, float]:
+                return {**base, **{p.path: float(np.round(p.from_model(v), 12))
+                                   for p, v in zip(kept, row, strict=True)}}
+
+            sets = [physical(row) for row in u]
+            ent = _entries(spec, "sample", sets, fit, spec.model)
+            plan += ent
+            write_plan(out, plan)
+            t0 = time.perf_counter()
+            _sweep(store, ent, workers, run_id, out, progress, "sample")
+            sv = _values_by_set(spec, store, ent, fit)
+            evaluated += [(sets[k], sv[k]) for k in range(len(sets))]
+            stages["sample"] = {"n": len(sets), "wall_s": time.perf_counter() - t0}
+            # 3. surrogate + PSO + infill
+            infill_log = []
+            for it in range(spec.infill):
+                good = [(s_, v) for s_, v in evaluated
+                        if all(math.isfinite(v[t.name]) for t in fit)]
+                X = np.array([[p.to_model(s_[p.path]) for p in kept] for s_, _ in good])
+                _, idx = np.unique(np.round((X - lo) / (hi - lo), 9), axis=0, return_index=True)
+                X = X[np.sort(idx)]
+                good = [good[i] for i in np.sort(idx)]
+                models = {t.name: KrigingModel.fit(
+                    t.name, X, np.array([v[t.name] for _, v in good]), lo, hi, seed=spec.seed)
+                    for t in fit}
+                problem = opt.SurrogateProblem(_Misfit(models, fit), [], lo, hi)
+                bf = {1: 1001, 2: 201, 3: 41}.get(len(kept), 2)
+                r = opt.optimum(problem, pop_size=spec.pop_size, n_gen=spec.n_gen,
+                                seed=spec.seed + it, swarms=2, bruteforce_points=bf)
+                cand = physical(np.asarray(r["x"], float))
+                ent = _entries(spec, f"infill{it}", [cand], fit, spec.model)
+                plan += ent
+                write_plan(out, plan)
+                _sweep(store, ent, workers, run_id, out, progress, f"infill {it + 1}")
+                cv = _values_by_set(spec, store, ent, fit)[0]
+                evaluated.append((cand, cv))
+                infill_log.append({"parameters": cand, "predicted_misfit": float(r["f"]),
+                                   "misfit": misfit(cv, fit),
+                                   "loo_rmse_rel": {t.name: models[t.name].loo_rmse()
+                                                    / abs(t.value) for t in fit}})
+            stages["optimise"] = infill_log
+        scored = [(misfit(v, fit), s_, v) for s_, v in evaluated]
+        scored = [x for x in scored if math.isfinite(x[0])]
+        if not scored:
+            raise InputError("calibration: every evaluated parameter set failed; see "
+                             "'railwear study status' of the folder for the errors")
+        best_mis, best, best_vals = min(scored, key=lambda z: z[0])
+        # 4. confirm: fit and held-out targets with the confirm model
+        t0 = time.perf_counter()
+        ent_c = _entries(spec, "confirm", [best, dict(base)], spec.targets, spec.confirm_model,
+                         spec.confirm_scenario)
+        ent_h = _entries(spec, "holdout", [best, dict(base)], spec.holdout_targets, spec.model)
+        plan += ent_c + ent_h
+        write_plan(out, plan)
+        _sweep(store, ent_c + ent_h, workers, run_id, out, progress, "confirm and hold-out")
+        conf = _values_by_set(spec, store, ent_c, spec.targets)
+        hold = _values_by_set(spec, store, ent_h, spec.holdout_targets) if ent_h else {0: {},
+                                                                                    1: {}}
+        stages["confirm"] = {"wall_s": time.perf_counter() - t0}
+        runs = store.status_of(e["key"] for e in plan)
+        rows = store.rows(e["key"] for e in plan)
+    model_wall = sum(r["wall_s"] or 0.0 for r in rows.values())
+    table = []
+    for t in spec.targets:
+        row = {"target": t.name, "role": t.role, "response": t.response, "value": t.value,
+               "source": t.source}
+        for label, k in (("calibrated", 0), ("base", 1)):
+            if t.role == "fit":
+                m_ = best_vals[t.name] if label == "calibrated" else evaluated[0][1][t.name]
+                row[f"{spec.model}_{label}"] = m_
+            else:
+                m_ = hold[k].get(t.name, math.nan)
+                row[f"{spec.model}_{label}"] = m_
+            row[f"{spec.model}_{label}_error_rel"] = (m_ - t.value) / t.value
+            c_ = conf[k][t.name]
+            row[f"{spec.confirm_model}_confirm_{label}"] = c_
+            row[f"{spec.confirm_model}_confirm_{label}_error_rel"] = (c_ - t.value) / t.value
+        table.append(row)
+    stamp = f"{Path(spec.path).name}, {time.strftime('%Y-%m-%d', time.gmtime())}"
+    text = override_parameter_text(Path(spec.vehicle_file).read_text(),
+                                   {p: v for p, v in best.items() if v != base[p]},
+                                   calibrated=stamp, meta_name=spec.name)
+    atomic_write_text(out / f"{spec.name}.toml", text)
+    summary = {
+        "name": spec.name, "calibration_file": spec.path, "quick": spec.quick,
+        "model": spec.model, "confirm_model": spec.confirm_model,
+        "vehicle_file": spec.vehicle_file, "vehicle_sha256": spec.vehicle_sha256,
+        "parameters": [dataclasses.asdict(p) | {"kept": p in kept,
+                                                "calibrated": best[p.path]}
+                       for p in spec.parameters],
+        "misfit_fit": {"calibrated": best_mis, "base": misfit(evaluated[0][1], fit),
+                       "confirm_calibrated": misfit(conf[0], fit),
+                       "confirm_base": misfit(conf[1], fit)},
+        "misfit_holdout_confirm": {"calibrated": misfit(conf[0], spec.holdout_targets)
+                                   if spec.holdout_targets else None,
+                                   "base": misfit(conf[1], spec.holdout_targets)
+                                   if spec.holdout_targets else None},
+        "fit_table": table, "stages": stages, "notes": notes,
+        "cases": runs, "model_wall_s": model_wall,
+        "wall_s": time.perf_counter() - t_start, "finished_utc": utc_now(),
+        "calibrated_file": str(out / f"{spec.name}.toml"),
+        "provenance": provenance({"calibration": spec.path, "sha": spec.vehicle_sha256},
+                                 seed=spec.seed, parameter_set=spec.name),
+    }
+    atomic_write_text(out / "calibration.json", json.dumps(_plain(summary), indent=1))
+    atomic_write_text(out / "fit_table.csv", _csv(table))
+    return summary
+
+
+def _plain(obj: Any) -> Any:
+    if isinstance(obj, dict):
+        return {str(k): _plain(v) for k, v in obj.items()}
+    if isinstance(obj, list | tuple):
+        return [_plain(v) for v in obj]
+    if isinstance(obj, float) and not math.isfinite(obj):
+        return None
+    if isinstance(obj, np.floating | np.integer):
+        return _plain(obj.item())
+    if isinstance(obj, np.bool_):
+        return bool(obj)
+    return obj
+
+
+def _csv(rows: list[dict[str, Any]]) -> str:
+    buf = io.StringIO()
+    w = csv.DictWriter(buf, fieldnames=list(rows[0]))
+    w.writeheader()
+    for r in rows:
+        w.writerow({k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in r.items()})
+    return buf.getvalue()

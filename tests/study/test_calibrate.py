@@ -1,0 +1,198 @@
+"""`railwear calibrate` (issue 8 item 5): parameter-file overrides, the calibration file's
+validation, and an end-to-end calibration that must recover a known parameter from synthetic
+targets and predict a held-out target it never saw."""
+
+from __future__ import annotations
+
+import json
+from importlib import resources
+from pathlib import Path
+
+import pytest
+
+from railwear.cli import main
+from railwear.errors import InputError
+from railwear.study.calibrate import (
+    CalibrationEvaluator,
+    load_calibration,
+    misfit,
+    run_calibration,
+)
+from railwear.vehicle.parameters import (
+    load_vehicle,
+    override_parameter_text,
+    read_parameter_file,
+)
+
+BASE = (resources.files("railwear") / "data" / "sgnss_y25.toml").read_text()
+
+
+def test_override_keeps_sources_and_marks_calibrated(tmp_path):
+    text = override_parameter_text(BASE, {"axlebox_guide.stiffness_N_per_m": 5.0e7,
+                                          "lenoir.link_angle_rad": 0.4},
+                                   calibrated="cal.toml, 2026-12-14", meta_name="variant")
+    p = tmp_path / "v.toml"
+    p.write_text(text)
+    v = load_vehicle(str(p))
+    assert v.axlebox_guide_stiffness_N_per_m == 5.0e7 and v.lenoir_link_angle_rad == 0.4
+    assert v.name == "variant"
+    _, entries = read_parameter_file(p)
+    e = entries["axlebox_guide_stiffness_N_per_m"]
+    assert e.calibrated == "cal.toml, 2026-12-14"
+    assert e.source.startswith("estimate: steel axlebox")  # the original source is kept
+    assert entries["carbody_mass_kg"].calibrated == ""
+    # every other line is unchanged
+    changed = [a for a, b in zip(BASE.splitlines(), text.splitlines(), strict=True) if a != b]
+    assert len(changed) == 3
+    with pytest.raises(InputError, match="no entry lenoir.nothing_m"):
+        override_parameter_text(BASE, {"lenoir.nothing_m": 1.0})
+
+
+def _write(tmp_path: Path, body: str) -> Path:
+    p = tmp_path / "cal.toml"
+    p.write_text(body)
+    return p
+
+
+HEAD = """
+[calibration]
+name = "t"
+model = "steady"
+[scenario]
+creep = "fast"
+"""
+PARAM = """
+[[parameter]]
+path = "axlebox_guide.stiffness_N_per_m"
+bounds = [30.0e6, 300.0e6]
+range_source = "test"
+scale = "log"
+"""
+TARGET = """
+[[target]]
+name = "a"
+case = { superelevation_m = 0.080 }
+response = "wear_number_N"
+value = 128.0
+source = "test"
+"""
+
+
+@pytest.mark.parametrize("body, message", [
+    (HEAD + PARAM + TARGET + "[bogus]\n", "unknown key"),
+    (HEAD + PARAM.replace("axlebox_guide.stiffness", "axlebox_guide.stiff") + TARGET,
+     "is not an entry of"),
+    (HEAD + PARAM.replace("[30.0e6, 300.0e6]", "[300.0e6, 30.0e6]") + TARGET,
+     "must be below max"),
+    (HEAD + PARAM + TARGET.replace("wear_number_N", "wear_nmbr"), "response"),
+    (HEAD + PARAM + TARGET.replace("source = \"test\"", "source = \"test\"\nrole = \"holdout\""),
+     "at least one target with role = 'fit'"),
+    (HEAD + TARGET, "at least one \\[\\[parameter\\]\\]"),
+    (HEAD + PARAM + TARGET.replace("value = 128.0", "value = 0.0"), "relative errors"),
+    (HEAD + PARAM + TARGET.replace("0.080", "80.0"), "superelevation"),
+    (HEAD + PARAM + TARGET + TARGET, "used twice"),
+    (HEAD.replace('"steady"', '"fem"') + PARAM + TARGET, "calibration.model"),
+    (HEAD + PARAM + TARGET.replace('response = "wear_number_N"',
+                                   'response = "wear_number_N"\nkind = "optimum"\n'
+                                   'variable = "gauge_m"'), "range"),
+])
+def test_bad_calibration_files_name_the_field(tmp_path, body, message):
+    with pytest.raises(InputError, match=message):
+        load_calibration(_write(tmp_path, body))
+
+
+def test_misfit_is_the_weighted_rms_relative_error():
+    from railwear.study.calibrate import Target
+
+    t = [Target("a", "fit", "wear_number_N", 100.0, "s", {}, 1.0),
+         Target("b", "fit", "wear_number_N", 50.0, "s", {}, 3.0)]
+    assert misfit({"a": 110.0, "b": 50.0}, t) == pytest.approx((0.01 / 4) ** 0.5)
+    assert misfit({"a": 100.0, "b": 50.0}, t) == 0.0
+
+
+def test_calibration_recovers_a_known_parameter(tmp_path):
+    """Synthetic targets made by the model itself with the guide stiffness at 60 MN/m (inside
+    the bounds 30-300 MN/m, base 100 MN/m): the calibration (steady model, 1 parameter, 6
+    samples on a log scale + 3 infill points) must bring the fit misfit from its base value
+    (1.6 %) to below 0.2 % and recover the stiffness within 15 %; a held-out target (another
+    layout, never in the fit) must then be predicted within 0.5 %. Writes the calibrated file
+    with the calibrated mark, the fit table and calibration.json; a second run computes
+    nothing."""
+    ev = CalibrationEvaluator()
+    true = {"axlebox_guide.stiffness_N_per_m": 6.0e7}
+    from railwear.scenario import Scenario
+    from railwear.study.calibrate import _sha256, _vehicle_path
+
+    vfile = str(_vehicle_path("sgnss_y25", tmp_path))
+    sha = _sha256(Path(vfile))
+
+    def model_value(case: dict, response: str) -> float:
+        scen = Scenario.from_dict({"creep": "fast", **case}).to_dict()
+        scen.pop("vehicle")
+        return ev({"parameters": true, "scenario": scen, "model": "steady",
+                   "vehicle_file": vfile, "vehicle_sha256": sha})[response]
+
+    fit_case = {"superelevation_m": 0.080}
+    hold_case = {"superelevation_m": 0.040, "gauge_m": 1.450}
+    y_fit = model_value(fit_case, "wear_number_N")
+    y_flange = model_value(fit_case, "wear_outer_flange_N")
+    y_hold = model_value(hold_case, "wear_number_N")
+    body = HEAD + PARAM + f"""
+[[target]]
+name = "fit_total"
+case = {{ superelevation_m = 0.080 }}
+response = "wear_number_N"
+value = {y_fit!r}
+source = "synthetic: the model at 60 MN/m"
+[[target]]
+name = "fit_flange"
+case = {{ superelevation_m = 0.080 }}
+response = "wear_outer_flange_N"
+value = {y_flange!r}
+source = "synthetic: the model at 60 MN/m"
+[[target]]
+name = "held_out"
+case = {{ superelevation_m = 0.040, gauge_m = 1.450 }}
+response = "wear_number_N"
+value = {y_hold!r}
+source = "synthetic: the model at 60 MN/m"
+role = "holdout"
+[sampling]
+n = 6
+[optimise]
+infill = 3
+pop_size = 16
+n_gen = 20
+[confirm]
+model = "steady"
+"""
+    spec = load_calibration(_write(tmp_path, body))
+    out = tmp_path / "out"
+    res = run_calibration(spec, out, workers=1, progress=False)
+    assert res["misfit_fit"]["base"] > 0.005
+    assert res["misfit_fit"]["calibrated"] < 0.002
+    k = res["parameters"][0]["calibrated"]
+    assert k == pytest.approx(6.0e7, rel=0.15)
+    hold = next(r for r in res["fit_table"] if r["target"] == "held_out")
+    assert abs(hold["steady_confirm_calibrated_error_rel"]) < 0.005
+    assert abs(hold["steady_confirm_base_error_rel"]) > abs(
+        hold["steady_confirm_calibrated_error_rel"])
+    cal = read_parameter_file(out / "t.toml")[1]["axlebox_guide_stiffness_N_per_m"]
+    assert cal.value == pytest.approx(k) and cal.calibrated.startswith("cal.toml, ")
+    assert (out / "fit_table.csv").read_text().startswith("target,role,response,value")
+    doc = json.loads((out / "calibration.json").read_text())
+    assert doc["stages"]["screen"]["parameters"][0]["kept"] is True
+    assert doc["cases"]["failed"] == 0 and doc["cases"]["pending"] == 0
+    # resume: nothing new is computed, the result is the same
+    res2 = run_calibration(spec, out, workers=1, progress=False)
+    from railwear.study.store import CaseStore
+
+    with CaseStore(out) as store:
+        assert store.runs()[-1]["n_computed"] == 0
+    assert res2["parameters"][0]["calibrated"] == k
+
+
+def test_calibrate_cli_reports_a_bad_file(tmp_path, capsys):
+    p = _write(tmp_path, HEAD + TARGET)
+    assert main(["calibrate", str(p), "--out", str(tmp_path / "o")]) == 2
+    assert "parameter" in capsys.readouterr().err
