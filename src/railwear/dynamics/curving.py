@@ -276,11 +276,14 @@ def _newton(mod: _Model, z: np.ndarray, tol: float, max_iter: int = 8,
                 break
             t *= 0.5
         z, r = zt, rt
-    if float(np.max(np.abs(r))) >= tol:
-        # Newton stalls at the kinks of a contact, guide face or stop: finish with
-        # Levenberg-Marquardt (MINPACK lmdif), Jacobian-scaled
+    res = float(np.max(np.abs(r)))
+    if tol <= res < 50.0 * tol:
+        # Newton stalls near the solution at the kinks of a contact, guide face or stop:
+        # finish with Levenberg-Marquardt (MINPACK, Jacobian-scaled; scipy's finite-difference
+        # Jacobian is not counted in max_nfev, so 100 evaluations are about 7 600 residuals).
+        # Far from the solution the caller cuts the load increment instead.
         sol = least_squares(mod.residual, z, method="lm", x_scale="jac", xtol=1e-15,
-                            ftol=1e-15, gtol=1e-15, max_nfev=12000)
+                            ftol=1e-15, gtol=1e-15, max_nfev=100)
         nfev += int(sol.nfev)
         if np.max(np.abs(sol.fun)) < np.max(np.abs(r)):
             z = sol.x
