@@ -7,6 +7,7 @@ import json
 import math
 import platform
 from dataclasses import asdict, is_dataclass
+from pathlib import Path
 from typing import Any
 
 from railwear import __version__
@@ -24,6 +25,16 @@ def scenario_hash(obj: Any, *, with_version: bool = True) -> str:
     if with_version:
         text = f"railwear {__version__}\n{text}"
     return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+
+def file_sha256(path: str | Path) -> str:
+    """SHA-256 (hex) of a file's bytes: the identity of an input file (its content, not its
+    name or date)."""
+    h = hashlib.sha256()
+    with open(path, "rb") as fh:
+        for block in iter(lambda: fh.read(1 << 20), b""):
+            h.update(block)
+    return h.hexdigest()
 
 
 def provenance(scenario: Any = None, *, seed: int | None = None, parameter_set: str = "") -> dict:

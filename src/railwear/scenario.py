@@ -32,6 +32,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import os
 import re
 import tomllib
 from dataclasses import dataclass
@@ -62,6 +63,9 @@ CREEP_MODES = ("fastsim", "fast")
 CURVE_DIRECTIONS = ("left", "right")
 MEASURED_ZONES = ("curve", "all")
 BUNDLED_VEHICLES = ("sgnss_y25",)
+#: Shortest circular curve [m] a scenario accepts: shorter than any bogie vehicle (the Sgnss
+#: spans 16 m between its outer wheelsets; the simulation also checks the vehicle's own span).
+MIN_CURVE_LENGTH_M = 10.0
 BUNDLED_TRACKS = ("track_flexible", "rigid")
 
 _INCLINATION_RE = re.compile(r"^\s*1\s*:\s*(\d+(?:\.\d+)?)\s*$")
@@ -100,6 +104,21 @@ def equilibrium_superelevation_m(speed_kmh: float, radius_m: float) -> float:
     return EQUILIBRIUM_CANT_CONSTANT * speed_kmh**2 / radius_m / 1000.0
 
 
+def _cached_sha256(path: str) -> str:
+    """file_sha256 with a cache keyed by (path, size, mtime): a study plans hundreds of cases
+    that read the same few files."""
+    from railwear.provenance import file_sha256
+
+    st = os.stat(path)
+    key = (path, st.st_size, st.st_mtime_ns)
+    if key not in _SHA_CACHE:
+        _SHA_CACHE[key] = file_sha256(path)
+    return _SHA_CACHE[key]
+
+
+_SHA_CACHE: dict[tuple[str, int, int], str] = {}
+
+
 @dataclass(frozen=True)
 class Scenario:
     """One run: vehicle, profiles and track layout. All lengths in m, speed in km/h.
@@ -126,6 +145,10 @@ class Scenario:
     - ``seed`` of the irregularity synthesis (same seed, same track).
     - ``creep`` ``"fastsim"`` (reference) or ``"fast"`` (sweeps).
     - ``wheel``, ``rail`` profile names or paths; ``vehicle`` parameter-set name or TOML path.
+    - ``profile_unit`` the unit of two-column profile files, "mm" or "m" ("" for standard
+      profiles and SIMPACK files, which carry their unit); ``profile_outliers`` what to do with
+      spikes and kinks of a measured profile: "refuse" (default), "smooth" or "accept"
+      (:mod:`railwear.profiles.sanity`).
     - ``friction_coefficient`` mu [-] wheel-rail (study Table 1: 0.35).
     - ``track`` flexible-track parameter set: ``"track_flexible"`` (study Table 1, co-moving
       rail and sleeper masses), ``"rigid"``, or a TOML path.
@@ -147,6 +170,8 @@ class Scenario:
     wheel: str = "S1002"
     rail: str = "UIC60E1"
     vehicle: str = "sgnss_y25"
+    profile_unit: str = ""
+    profile_outliers: str = "refuse"
     friction_coefficient: float = 0.35
     # additions beyond the team contract
     straight_gauge_m: float | None = None
@@ -198,8 +223,9 @@ class Scenario:
                 )
             put("straight_gauge_m", g0)
         parse_rail_inclination(self.rail_inclination)
-        put("curve_length_m", require_range("curve_length_m", self.curve_length_m, 0.0, 1.0e5,
-                                            "m", lo_open=True))
+        put("curve_length_m", require_range(
+            "curve_length_m", self.curve_length_m, MIN_CURVE_LENGTH_M, 1.0e5, "m",
+            hint="a curve shorter than a vehicle has no steady part to measure wear on"))
         for name in ("transition_length_m", "lead_in_m", "exit_transition_m", "lead_out_m"):
             put(name, require_range(name, getattr(self, name), 0.0, 1.0e5, "m"))
         put("friction_coefficient", require_range(
@@ -212,6 +238,8 @@ class Scenario:
         if self.seed < 0 or self.seed >= 2**63:
             raise InputError(f"seed: {self.seed} is outside the allowed range [0, 2^63)")
         require_choice("creep", self.creep, CREEP_MODES)
+        require_choice("profile_unit", self.profile_unit, ("", "mm", "m"))
+        require_choice("profile_outliers", self.profile_outliers, ("refuse", "smooth", "accept"))
         require_choice("curve_direction", self.curve_direction, CURVE_DIRECTIONS)
         require_choice("measured_zone", self.measured_zone, MEASURED_ZONES)
         for name in ("wheel", "rail", "vehicle", "irregularities", "track"):
@@ -363,6 +391,39 @@ class Scenario:
                 if cand.is_file():
                     data[key] = str(cand)
         return cls.from_dict(data)
+
+    def input_files(self) -> dict[str, Path]:
+        """The files this scenario reads, by field: profile files (not the standard profiles,
+        which are generated from their definitions), the vehicle and track parameter files
+        (bundled ones too: their content decides the numbers), an irregularity file."""
+        from importlib import resources
+
+        out: dict[str, Path] = {}
+        for name in ("wheel", "rail"):
+            v = getattr(self, name)
+            if v.strip().upper() not in ("S1002", "UIC60E1", "60E1", "UIC60"):
+                out[name] = Path(v)
+        data = Path(str(resources.files("railwear") / "data"))
+        out["vehicle"] = (data / f"{self.vehicle}.toml" if self.vehicle in BUNDLED_VEHICLES
+                          else Path(self.vehicle))
+        if self.track != "rigid":
+            out["track"] = (data / f"{self.track}.toml" if self.track in BUNDLED_TRACKS
+                            else Path(self.track))
+        if self.irregularities not in IRREGULARITY_KEYWORDS:
+            out["irregularities"] = Path(self.irregularities)
+        return out
+
+    def input_hashes(self) -> dict[str, dict[str, str]]:
+        """{field: {"path", "sha256"}} of :meth:`input_files`: part of a case's identity, so a
+        changed input file is a new case (a file that cannot be read is an InputError)."""
+        out = {}
+        for name, path in self.input_files().items():
+            try:
+                out[name] = {"path": str(path), "sha256": _cached_sha256(str(path))}
+            except OSError as exc:
+                raise InputError(f"{name}: cannot read {str(path)!r} ({exc.strerror or exc})"
+                                 ) from None
+        return out
 
     def to_dict(self) -> dict[str, Any]:
         """Plain field dict (``radius_m`` may be ``math.inf``); ``from_dict(to_dict())`` == self."""

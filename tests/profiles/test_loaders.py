@@ -407,7 +407,7 @@ def _bad_cases(tmp_path: Path) -> list[tuple[object, str]]:
     cases.append((lambda: load_profile(tmp_path / "nope.csv", "wheel", unit="mm"),
                   "nope.csv: profile file not found (and not a known profile name"))
     cases.append((lambda: load_profile(tc, "wheel"),
-                  f"{tc}: give unit='mm' or unit='m' for a two-column profile file"))
+                  f"{tc}: a two-column profile file needs its unit: --profile-unit mm"))
     ok = _simpack(tmp_path, "ok2.prw", 1, wl)
     cases.append((lambda: load_profile(ok, "wheel", unit="mm"),
                   f"{ok}: options ['unit'] do not apply to SIMPACK files"))

@@ -108,7 +108,7 @@ def test_killed_sweep_resumes_without_recomputing(tmp_path):
 
     st = _run(["study", "status", str(out), "--json"])
     counts = json.loads(st.stdout)
-    assert set(counts) == {"done", "failed", "pending"}
+    assert set(counts) == {"done", "failed", "pending", "stale"} and counts["stale"] == 0
     assert counts["done"] == len(snap2) and counts["pending"] > 0
 
     p3 = _run(["study", "run", str(study), "--out", str(out), "--workers", "2",

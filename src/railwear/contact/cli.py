@@ -55,8 +55,11 @@ def parse_range_mm(text: str, name: str, *, max_points: int = 20001) -> np.ndarr
         ) from None
 
 
-def resolve_profile(spec: str, kind: str, unit: str | None = None) -> WheelProfile | RailProfile:
-    """A profile by standard name (S1002, UIC60E1/60E1) or from a file."""
+def resolve_profile(spec: str, kind: str, unit: str | None = None,
+                    outliers: str = "refuse") -> WheelProfile | RailProfile:
+    """A profile by standard name (S1002, UIC60E1/60E1) or from a file; ``unit`` applies to
+    two-column files (SIMPACK files carry theirs), ``outliers`` to every file (refuse, smooth
+    or accept spikes and kinks: railwear.profiles.sanity)."""
     key = spec.strip().upper()
     if kind == "wheel" and key == "S1002":
         from railwear.profiles.standard import s1002_wheel
@@ -72,16 +75,19 @@ def resolve_profile(spec: str, kind: str, unit: str | None = None) -> WheelProfi
         raise InputError(f"--{kind}: {spec!r} is neither a known profile ({names}) nor a file")
     from railwear.profiles.loaders import load_profile
 
-    options = {} if unit is None else {"unit": unit}
+    options: dict = {"outliers": outliers}
+    if unit and path.suffix.lower() not in (".prw", ".prr"):
+        options["unit"] = unit
     return load_profile(str(path), kind, **options)
 
 
 def _geometry_from_args(args: argparse.Namespace) -> WheelsetOnTrack:
     unit = getattr(args, "profile_unit", None)
-    wheel = resolve_profile(args.wheel, "wheel", unit)
-    rail = resolve_profile(args.rail, "rail", unit)
-    wheel_r = resolve_profile(args.wheel_right, "wheel", unit) if args.wheel_right else None
-    rail_r = resolve_profile(args.rail_right, "rail", unit) if args.rail_right else None
+    out = getattr(args, "profile_outliers", "refuse")
+    wheel = resolve_profile(args.wheel, "wheel", unit, out)
+    rail = resolve_profile(args.rail, "rail", unit, out)
+    wheel_r = resolve_profile(args.wheel_right, "wheel", unit, out) if args.wheel_right else None
+    rail_r = resolve_profile(args.rail_right, "rail", unit, out) if args.rail_right else None
     gauge_mm = require_range("--gauge-mm", args.gauge_mm, 1000.0, 1700.0, "mm",
                              hint="track gauge in millimetres, e.g. 1435")
     r_l = require_range("--wheel-radius-mm", args.wheel_radius_mm, 150.0, 700.0, "mm")
@@ -103,6 +109,11 @@ def _add_common(p: argparse.ArgumentParser) -> None:
     p.add_argument("--rail-right", default=None, help="right rail profile if different")
     p.add_argument("--profile-unit", choices=("mm", "m"), default=None,
                    help="length unit of two-column profile files (required for them)")
+    p.add_argument("--profile-outliers", choices=("refuse", "smooth", "accept"),
+                   default="refuse",
+                   help="spikes and kinks of a measured profile: refuse (default, with their "
+                        "positions), smooth (spikes replaced by their neighbours' fit) or "
+                        "accept")
     p.add_argument("--gauge-mm", type=float, default=1435.0,
                    help="track gauge [mm], 14 mm below the rail tops (default 1435)")
     p.add_argument("--rail-inclination", default="1:40",

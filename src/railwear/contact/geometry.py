@@ -492,6 +492,18 @@ class WheelsetOnTrack:
             object.__setattr__(self, "wheel_right", self.wheel_left)
         if self.rail_right is None:
             object.__setattr__(self, "rail_right", self.rail_left)
+        from railwear.profiles.sanity import CANT_LIMIT_RAD
+
+        for side, rail in (("left", self.rail_left), ("right", self.rail_right)):
+            cant = float(getattr(rail, "head_cant_rad", 0.0))
+            if self.rail_inclination_rad > 0.0 and abs(cant) > CANT_LIMIT_RAD:
+                raise InputError(
+                    f"rail profile {rail.name!r} ({side}): its head is already canted by "
+                    f"{cant * 1e3:.1f} mrad (about 1:{1.0 / math.tan(abs(cant)):.0f}, from the "
+                    "symmetry of the head); inclining it by the rail inclination "
+                    f"1:{1.0 / math.tan(self.rail_inclination_rad):.0f} on top would cant it "
+                    "twice. Give --rail-inclination 0 (the file's cant is the inclination) or "
+                    "load the file upright (rail_inclination = N of 1:N in the loader)")
         require_range("flange_back_s_m", self.flange_back_s_m, -0.100, -0.040, "m")
         require_range("gauge_depth_m", self.gauge_depth_m, 0.005, 0.020, "m")
         y_tape = 0.5 * self.flange_back_distance_m - self.flange_back_s_m

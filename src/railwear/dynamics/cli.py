@@ -3,7 +3,8 @@ steady curving state on the ideal curve (issue interface).
 
 ``railwear simulate [SCENARIO.toml] [--radius-m 375] [--speed-kmh 51] [--superelevation-m 0.080]
 [--gauge-m 1.440] [--rail-inclination 1:40] [--curve-length-m 1000] [--irregularities
-erri-low|none] [--seed N] [--creep fastsim|fast] [--plot DIR] [--json]``; the defaults are the
+erri-low|none] [--seed N] [--creep fastsim|fast] [--wheel FILE --rail FILE [--profile-unit
+mm|m]] [--plot DIR] [--json]``; the defaults are the
 study's normal track; a straight track is ``--radius-m inf``.
 """
 
@@ -21,7 +22,8 @@ _FIELDS = (("radius_m", float), ("speed_kmh", float), ("superelevation_m", float
            ("gauge_m", float), ("rail_inclination", str), ("curve_length_m", float),
            ("transition_length_m", float), ("lead_in_m", float), ("irregularities", str),
            ("seed", int), ("creep", str), ("wheel", str), ("rail", str), ("vehicle", str),
-           ("friction_coefficient", float), ("track", str))
+           ("friction_coefficient", float), ("track", str), ("profile_unit", str),
+           ("profile_outliers", str))
 
 
 def register(sub: argparse._SubParsersAction) -> None:

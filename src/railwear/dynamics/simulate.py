@@ -212,10 +212,14 @@ def creep_model_name(s: Scenario) -> str:
 
 @lru_cache(maxsize=16)
 def _tables(wheel: str, rail: str, gauge_m: float, inclination: str, r0: float, fb: float,
-            nu: float):
+            nu: float, unit: str = "", content: tuple = (), outliers: str = "refuse"):
+    """Contact tables of a profile pair, cached per (names, unit, file contents ``content``,
+    geometry): an edited profile file is a new pair, never the cached tables of the old one."""
     from railwear.contact.cli import resolve_profile
 
-    geo = WheelsetOnTrack(resolve_profile(wheel, "wheel"), resolve_profile(rail, "rail"),
+    u = unit or None
+    geo = WheelsetOnTrack(resolve_profile(wheel, "wheel", u, outliers),
+                          resolve_profile(rail, "rail", u, outliers),
                           gauge_m=gauge_m, rail_inclination_rad=parse_rail_inclination(inclination),
                           flange_back_distance_m=fb, wheel_radius_left_m=r0)
     left, right = build_wheelset_tables(geo, poisson_ratio=nu)
@@ -249,8 +253,11 @@ def build(scenario: Scenario, dt_s: float | None = None):
         dt_s = default_dt_s(s.speed_kmh)
     v = load_vehicle(s.vehicle)
     r0 = v.wheel_radius_m
+    hashes = s.input_hashes()
+    content = tuple(hashes[k]["sha256"] for k in ("wheel", "rail") if k in hashes)
     geo, tab_l, tab_r = _tables(s.wheel, s.rail, s.gauge_m, s.rail_inclination, r0,
-                                v.wheelset_flange_back_distance_m, v.contact_poisson_ratio)
+                                v.wheelset_flange_back_distance_m, v.contact_poisson_ratio,
+                                s.profile_unit, content, s.profile_outliers)
     lay = TrackLayout.from_scenario(s)
     irr = _irregularities(s)
     if s.track == "rigid":
@@ -412,6 +419,11 @@ def build(scenario: Scenario, dt_s: float | None = None):
     t_end = (lay.length_m - x_lead0 - 0.5) / V
     if t_end <= 0:
         raise InputError("the track is shorter than the vehicle")
+    span = 2.0 * (a_star + a_plus)
+    if s.curve_length_m < span:
+        raise InputError(f"curve_length_m: {s.curve_length_m:g} m is shorter than the vehicle "
+                         f"({span:g} m between its outer wheelsets): no part of the curve has "
+                         "the whole vehicle in it")
     require_range("dt_s", dt_s, 1e-6, 2e-3, "s")
     n_steps = int(math.ceil(t_end / dt_s))
     rec_every = max(1, int(round(1.0 / (OUTPUT_HZ * dt_s))))

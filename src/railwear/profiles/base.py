@@ -123,6 +123,9 @@ class RailProfile:
     h: np.ndarray
     name: str = "rail"
     source: str = ""
+    #: the head's own cant [rad] found in a measured file (railwear.profiles.sanity; 0 for an
+    #: upright or analytic profile): a head already inclined must not be inclined again
+    head_cant_rad: float = 0.0
     _spline: CubicSpline = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:

@@ -98,6 +98,8 @@ def _read_text(path: Path) -> str:
         raise InputError(f"{path}: cannot read the profile file ({exc.strerror})") from None
     if not text.strip():
         raise InputError(f"{path}: the profile file is empty")
+    if "\x00" in text or text.count("\ufffd") > max(3, len(text) // 100):
+        raise InputError(f"{path}: not a text profile file (binary content)")
     return text
 
 
@@ -187,14 +189,45 @@ def uncant_rail_points(
     return ur - u0, hr - h0, u0
 
 
+def _screen_outliers(path: Path, x_m: np.ndarray, z_m: np.ndarray, policy: str,
+                     source: str) -> tuple[np.ndarray, str]:
+    """Spikes and kinks of a measured profile (railwear.profiles.sanity): refused with their
+    positions, smoothed, or accepted, as ``policy`` says."""
+    from railwear.profiles.sanity import (
+        OUTLIER_POLICIES,
+        profile_outliers,
+        smooth_outliers,
+    )
+
+    require_choice("profile_outliers", policy, OUTLIER_POLICIES)
+    if x_m.size < 5 or not np.all(np.diff(x_m) > 0.0):
+        return z_m, source  # the profile class reports what is wrong with the points
+    found = profile_outliers(x_m, z_m)
+    if not found:
+        return z_m, source
+    listed = "; ".join(o.describe() for o in found[:5]) + (
+        f"; and {len(found) - 5} more" if len(found) > 5 else "")
+    if policy == "refuse":
+        raise InputError(f"{len(found)} point(s) no wheel or rail surface can have: {listed}. "
+                         "Fix the file, or load it with --profile-outliers smooth (spikes "
+                         "replaced by the fit of their neighbours) or accept (points used as "
+                         "they are; profile_outliers in a scenario or study file)")
+    if policy == "smooth":
+        z_m = smooth_outliers(x_m, z_m, found)
+        return z_m, source + f"; {len(found)} outlier(s) smoothed ({listed})"
+    return z_m, source + f"; {len(found)} outlier(s) accepted ({listed})"
+
+
 def _make_profile(
     path: Path, kind: str, x_m: np.ndarray, z_m: np.ndarray, name: str, source: str,
     rail_inclination: float | str | None, rail_axis: str = "symmetry",
+    outliers: str = "refuse",
 ) -> WheelProfile | RailProfile:
     try:
         if kind == "wheel":
             if rail_inclination is not None:
                 raise InputError("rail_inclination applies to rail profiles only")
+            z_m, source = _screen_outliers(path, x_m, z_m, outliers, source)
             return WheelProfile(x_m, z_m, name=name, source=source)
         if rail_inclination is not None:
             if isinstance(rail_inclination, str):  # "1:40" as well as 40
@@ -209,7 +242,12 @@ def _make_profile(
             if x_m.size >= 3:
                 x_m, z_m, _shift = uncant_rail_points(x_m, z_m, n, rail_axis)
                 source += f"; rotated back from 1:{n:g}, axis by {rail_axis}"
-        return RailProfile(x_m, z_m, name=name, source=source)
+        z_m, source = _screen_outliers(path, x_m, z_m, outliers, source)
+        rail = RailProfile(x_m, z_m, name=name, source=source)
+        from railwear.profiles.sanity import head_cant_rad
+
+        object.__setattr__(rail, "head_cant_rad", head_cant_rad(rail.u, rail.h))
+        return rail
     except InputError as exc:
         raise InputError(f"{path}: {exc}") from None
 
@@ -293,7 +331,7 @@ def _key_flag(path: Path, table: dict[str, str], key: str) -> bool:
 
 def load_simpack(
     path: str | Path, kind: str | None = None, *, rail_inclination: float | None = None,
-    rail_axis: str = "symmetry",
+    rail_axis: str = "symmetry", outliers: str = "refuse",
 ) -> WheelProfile | RailProfile:
     """Load a SIMPACK ``.prw``/``.prr`` profile (module docstring for keys and conventions).
 
@@ -362,8 +400,8 @@ def load_simpack(
     if spl.get("comment"):
         src += f" ({spl['comment']})"
     if kind == "wheel":
-        return _make_profile(p, kind, y, z, p.name, src, rail_inclination)
-    return _make_profile(p, kind, y, -z, p.name, src, rail_inclination, rail_axis)
+        return _make_profile(p, kind, y, z, p.name, src, rail_inclination, outliers=outliers)
+    return _make_profile(p, kind, y, -z, p.name, src, rail_inclination, rail_axis, outliers)
 
 
 # ----------------------------------------------------------------------------------------------
@@ -403,6 +441,7 @@ def load_two_column(
     z_offset: float = 0.0,
     rail_inclination: float | None = None,
     rail_axis: str = "symmetry",
+    outliers: str = "refuse",
 ) -> WheelProfile | RailProfile:
     """Load a two-column (y, z) text/CSV profile (module docstring for format and options).
 
@@ -430,7 +469,7 @@ def load_two_column(
     src = f"two-column file {p.name} ({unit}" + (", y mirrored" if mirror_y else "") + (
         ", z mirrored" if mirror_z else "") + ")"
     return _make_profile(p, kind, y * scale, z * scale, p.name, src, rail_inclination,
-                         rail_axis)
+                         rail_axis, outliers)
 
 
 # ----------------------------------------------------------------------------------------------
@@ -477,10 +516,13 @@ def load_profile(spec: str | Path, kind: str, **options) -> WheelProfile | RailP
             f"{p}: profile file not found (and not a known profile name: S1002, UIC60E1, 60E1)"
         )
     if p.suffix.lower() in (".prw", ".prr"):
-        unknown = set(options) - {"rail_inclination", "rail_axis"}
+        unknown = set(options) - {"rail_inclination", "rail_axis", "outliers"}
         if unknown:
             raise InputError(f"{p}: options {sorted(unknown)} do not apply to SIMPACK files")
         return load_simpack(p, kind, **options)
-    if "unit" not in options:
-        raise InputError(f"{p}: give unit='mm' or unit='m' for a two-column profile file")
+    _read_text(p)  # a folder, an empty or a binary file is reported as what it is
+    if not options.get("unit"):
+        raise InputError(f"{p}: a two-column profile file needs its unit: --profile-unit mm "
+                         "or m on the command line, profile_unit = \"mm\" or \"m\" in a "
+                         "scenario or study file")
     return load_two_column(p, kind, **options)

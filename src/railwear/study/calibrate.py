@@ -548,7 +548,7 @@ def run_calibration(spec: CalibrationSpec, out_dir: str | Path, *, workers: int 
     base = {p.path: p.base for p in spec.parameters}
     plan: list[dict[str, Any]] = []
     stages: dict[str, Any] = {}
-    with CaseStore(out) as store:
+    with CaseStore(out, lock=True) as store:
         run_id = store.start_run(command)
         # 1. screen: the base set and each parameter alone at its bounds
         sets = [dict(base)]

@@ -70,8 +70,22 @@ def register(subparsers: Any) -> None:
     c.set_defaults(func=cmd_calibrate)
 
 
-def _on_sigterm(signum: int, frame: Any) -> None:
-    raise KeyboardInterrupt
+def _install_stop_handlers() -> list[tuple[int, Any]]:
+    """SIGINT and SIGTERM stop a run the same way: the running case is not recorded, exit 130
+    (``railwear.study.runners.request_stop``)."""
+    from railwear.study import runners
+
+    runners.STOP_REQUESTED = False
+    request_stop = runners.request_stop
+    old = []
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        old.append((sig, signal.signal(sig, request_stop)))
+    return old
+
+
+def _restore(old: list[tuple[int, Any]]) -> None:
+    for sig, handler in old:
+        signal.signal(sig, handler)
 
 
 def cmd_run(args: argparse.Namespace) -> int:
@@ -85,7 +99,7 @@ def cmd_run(args: argparse.Namespace) -> int:
         raise InputError("study run: give either a study file or --problem NAME (not both)")
     spec = (builtin_study(args.problem, quick=args.quick) if args.problem
             else load_study(args.study, quick=args.quick))
-    old = signal.signal(signal.SIGTERM, _on_sigterm)
+    old = _install_stop_handlers()
     try:
         summary = run_study(spec, args.out, workers=args.workers, scheduler=args.scheduler,
                             progress=not args.no_progress, retry_failed=args.retry_failed,
@@ -95,10 +109,15 @@ def cmd_run(args: argparse.Namespace) -> int:
               "run the same command again to resume", file=sys.stderr)
         return 130
     finally:
-        signal.signal(signal.SIGTERM, old)
+        _restore(old)
     o = summary.get("optimum", {})
     print(f"study {spec.name}: {summary['n_cases']} cases, {summary['n_failed']} failed; "
           f"summary in {Path(args.out) / 'summary.json'}")
+    if not o or o.get("level") is None:
+        print(f"railwear study run: no optimum: {summary['n_failed']} of {summary['n_cases']} "
+              f"cases failed and too few finished to fit a surrogate; see 'railwear study "
+              f"status {args.out}' for the errors", file=sys.stderr)
+        return 1
     if o:
         vals = ", ".join(f"{v.name} = {o.get(v.name)}" for v in spec.variables)
         print(f"optimum ({o.get('level')}): {vals}, {spec.objective} = {o.get(spec.objective)}"
@@ -116,7 +135,7 @@ def cmd_calibrate(args: argparse.Namespace) -> int:
     if args.workers is not None and args.workers < 1:
         raise InputError(f"--workers: {args.workers} is outside the allowed range [1, inf)")
     spec = load_calibration(args.calibration, quick=args.quick)
-    old = signal.signal(signal.SIGTERM, _on_sigterm)
+    old = _install_stop_handlers()
     try:
         res = run_calibration(spec, args.out, workers=args.workers,
                               progress=not args.no_progress, command=" ".join(sys.argv))
@@ -125,7 +144,7 @@ def cmd_calibrate(args: argparse.Namespace) -> int:
               "the same command again to resume", file=sys.stderr)
         return 130
     finally:
-        signal.signal(signal.SIGTERM, old)
+        _restore(old)
     kept = [p["path"] for p in res["parameters"] if p["kept"]]
     print(f"calibration {spec.name}: kept {', '.join(kept) or 'no parameter'}; misfit (RMS "
           f"relative error of the fit targets) {res['misfit_fit']['base']:.3f} -> "
@@ -150,7 +169,7 @@ def status_counts(folder: str | Path) -> dict[str, Any]:
     plan = read_plan(folder)
     if not (Path(folder) / STORE_NAME).is_file():
         raise InputError(f"study folder {str(folder)!r}: no {STORE_NAME}")
-    with CaseStore(folder) as store:
+    with CaseStore(folder, readonly=True) as store:
         keys = list(dict.fromkeys(e["key"] for e in plan))
         total = store.status_of(keys)
         roles: dict[str, dict[str, int]] = {}
@@ -158,16 +177,25 @@ def status_counts(folder: str | Path) -> dict[str, Any]:
             roles[role] = store.status_of(e["key"] for e in plan if e["role"] == role)
         rows = store.rows(keys)
     failed = [(k, r["error"]) for k, r in rows.items() if r["status"] == "failed"]
-    return {"total": total, "roles": roles, "failed": failed}
+    from railwear.study.pipeline import stale_entries
+
+    stale = stale_entries(plan)
+    changed = sorted({c for _, cs in stale for c in cs})
+    return {"total": total, "roles": roles, "failed": failed,
+            "stale": {"cases": len({e["key"] for e, _ in stale}), "inputs": changed}}
 
 
 def cmd_status(args: argparse.Namespace) -> int:
     st = status_counts(args.dir)
     if args.json:
-        print(json.dumps(st["total"]))
+        print(json.dumps({**st["total"], "stale": st["stale"]["cases"]}))
         return 0
     t = st["total"]
     print(f"{args.dir}: {t['done']} done, {t['failed']} failed, {t['pending']} pending")
+    if st["stale"]["cases"]:
+        print(f"  {st['stale']['cases']} planned cases no longer match their input files "
+              f"(changed: {', '.join(st['stale']['inputs'])}); their stored results belong to "
+              "the old inputs, the next run computes them anew")
     for role, c in st["roles"].items():
         print(f"  {role:<11} {c['done']} done, {c['failed']} failed, {c['pending']} pending")
     for key, err in st["failed"][:20]:

@@ -379,8 +379,10 @@ class CsvEvaluator(Evaluator):
                 )
 
     def identity(self) -> dict[str, Any]:
-        p = self.options["path"]
-        return {**super().identity(), "mtime": os.path.getmtime(p)}
+        from railwear.provenance import file_sha256
+
+        # the CSV's content, not its date: an edited file is a new set of cases
+        return {**super().identity(), "sha256": file_sha256(self.options["path"])}
 
     def _rows(self) -> list[dict[str, str]]:
         p = self.options["path"]

@@ -5,7 +5,8 @@
 - ``study.json``: the validated study (after ``--quick``) and its hash;
 - ``plan.json``: every planned case (role, factor level, design values, full scenario, key);
 - ``cases.sqlite``: the case store (:mod:`railwear.study.store`);
-- ``history/KEY.pkl``: contact-patch histories of the comparison / optimum cases, when the
+- ``history/KEY.npz``: contact-patch histories (data only, :mod:`railwear.study.history`) of
+  the comparison / optimum cases, when the
   evaluator provides them (for the wear distribution of the report);
 - ``maps_I.npz``: surrogate maps (mean and RMSE of every response), optimal line and region of
   factor level I, read by the report;
@@ -30,6 +31,7 @@ from railwear import __version__
 from railwear.errors import InputError
 from railwear.provenance import provenance
 from railwear.study import optimise as opt
+from railwear.study.history import HISTORY_SUFFIX
 from railwear.study.progress import Progress
 from railwear.study.runners import make_runner
 from railwear.study.sampling import design_points
@@ -47,10 +49,42 @@ HISTORY_ROLES = ("comparison", "optimum")
 def _entry(spec: StudySpec, role: str, level: dict[str, Any], values: dict[str, Any],
            name: str = "") -> dict[str, Any]:
     case = full_case({**spec.scenario, **level, **values})
-    return {"key": case_key(case, spec.evaluator.identity()), "role": role,
+    inputs = case_inputs(case)
+    return {"key": case_key(case, spec.evaluator.identity(), inputs), "role": role,
             "level": level_label(level), "factor": dict(level),
             "values": {k: values[k] for k in spec.variable_names if k in values},
-            "name": name, "case": case}
+            "name": name, "case": case, "inputs": inputs}
+
+
+def case_inputs(case: dict[str, Any]) -> dict[str, dict[str, str]]:
+    """The content hashes of the files a case reads (:meth:`Scenario.input_hashes`)."""
+    from railwear.scenario import Scenario
+
+    return Scenario.from_dict(case).input_hashes()
+
+
+def stale_entries(plan: list[dict[str, Any]]) -> list[tuple[dict[str, Any], list[str]]]:
+    """Planned cases whose input files changed (or vanished) since they were planned: each
+    with the changed fields ("vehicle (path)", ...). Their stored results belong to the old
+    inputs; the next run computes them anew."""
+    from railwear.provenance import file_sha256
+
+    seen: dict[str, str | None] = {}
+    out = []
+    for e in plan:
+        changed = []
+        for field_, ref in (e.get("inputs") or {}).items():
+            path = ref["path"]
+            if path not in seen:
+                try:
+                    seen[path] = file_sha256(path)
+                except OSError:
+                    seen[path] = None
+            if seen[path] != ref["sha256"]:
+                changed.append(f"{field_} ({path})")
+        if changed:
+            out.append((e, changed))
+    return out
 
 
 def build_plan(spec: StudySpec) -> list[dict[str, Any]]:
@@ -95,7 +129,7 @@ def sweep(store: CaseStore, entries: list[dict[str, Any]], runner: Any, run_id: 
     def on_result(key: str, res: dict[str, Any]) -> None:
         hist = None
         if res.get("history") is not None:
-            hist = f"history/{key}.pkl"
+            hist = f"history/{key}{HISTORY_SUFFIX}"
             atomic_write_bytes(out / hist, res["history"])
         store.record(key, res["status"], cases[key], res["responses"], res["error"],
                      res["wall_s"], run_id, hist)
@@ -156,10 +190,23 @@ def run_study(spec: StudySpec, out: str | Path, *, workers: int | None = None,
     ``out/summary.json``)."""
     t_all = time.perf_counter()
     out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
     ev = spec.evaluator
     ev.check_available()
     plan = build_plan(spec)
+    runner = runner or make_runner(ev, workers=workers, scheduler=scheduler)
+    if hasattr(runner, "check"):
+        runner.check()  # e.g. an unreachable Dask scheduler, before anything is written
+    # the store first: a locked, damaged or read-only folder stops here, before the study's
+    # files are rewritten
+    with CaseStore(out, lock=True) as store:
+        return _run_locked(spec, out, plan, runner, store, t_all, progress, retry_failed,
+                           command)
+
+
+def _run_locked(spec: StudySpec, out: Path, plan: list[dict[str, Any]], runner: Any,
+                store: CaseStore, t_all: float, progress: bool, retry_failed: bool,
+                command: str) -> dict[str, Any]:
+    ev = spec.evaluator
     prev = out / STUDY_NAME
     if prev.is_file():
         try:
@@ -175,32 +222,31 @@ def run_study(spec: StudySpec, out: str | Path, *, workers: int | None = None,
          "base_dir": spec.base_dir, "evaluator": ev.identity(), "study": spec.raw},
         indent=1, default=str))
     _write_plan(out, plan)
-    runner = runner or make_runner(ev, workers=workers, scheduler=scheduler)
     timings: dict[str, Any] = {}
-    with CaseStore(out) as store:
-        run_id = store.start_run(command)
-        sw = sweep(store, plan, runner, run_id, out, progress=progress,
-                   retry_failed=retry_failed)
-        timings["sweep"] = sw["wall_s"]
-        timings["cases_computed"] = sw["n_computed"]
-        summary, extra = analyse(spec, plan, store, out, timings)
-        # re-simulate the optimum of every factor level
-        t0 = time.perf_counter()
-        if extra["optima"] and getattr(ev, "name", "") != "csv":
-            opt_entries = [_entry(spec, "optimum", lv, vals, f"optimum {level_label(lv)}")
-                           for lv, vals in extra["optima"]]
-            plan = plan + opt_entries
-            _write_plan(out, plan)
-            sw2 = sweep(store, opt_entries, runner, run_id, out, progress=False,
-                        retry_failed=retry_failed)
-            timings["cases_computed"] += sw2["n_computed"]
-            _fill_resimulation(spec, summary, store, opt_entries)
-        elif extra["optima"]:
-            summary["optimum"]["simulated_note"] = ("not re-simulated: the responses were "
-                                                    "imported from a CSV file")
-        timings["resimulation"] = time.perf_counter() - t0
-        keys = list(dict.fromkeys(e["key"] for e in plan))
-        st = store.status_of(keys)
+    # the store is open (and locked) for the whole run
+    run_id = store.start_run(command)
+    sw = sweep(store, plan, runner, run_id, out, progress=progress,
+               retry_failed=retry_failed)
+    timings["sweep"] = sw["wall_s"]
+    timings["cases_computed"] = sw["n_computed"]
+    summary, extra = analyse(spec, plan, store, out, timings)
+    # re-simulate the optimum of every factor level
+    t0 = time.perf_counter()
+    if extra["optima"] and getattr(ev, "name", "") != "csv":
+        opt_entries = [_entry(spec, "optimum", lv, vals, f"optimum {level_label(lv)}")
+                       for lv, vals in extra["optima"]]
+        plan = plan + opt_entries
+        _write_plan(out, plan)
+        sw2 = sweep(store, opt_entries, runner, run_id, out, progress=False,
+                    retry_failed=retry_failed)
+        timings["cases_computed"] += sw2["n_computed"]
+        _fill_resimulation(spec, summary, store, opt_entries)
+    elif extra["optima"]:
+        summary["optimum"]["simulated_note"] = ("not re-simulated: the responses were "
+                                                "imported from a CSV file")
+    timings["resimulation"] = time.perf_counter() - t0
+    keys = list(dict.fromkeys(e["key"] for e in plan))
+    st = store.status_of(keys)
     summary["n_cases"] = len(keys)
     summary["n_failed"] = st["failed"]
     summary["n_done"] = st["done"]

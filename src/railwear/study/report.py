@@ -17,12 +17,14 @@ from __future__ import annotations
 import base64
 import html
 import json
-import pickle
+import sys
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from railwear.errors import InputError
+from railwear.study.history import read_history
 from railwear.study.pipeline import read_summary
 from railwear.study.store import STORE_NAME, CaseStore
 
@@ -402,9 +404,19 @@ def write_report(folder: str | Path) -> Path:
         hist_cases["optimum"] = folder / o["history_file"]
     parts.append("<h3>Wear distribution over the wheel profile (study Fig. 14)</h3>")
     if hist_cases:
-        histories = {n: pickle.loads(p.read_bytes()) for n, p in hist_cases.items()}
-        fig, note = wear_distribution_figure(histories, out / "wear_distribution.png")
-        parts.append((_img(fig) if fig else "") + f"<p class='small'>{html.escape(note)}</p>")
+        histories = {}
+        for n, p in hist_cases.items():
+            try:
+                histories[n] = read_history(p)
+            except InputError as exc:
+                # e.g. a planted pickle: never opened, said so in the report and on stderr
+                print(f"railwear study report: {exc}", file=sys.stderr)
+                parts.append(f"<p class='note'>History of {html.escape(n)} refused: "
+                             f"{html.escape(str(exc))}</p>")
+        if histories:
+            fig, note = wear_distribution_figure(histories, out / "wear_distribution.png")
+            parts.append((_img(fig) if fig else "") +
+                         f"<p class='small'>{html.escape(note)}</p>")
     else:
         parts.append("<p class='note'>Not available: the comparison cases carry no "
                      "contact-patch history (the evaluator provides none, e.g. an analytic "
@@ -423,7 +435,7 @@ def write_report(folder: str | Path) -> Path:
     parts.append(f"<p>Timings [s]: <code>{html.escape(json.dumps(s['timings_s']))}</code>; "
                  f"runner <code>{html.escape(json.dumps(s.get('runner')))}</code>.</p>")
     if (folder / STORE_NAME).is_file():
-        with CaseStore(folder) as store:
+        with CaseStore(folder, readonly=True) as store:
             runs = store.runs()
         parts.append(_table(["run", "started (UTC)", "cases computed", "command"],
                             [[r["run_id"], r["started_utc"], r["n_computed"], r["command"]]

@@ -9,7 +9,6 @@ a failing evaluator gives ``{"status": "failed", "error": "<Type>: <message>"}``
 from __future__ import annotations
 
 import multiprocessing
-import pickle
 import time
 import traceback
 from collections.abc import Callable, Sequence
@@ -17,9 +16,43 @@ from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
 from typing import Any
 
+from railwear.errors import InputError
 from railwear.study.evaluators import Evaluator
+from railwear.study.history import history_to_bytes
 
 Task = tuple[str, dict[str, Any], bool]
+
+#: Set by the command line's SIGINT / SIGTERM handler (:func:`request_stop`). A signal that
+#: arrives while compiled (numba) code runs surfaces as a ``SystemError`` of the dispatcher
+#: instead of ``KeyboardInterrupt``; with this flag set, :func:`run_case` re-raises it as
+#: ``KeyboardInterrupt`` instead of recording the running case as failed.
+STOP_REQUESTED = False
+
+
+def request_stop(signum: int = 0, frame: Any = None) -> None:
+    """Signal handler: remember the request and raise ``KeyboardInterrupt``."""
+    global STOP_REQUESTED
+    STOP_REQUESTED = True
+    raise KeyboardInterrupt
+
+
+def _interrupted(exc: BaseException) -> bool:
+    seen = set()
+    e: BaseException | None = exc
+    while e is not None and id(e) not in seen:
+        if isinstance(e, KeyboardInterrupt):
+            return True
+        seen.add(id(e))
+        e = e.__cause__ or e.__context__
+    return STOP_REQUESTED
+
+
+def _worker_init() -> None:
+    """Worker processes ignore SIGINT: the coordinating process handles Ctrl-C and terminates
+    them, so no worker records its running case as failed."""
+    import signal
+
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
 OnResult = Callable[[str, dict[str, Any]], None]
 
 
@@ -27,7 +60,9 @@ def run_case(evaluator: Evaluator, case: dict[str, Any], want_history: bool = Fa
              ) -> dict[str, Any]:
     """Evaluate one case; return ``{"status", "responses", "error", "wall_s", "history"}``.
 
-    ``history`` is the pickled patch history (bytes) when the evaluator returned one.
+    ``history`` is the patch history serialised as ``.npz`` bytes
+    (:func:`railwear.study.history.history_to_bytes`, data only) when the evaluator returned
+    one.
     Responses must be finite numbers; anything else is a failure of the case.
     """
     t0 = time.perf_counter()
@@ -42,8 +77,10 @@ def run_case(evaluator: Evaluator, case: dict[str, Any], want_history: bool = Fa
             responses[k] = fv
         return {"status": "done", "responses": responses, "error": None,
                 "wall_s": time.perf_counter() - t0,
-                "history": None if hist is None else pickle.dumps(hist)}
+                "history": None if hist is None else history_to_bytes(hist)}
     except Exception as exc:  # noqa: BLE001 - a failing case is recorded, the sweep goes on
+        if _interrupted(exc):
+            raise KeyboardInterrupt from exc
         tb = traceback.extract_tb(exc.__traceback__)
         where = f" (at {tb[-1].filename.rsplit('/', 1)[-1]}:{tb[-1].lineno})" if tb else ""
         return {"status": "failed", "responses": None,
@@ -88,7 +125,8 @@ class ProcessRunner:
         todo = list(tasks)[::-1]
         ctx = multiprocessing.get_context("forkserver")
         while todo:
-            pool = ProcessPoolExecutor(max_workers=self.workers, mp_context=ctx)
+            pool = ProcessPoolExecutor(max_workers=self.workers, mp_context=ctx,
+                                       initializer=_worker_init)
             inflight: dict[Any, str] = {}
             broken = False
             try:
@@ -141,6 +179,19 @@ class DaskRunner:
     def describe(self) -> dict[str, Any]:
         return {"runner": self.name, "scheduler": self.address or "local",
                 "workers": None if self.address else self.workers}
+
+    def check(self, timeout_s: float = 10.0) -> None:
+        """A scheduler address must answer within ``timeout_s`` (an InputError otherwise),
+        checked before the study writes anything."""
+        if self.address is None:
+            return
+        from distributed import Client
+
+        try:
+            Client(self.address, timeout=timeout_s).close()
+        except (OSError, TimeoutError) as exc:
+            raise InputError(f"--scheduler: no Dask scheduler answers at {self.address!r} "
+                             f"within {timeout_s:g} s ({type(exc).__name__})") from None
 
     def run(self, tasks: Sequence[Task], on_result: OnResult) -> None:
         from distributed import Client, LocalCluster, as_completed

@@ -1,8 +1,9 @@
 """The case store: one SQLite file per study folder (``DIR/cases.sqlite``).
 
-Each case is keyed by :func:`case_key`, the hash of its full scenario, the evaluator's identity
-and railwear's version (:func:`railwear.provenance.scenario_hash`), so a changed input or a new
-railwear version is a new case, and a finished case is never computed twice. Each result is
+Each case is keyed by :func:`case_key`, the hash of its full scenario, the content (SHA-256) of
+every input file it reads, the evaluator's identity and railwear's version
+(:func:`railwear.provenance.scenario_hash`), so a changed input file, option or railwear version
+is a new case, and a finished case is never computed twice. Each result is
 written in its own transaction as soon as the case finishes (WAL journal): killing the process at
 any moment loses at most the cases still running, never a finished one, and never leaves a
 half-written row. Only the coordinating process writes; workers return their results to it.
@@ -15,16 +16,21 @@ from __future__ import annotations
 
 import json
 import os
+import socket
 import sqlite3
+import sys
 import time
 from collections.abc import Iterable
 from pathlib import Path
 from typing import Any
+from urllib.parse import quote
 
 from railwear import __version__
+from railwear.errors import InputError
 from railwear.provenance import canonical_json, scenario_hash
 
 STORE_NAME = "cases.sqlite"
+LOCK_NAME = ".railwear.lock"
 PLAN_NAME = "plan.json"
 
 _SCHEMA = """
@@ -49,9 +55,16 @@ CREATE TABLE IF NOT EXISTS runs (
 """
 
 
-def case_key(case: dict[str, Any], evaluator_identity: dict[str, Any]) -> str:
-    """Hash of the full scenario + evaluator identity + railwear version (16 hex digits)."""
-    return scenario_hash({"case": case, "evaluator": evaluator_identity}, with_version=True)
+def case_key(case: dict[str, Any], evaluator_identity: dict[str, Any],
+             inputs: dict[str, Any] | None = None) -> str:
+    """Hash of the full scenario + the content hashes of the input files it reads
+    (``inputs``, :meth:`railwear.scenario.Scenario.input_hashes`) + evaluator identity +
+    railwear version (16 hex digits): a changed input file is a new case."""
+    obj: dict[str, Any] = {"case": case, "evaluator": evaluator_identity}
+    if inputs:
+        obj["inputs"] = {k: v["sha256"] if isinstance(v, dict) else v
+                         for k, v in sorted(inputs.items())}
+    return scenario_hash(obj, with_version=True)
 
 
 def utc_now() -> str:
@@ -80,21 +93,111 @@ def atomic_write_bytes(path: str | Path, data: bytes) -> None:
 
 
 class CaseStore:
-    """SQLite store of finished (done or failed) cases of one study folder."""
+    """SQLite store of finished (done or failed) cases of one study folder.
 
-    def __init__(self, folder: str | Path) -> None:
+    ``readonly=True`` (``study status``, ``study report``) opens an existing store without
+    writing anything (not even SQLite's journal files where the folder is read-only).
+    ``lock=True`` (every run) takes an exclusive lock on ``DIR/.railwear.lock``, so a second run
+    on the same folder stops at once, naming the process that holds it, instead of computing
+    everything again. A damaged store, a read-only folder or a file in place of the folder is an
+    :class:`~railwear.errors.InputError` raised before anything in the folder is written.
+    """
+
+    def __init__(self, folder: str | Path, *, readonly: bool = False, lock: bool = False
+                 ) -> None:
         self.folder = Path(folder)
-        self.folder.mkdir(parents=True, exist_ok=True)
         self.path = self.folder / STORE_NAME
-        self.conn = sqlite3.connect(self.path, timeout=30.0, isolation_level=None)
-        self.conn.execute("PRAGMA journal_mode=WAL")
-        # WAL + NORMAL: each commit is atomic and survives a killed process (not a power loss
-        # of the last commit, which then rolls back cleanly).
-        self.conn.execute("PRAGMA synchronous=NORMAL")
-        self.conn.executescript(_SCHEMA)
+        self._lock_fh = None
+        if self.folder.exists() and not self.folder.is_dir():
+            raise InputError(f"{self.folder}: exists and is not a folder")
+        try:
+            if readonly:
+                if not self.path.is_file():
+                    raise InputError(f"study folder {str(self.folder)!r}: no {STORE_NAME}")
+                self.conn = self._connect_readonly()
+            else:
+                try:
+                    self.folder.mkdir(parents=True, exist_ok=True)
+                except OSError as exc:
+                    raise InputError(f"{self.folder}: cannot create the folder "
+                                     f"({exc.strerror or exc})") from None
+                if not os.access(self.folder, os.W_OK):
+                    raise InputError(f"study folder {str(self.folder)!r} is read-only: a run "
+                                     "needs to write its store; 'study status' and 'study "
+                                     "report' only read")
+                if lock:
+                    self._take_lock()
+                self.conn = sqlite3.connect(self.path, timeout=30.0, isolation_level=None)
+                self.conn.execute("PRAGMA journal_mode=WAL")
+                # WAL + NORMAL: each commit is atomic and survives a killed process (not a
+                # power loss of the last commit, which then rolls back cleanly).
+                self.conn.execute("PRAGMA synchronous=NORMAL")
+                self.conn.executescript(_SCHEMA)
+            self._check()
+        except sqlite3.DatabaseError as exc:
+            self._release_lock()
+            raise InputError(f"study folder {str(self.folder)!r}: the case store {STORE_NAME} "
+                             f"is damaged or not a case store ({exc}); move it away to start "
+                             "afresh or restore a copy") from None
+        except BaseException:
+            self._release_lock()
+            raise
+
+    def _connect_readonly(self) -> sqlite3.Connection:
+        uri = f"file:{quote(str(self.path.resolve()))}?mode=ro"
+        try:
+            conn = sqlite3.connect(uri, uri=True, timeout=30.0, isolation_level=None)
+            conn.execute("SELECT count(*) FROM sqlite_master").fetchone()
+            return conn
+        except sqlite3.OperationalError:
+            # a read-only folder: SQLite cannot create the WAL index; read the file as it is
+            # (a store whose last run was killed may then miss its uncheckpointed cases)
+            conn = sqlite3.connect(uri + "&immutable=1", uri=True, isolation_level=None)
+            conn.execute("SELECT count(*) FROM sqlite_master").fetchone()
+            return conn
+
+    def _check(self) -> None:
+        ok = self.conn.execute("PRAGMA quick_check").fetchone()
+        if not ok or ok[0] != "ok":
+            raise sqlite3.DatabaseError(f"integrity check: {ok[0] if ok else 'no answer'}")
+        tables = {r[0] for r in self.conn.execute(
+            "SELECT name FROM sqlite_master WHERE type = 'table'")}
+        if not {"cases", "runs"} <= tables:
+            raise sqlite3.DatabaseError("no 'cases' / 'runs' tables")
+
+    def _take_lock(self) -> None:
+        try:
+            import fcntl
+        except ImportError:  # pragma: no cover - not POSIX: no lock
+            return
+        path = self.folder / LOCK_NAME
+        fh = open(path, "a+")  # noqa: SIM115 - held open for the lifetime of the store
+        try:
+            fcntl.flock(fh.fileno(), fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:
+            fh.seek(0)
+            holder = fh.read().strip() or "another process"
+            fh.close()
+            raise InputError(f"study folder {str(self.folder)!r} is in use by {holder}; wait "
+                             "for that run to finish or stop it (its finished cases are kept)"
+                             ) from None
+        fh.seek(0)
+        fh.truncate()
+        fh.write(f"pid {os.getpid()} on {socket.gethostname()} since {utc_now()} "
+                 f"({' '.join(sys.argv)[:200]})\n")
+        fh.flush()
+        self._lock_fh = fh
+
+    def _release_lock(self) -> None:
+        if self._lock_fh is not None:
+            try:
+                self._lock_fh.close()
+            finally:
+                self._lock_fh = None
 
     def close(self) -> None:
         self.conn.close()
+        self._release_lock()
 
     def __enter__(self) -> CaseStore:
         return self
@@ -179,8 +282,13 @@ def write_plan(folder: str | Path, plan: list[dict[str, Any]]) -> None:
 def read_plan(folder: str | Path) -> list[dict[str, Any]]:
     p = Path(folder) / PLAN_NAME
     if not p.is_file():
-        from railwear.errors import InputError
-
         raise InputError(f"study folder {str(folder)!r}: no {PLAN_NAME} (not a study folder; "
                          "run 'railwear study run STUDY.toml --out DIR' first)")
-    return json.loads(p.read_text())
+    try:
+        plan = json.loads(p.read_text())
+    except (OSError, UnicodeDecodeError, ValueError) as exc:
+        raise InputError(f"study folder {str(folder)!r}: {PLAN_NAME} is unreadable ({exc}); "
+                         "rerun the study to rewrite it") from None
+    if not isinstance(plan, list):
+        raise InputError(f"study folder {str(folder)!r}: {PLAN_NAME} is not a plan")
+    return plan

@@ -185,8 +185,13 @@ def load_study(path: str | Path, *, quick: bool = False) -> StudySpec:
             data = tomllib.load(fh)
     except FileNotFoundError:
         raise InputError(f"study file: {str(p)!r} not found") from None
-    except tomllib.TOMLDecodeError as exc:
+    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
         raise InputError(f"study file {str(p)!r}: not valid TOML ({exc})") from None
+    except IsADirectoryError:
+        raise InputError(f"study file: {str(p)!r} is a folder, not a file") from None
+    except OSError as exc:
+        raise InputError(f"study file {str(p)!r}: cannot be read ({exc.strerror or exc})"
+                         ) from None
     return study_from_dict(data, base_dir=p.resolve().parent, quick=quick)
 
 
