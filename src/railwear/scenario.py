@@ -418,6 +418,13 @@ class Scenario:
         changed input file is a new case (a file that cannot be read is an InputError)."""
         out = {}
         for name, path in self.input_files().items():
+            if not path.exists():
+                known = {"wheel": "S1002", "rail": "UIC60E1 (60E1)"}.get(name)
+                raise InputError(f"{name}: {str(path)!r} is neither "
+                                 + (f"a standard profile ({known}) nor " if known else "")
+                                 + "an existing file")
+            if path.is_dir():
+                raise InputError(f"{name}: {str(path)!r} is a directory, not a file")
             try:
                 out[name] = {"path": str(path), "sha256": _cached_sha256(str(path))}
             except OSError as exc:

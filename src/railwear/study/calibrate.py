@@ -591,11 +591,16 @@ def run_calibration(spec: CalibrationSpec, out_dir: str | Path, *, workers: int 
                                   (sets[2 + 2 * i], vals[2 + 2 * i])]
         notes = []
         if spec.model == "steady":
-            blind = [p.path for p in kept if _friction_parameter(p.path)]
+            blind = [p for p in kept if _friction_parameter(p.path)]
             if blind:
-                notes.append("the steady model releases the friction elements, so it cannot "
-                             f"see {', '.join(blind)}: use model = 'simulation' to calibrate "
-                             "them")
+                # a value the model cannot see would be set by chance: hold it at its base
+                kept = [p for p in kept if p not in blind]
+                evaluated = [(s_, v) for s_, v in evaluated
+                             if all(s_[p.path] == base[p.path] for p in blind)]
+                notes.append("kept by the screen but held at the base value: "
+                             f"{', '.join(p.path for p in blind)} (the steady model releases "
+                             "the friction elements and cannot see it; calibrate it with "
+                             "model = 'simulation')")
         # 2. sample the kept parameters (in their model coordinates: log for a 'log' scale)
         if kept:
             lo = np.array([p.to_model(p.lo) for p in kept])
@@ -692,6 +697,7 @@ def run_calibration(spec: CalibrationSpec, out_dir: str | Path, *, workers: int 
         "parameters": [dataclasses.asdict(p) | {"kept": p in kept,
                                                 "calibrated": best[p.path]}
                        for p in spec.parameters],
+        "screen_kept": [p["parameter"] for p in stages["screen"]["parameters"] if p["kept"]],
         "misfit_fit": {"calibrated": best_mis, "base": misfit(evaluated[0][1], fit),
                        "confirm_calibrated": misfit(conf[0], fit),
                        "confirm_base": misfit(conf[1], fit)},

@@ -145,6 +145,12 @@ class CaseStore:
 
     def _connect_readonly(self) -> sqlite3.Connection:
         uri = f"file:{quote(str(self.path.resolve()))}?mode=ro"
+        wal = self.path.with_name(self.path.name + "-wal")
+        if not wal.exists():
+            # nothing waits in a write-ahead log: read the file as it is, creating nothing
+            conn = sqlite3.connect(uri + "&immutable=1", uri=True, isolation_level=None)
+            conn.execute("SELECT count(*) FROM sqlite_master").fetchone()
+            return conn
         try:
             conn = sqlite3.connect(uri, uri=True, timeout=30.0, isolation_level=None)
             conn.execute("SELECT count(*) FROM sqlite_master").fetchone()

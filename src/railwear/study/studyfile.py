@@ -256,11 +256,19 @@ def study_from_dict(data: dict[str, Any], *, base_dir: str | Path = ".",
     seed = _int("study.seed", st.get("seed", 1), 0, 2**63 - 1)
 
     fields = scenario_fields()
-    scen = _table(data, "scenario")
+    scen = dict(_table(data, "scenario"))
     for k in scen:
         if k not in fields:
             raise InputError(f"scenario.{k}: unknown scenario key; valid keys are "
                              f"{', '.join(fields)}")
+    # a relative file path (profile, vehicle, track, irregularities) is relative to the study
+    # file's folder, as in a scenario file
+    for k in ("wheel", "rail", "vehicle", "track", "irregularities"):
+        v = scen.get(k)
+        if isinstance(v, str) and not Path(v).is_absolute():
+            cand = Path(base_dir) / v
+            if cand.is_file():
+                scen[k] = str(cand.resolve())
 
     vt = data.get("variables")
     if not isinstance(vt, dict) or not vt:
