@@ -453,9 +453,17 @@ def _entries(spec: CalibrationSpec, stage: str, sets: list[dict[str, float]],
                 case = {"parameters": {p: float(v) for p, v in values.items()},
                         "scenario": scen, "model": model, "vehicle_file": spec.vehicle_file,
                         "vehicle_sha256": spec.vehicle_sha256}
-                out.append({"key": case_key(case, ev.identity()), "role": stage,
+                # the other input files by content (profiles, track, irregularities)
+                inputs = {k: v for k, v in _inputs_of(scen).items() if k != "vehicle"}
+                out.append({"key": case_key(case, ev.identity(), inputs), "role": stage,
                             "set": k, "target": t.name, "case": case})
     return out
+
+
+def _inputs_of(scen: dict[str, Any]) -> dict[str, Any]:
+    from railwear.scenario import Scenario
+
+    return Scenario.from_dict(scen).input_hashes()
 
 
 def _response_of(t: Target, rows: list[dict[str, Any]]) -> float:
