@@ -43,3 +43,25 @@ def test_simulate_bad_inputs(capsys, argv, message):
     code = main(["simulate", *argv])
     _out, err = capsys.readouterr()
     assert code == 2 and message in err and "Traceback" not in err
+
+
+def test_simulate_reads_a_two_column_profile_with_its_unit(capsys, tmp_path):
+    """`--profile-unit` reaches simulate (issue 9: it was rejected there); a two-column S1002
+    in mm gives the standard S1002's wear number within 0.1 % (the same points, 0.05 mm
+    apart, written to 1 pm; written to 1 nm the wear moves by 3.4 %: the Hertz curvatures come
+    from the spline's second derivative, which rounding at 0.05 mm spacing changes by up to
+    1.7 1/m, docs/vehicle-track.md 11.9)."""
+    from railwear.profiles.standard import s1002_wheel
+
+    w = s1002_wheel()
+    f = tmp_path / "wheel.txt"
+    f.write_text("\n".join(f"{a * 1e3:.12f} {b * 1e3:.12f}" for a, b in zip(w.s, w.f,
+                                                                          strict=True)))
+    base = ["simulate", "--curve-length-m", "40", "--creep", "fast", "--irregularities",
+            "none", "--json"]
+    assert main(base + ["--wheel", str(f), "--profile-unit", "mm"]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert main(base) == 0
+    ref = json.loads(capsys.readouterr().out)
+    assert doc["wear_number_N"]["total"] == pytest.approx(ref["wear_number_N"]["total"],
+                                                          rel=0.001)
