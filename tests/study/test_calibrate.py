@@ -196,3 +196,22 @@ def test_calibrate_cli_reports_a_bad_file(tmp_path, capsys):
     p = _write(tmp_path, HEAD + TARGET)
     assert main(["calibrate", str(p), "--out", str(tmp_path / "o")]) == 2
     assert "parameter" in capsys.readouterr().err
+
+
+def test_the_shipped_example_has_the_issues_targets():
+    """examples/calibrate_sgnss_y25.toml: fit = Table 3 normal (3 zones + total) and Table 2's
+    four 1:40 layouts; held out = Table 3 optimised, Table 2's four 1:20 layouts and Fig. 13's
+    two optimal superelevations; every parameter has bounds with a source; --quick shortens."""
+    root = Path(__file__).resolve().parents[2]
+    spec = load_calibration(root / "examples" / "calibrate_sgnss_y25.toml")
+    fit = {t.name for t in spec.fit_targets}
+    hold = {t.name for t in spec.holdout_targets}
+    assert len(fit) == 8 and len(hold) == 10 and not fit & hold
+    assert {t.case.get("rail_inclination") for t in spec.fit_targets} == {"1:40"}
+    assert sum(t.case.get("rail_inclination") == "1:20" for t in spec.holdout_targets) == 4
+    assert sorted(t.value for t in spec.holdout_targets if t.kind == "optimum") == [0.068, 0.075]
+    assert all(p.lo < p.hi and p.range_source for p in spec.parameters)
+    assert spec.confirm_scenario == {"creep": "fastsim"} and spec.screen_model == "simulation"
+    quick = load_calibration(root / "examples" / "calibrate_sgnss_y25.toml", quick=True)
+    assert quick.n_samples < spec.n_samples
+    assert quick.scenario["curve_length_m"] == 200.0
