@@ -23,7 +23,7 @@ _FIELDS = (("radius_m", float), ("speed_kmh", float), ("superelevation_m", float
            ("transition_length_m", float), ("lead_in_m", float), ("irregularities", str),
            ("seed", int), ("creep", str), ("wheel", str), ("rail", str), ("vehicle", str),
            ("friction_coefficient", float), ("track", str), ("profile_unit", str),
-           ("profile_outliers", str))
+           ("profile_outliers", str), ("curve_direction", str))
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -95,15 +95,18 @@ def run_curving(args: argparse.Namespace) -> int:
         json.dump(_jsonable(d), sys.stdout, indent=1)
         print()
         return 0
-    print(f"steady curving (residual {d['residual_N']:.2g} N): wheelset, lateral [mm], outward "
-          "attack [mrad], outer Y/Q [kN], inner Y/Q [kN]")
+    print(f"steady curving (largest residual {d['residual_N']:.2g} N); per wheelset: lateral "
+          "[mm], outward attack [mrad], outer wheel Y, Q [kN], inner wheel Y, Q [kN]")
     for w in d["wheelsets"]:
         o, i = w["wheels"]
         print(f"  {w['index']}  {w['lateral_mm']:8.2f}  {w['attack_outward_mrad']:7.2f}  "
-              f"{o['Y_N'] / 1e3:6.1f}/{o['Q_N'] / 1e3:6.1f}  {i['Y_N'] / 1e3:6.1f}/"
+              f"{o['Y_N'] / 1e3:6.1f}, {o['Q_N'] / 1e3:6.1f}  {i['Y_N'] / 1e3:6.1f}, "
               f"{i['Q_N'] / 1e3:6.1f}")
-    print("sliding at the limit: " + (", ".join(d["friction_state"]["sliding_at_limit"])
-                                       or "none"))
+    w = d["wear_number_N"]
+    print(f"leading wheelset wear number [N]: inner tread {w['inner_tread']:.1f}, outer tread "
+          f"{w['outer_tread']:.1f}, outer flange {w['outer_flange']:.1f}, total {w['total']:.1f}")
+    print("friction elements sliding at their limit: "
+          + (", ".join(d["friction_state"]["sliding_at_limit"]) or "none"))
     return 0
 
 
