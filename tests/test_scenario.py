@@ -72,7 +72,7 @@ def test_rail_inclination_parsing():
         ("gauge_m", 0.9, r"gauge_m: 0.9 m is outside the allowed range \[1, 1.7\] m"),
         ("speed_kmh", 0.0, r"speed_kmh: 0 km/h is outside the allowed range \(0, 200\] km/h"),
         ("friction_coefficient", 0.0, r"friction_coefficient: 0 is outside"),
-        ("creep", "kalker", r"creep: 'kalker' is not one of 'fastsim', 'fast'"),
+        ("creep", "kalker", r"creep: 'kalker' is not one of fastsim, fastrip, polach, linear"),
         ("irregularities", "erri-medium", r"irregularities: 'erri-medium' is neither one of"),
         ("vehicle", "y32", r"vehicle: 'y32' is neither a bundled parameter set"),
         ("track", "slab", r"track: 'slab' is neither a bundled track set \('track_flexible', "
@@ -152,3 +152,20 @@ def test_lengths_and_time():
     s = Scenario()
     assert s.total_length_m == pytest.approx(50 + 60 + 1000)
     assert s.simulated_time_s == pytest.approx(1110 / (51 / 3.6))
+
+
+def test_creep_vocabulary_and_shared_constants():
+    """One creep vocabulary (fast = polach), one g in the equations of motion and the
+    preloads, one rail-inclination parser (issue 10 item 5)."""
+    from railwear import conventions
+    from railwear.contact import geometry
+    from railwear.dynamics import model
+    from railwear.scenario import Scenario, parse_rail_inclination
+
+    assert Scenario(creep="fast").creep == "polach"
+    assert Scenario(creep="FastRip").creep == "fastrip"
+    assert model.G_ACCEL == conventions.G_ACCEL == 9.80665
+    assert parse_rail_inclination is conventions.parse_rail_inclination
+    assert geometry.parse_rail_inclination is conventions.parse_rail_inclination
+    assert Scenario(rail_inclination="0").rail_inclination == "0"
+    assert conventions.STEEL_SHEAR_MODULUS_PA == pytest.approx(2.1e11 / 2.56)

@@ -33,19 +33,22 @@ from __future__ import annotations
 import dataclasses
 import math
 import os
-import re
 import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from railwear.conventions import (  # noqa: F401 (G_ACCEL, parse_rail_inclination re-exported)
+    G_ACCEL,
+    canonical_creep_model,
+    parse_rail_inclination,
+)
 from railwear.errors import InputError, require_choice, require_range
 
 #: Nominal distance between the rail centres (contact-point base) s0 [m] used to turn a cant
 #: height into a cant angle, phi_t = asin(S / s0) (docs/nomenclature.md; vehicle-facts.md §5.1).
 CANT_BASE_M = 1.500
 #: Standard gravity g [m/s^2].
-G_ACCEL = 9.80665
 #: Maximum cant gradient dS/dx [-] (2.5 mm/m = 1:400) [L] EN 13803 limiting value, see module doc.
 MAX_CANT_GRADIENT = 2.5e-3
 #: Maximum rate of change of cant dS/dt [m/s] (70 mm/s) [L] EN 13803 limiting value.
@@ -59,7 +62,7 @@ MAX_GAUGE_WIDENING_M = 0.035
 EQUILIBRIUM_CANT_CONSTANT = 11.8
 
 IRREGULARITY_KEYWORDS = ("erri-low", "erri-high", "none")
-CREEP_MODES = ("fastsim", "fast")
+CREEP_MODES = ("fastsim", "fastrip", "polach", "linear", "fast")
 CURVE_DIRECTIONS = ("left", "right")
 MEASURED_ZONES = ("curve", "all")
 BUNDLED_VEHICLES = ("sgnss_y25",)
@@ -68,29 +71,6 @@ BUNDLED_VEHICLES = ("sgnss_y25",)
 MIN_CURVE_LENGTH_M = 10.0
 BUNDLED_TRACKS = ("track_flexible", "rigid")
 
-_INCLINATION_RE = re.compile(r"^\s*1\s*:\s*(\d+(?:\.\d+)?)\s*$")
-
-
-def parse_rail_inclination(text: str) -> float:
-    """Rail inclination angle [rad] from ``"1:N"`` (atan(1/N)) or ``"vertical"`` (0).
-
-    N must lie in [5, 200]: 1:20 and 1:40 are the usual values (study, "Design variables");
-    steeper than 1:5 or flatter than 1:200 is almost certainly a typing mistake.
-    """
-    if not isinstance(text, str):
-        raise InputError(
-            f"rail_inclination: expected a string like '1:40' or 'vertical', got {text!r}"
-        )
-    if text.strip().lower() == "vertical":
-        return 0.0
-    m = _INCLINATION_RE.match(text)
-    if m is None:
-        raise InputError(
-            f"rail_inclination: {text!r} is not of the form '1:N' (for example '1:40') "
-            "or 'vertical'"
-        )
-    n = require_range("rail_inclination N (of 1:N)", float(m.group(1)), 5.0, 200.0)
-    return math.atan(1.0 / n)
 
 
 def equilibrium_superelevation_m(speed_kmh: float, radius_m: float) -> float:
@@ -143,7 +123,9 @@ class Scenario:
     - ``irregularities`` ``"erri-low"``, ``"erri-high"``, ``"none"`` or a path to a measured file.
     - ``irregularity_min_wavelength_m``, ``irregularity_max_wavelength_m`` band of the synthesis.
     - ``seed`` of the irregularity synthesis (same seed, same track).
-    - ``creep`` ``"fastsim"`` (reference) or ``"fast"`` (sweeps).
+    - ``creep`` the creep model: ``"fastsim"`` (reference, the study's), ``"fastrip"``,
+      ``"polach"`` (fast, for sweeps; ``"fast"`` is its older name) or ``"linear"`` (Kalker's
+      linear theory, small creepages only); stored by its canonical name.
     - ``wheel``, ``rail`` profile names or paths; ``vehicle`` parameter-set name or TOML path.
     - ``profile_unit`` the unit of two-column profile files, "mm" or "m" ("" for standard
       profiles and SIMPACK files, which carry their unit); ``profile_outliers`` what to do with
@@ -237,7 +219,7 @@ class Scenario:
                 raise InputError(f"seed: expected a non-negative integer, got {self.seed!r}")
         if self.seed < 0 or self.seed >= 2**63:
             raise InputError(f"seed: {self.seed} is outside the allowed range [0, 2^63)")
-        require_choice("creep", self.creep, CREEP_MODES)
+        put("creep", canonical_creep_model(self.creep))
         require_choice("profile_unit", self.profile_unit, ("", "mm", "m"))
         require_choice("profile_outliers", self.profile_outliers, ("refuse", "smooth", "accept"))
         require_choice("curve_direction", self.curve_direction, CURVE_DIRECTIONS)

@@ -19,6 +19,7 @@ import numpy as np
 
 from railwear.contact.kalker import check_patch, kalker_coefficients
 from railwear.contact.wear import METHODS, creep_forces, creep_forces_many, tgamma
+from railwear.conventions import STEEL_POISSON_RATIO, STEEL_SHEAR_MODULUS_PA
 from railwear.errors import InputError, require_range
 from railwear.provenance import provenance
 
@@ -34,8 +35,10 @@ def register(subparsers) -> None:
                    help="semi-axis in the rolling direction [mm]")
     p.add_argument("--b-mm", type=float, required=True, help="lateral semi-axis [mm]")
     p.add_argument("--fn-n", type=float, required=True, help="normal force [N]")
-    p.add_argument("--g-pa", type=float, default=8.0e10, help="shear modulus [Pa] (8e10)")
-    p.add_argument("--nu", type=float, default=0.28, help="Poisson's ratio (0.28)")
+    p.add_argument("--g-pa", type=float, default=STEEL_SHEAR_MODULUS_PA,
+                   help=f"shear modulus [Pa] (steel: {STEEL_SHEAR_MODULUS_PA:.4g})")
+    p.add_argument("--nu", type=float, default=STEEL_POISSON_RATIO,
+                   help=f"Poisson's ratio ({STEEL_POISSON_RATIO})")
     p.add_argument("--mu", type=float, default=0.3, help="coefficient of friction (0.3)")
     p.add_argument("--xi", type=float, default=0.0, help="longitudinal creepage [-]")
     p.add_argument("--eta", type=float, default=0.0, help="lateral creepage [-]")

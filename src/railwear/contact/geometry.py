@@ -40,12 +40,12 @@ parallel surfaces), which :mod:`railwear.contact.tables` uses for the elastic pe
 from __future__ import annotations
 
 import math
-import re
 from dataclasses import dataclass, field
 
 import numpy as np
 from numba import njit
 
+from railwear.conventions import parse_rail_inclination  # noqa: F401 (re-exported)
 from railwear.errors import InputError, require_range
 from railwear.profiles.base import RailProfile, WheelProfile
 
@@ -67,34 +67,6 @@ N_FIELDS = 10
 FIELD_NAMES = ("gap_m", "wheel_s_m", "y_m", "z_m", "x_m", "angle_rad", "radius_m",
                "k_wheel_x_per_m", "k_wheel_y_per_m", "k_rail_y_per_m")
 
-_INCL_RE = re.compile(r"^\s*1\s*:\s*([0-9]+(?:\.[0-9]*)?)\s*$")
-
-
-def parse_rail_inclination(value: str | float) -> float:
-    """Rail inclination (rail cant) as an angle [rad] from ``"1:N"``, ``"vertical"`` or a float.
-
-    ``"1:40"`` -> atan(1/40) = 0.024995 rad. N must lie in [5, 1000] (1:5 is steeper than any
-    track uses; 1:1000 is practically vertical); ``"vertical"``, ``"1:inf"`` or 0 give 0. A bare
-    number is read as N (``40`` means 1:40), since an angle would be ambiguous in unit.
-    """
-    if isinstance(value, str):
-        text = value.strip().lower()
-        if text in ("vertical", "none", "0", "1:inf", "inf"):
-            return 0.0
-        m = _INCL_RE.match(text)
-        if not m:
-            raise InputError(
-                f"rail_inclination: {value!r} is not of the form '1:N' (e.g. '1:40', '1:20') "
-                "or 'vertical'"
-            )
-        n = float(m.group(1))
-    else:
-        n = float(value)
-        if n == 0.0 or math.isinf(n):
-            return 0.0
-    require_range("rail_inclination N (of 1:N)", n, 5.0, 1000.0,
-                  hint="rail inclinations in use lie between 1:10 and 1:40; 'vertical' for none")
-    return math.atan(1.0 / n)
 
 
 # ----------------------------------------------------------------------------------------------

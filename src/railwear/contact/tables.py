@@ -56,6 +56,7 @@ from railwear.contact.geometry import (
 )
 from railwear.contact.hertz import hertz_kernel_approach
 from railwear.contact.kalker import kalker_coefficients
+from railwear.conventions import STEEL_POISSON_RATIO, STEEL_YOUNGS_MODULUS_PA
 from railwear.errors import require_range
 
 # Hertz constants tabulated with each candidate (columns after the geometry fields F_*):
@@ -335,8 +336,9 @@ def build_contact_table(geometry: WheelsetOnTrack, side: int, *,
                         dy_m: float = 5e-5,
                         roll_max_rad: float = 0.010, droll_rad: float = 0.001,
                         n_candidates: int = 4, window_m: float = 1e-3,
-                        prominence_m: float = 5e-6, youngs_modulus_pa: float = 2.1e11,
-                        poisson_ratio: float = 0.28) -> ContactTable:
+                        prominence_m: float = 5e-6,
+                        youngs_modulus_pa: float = STEEL_YOUNGS_MODULUS_PA,
+                        poisson_ratio: float = STEEL_POISSON_RATIO) -> ContactTable:
     """Tabulate the contact candidates of wheel ``side`` (0 left, 1 right) of ``geometry``.
 
     The lateral range of the taping point is [``y_min_m``, ``y_max_m``], step ``dy_m``; by

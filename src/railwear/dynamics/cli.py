@@ -3,9 +3,9 @@ steady curving state on the ideal curve (issue interface).
 
 ``railwear simulate [SCENARIO.toml] [--radius-m 375] [--speed-kmh 51] [--superelevation-m 0.080]
 [--gauge-m 1.440] [--rail-inclination 1:40] [--curve-length-m 1000] [--irregularities
-erri-low|none] [--seed N] [--creep fastsim|fast] [--wheel FILE --rail FILE [--profile-unit
-mm|m]] [--plot DIR] [--json]``; the defaults are the
-study's normal track; a straight track is ``--radius-m inf``.
+erri-low|none] [--seed N] [--creep fastsim|fastrip|polach|linear] [--wheel FILE --rail FILE
+[--profile-unit mm|m]] [--plot DIR] [--json]``; the defaults are the study's normal track; a
+straight track is ``--radius-m inf``.
 """
 
 from __future__ import annotations

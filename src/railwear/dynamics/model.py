@@ -60,8 +60,10 @@ import math
 import numpy as np
 from numba import njit
 
+from railwear.contact.fastrip import fastrip_forces
 from railwear.contact.fastsim import fastsim_forces
 from railwear.contact.geometry import F_ANGLE, F_GAP, F_RADIUS, F_S, F_X
+from railwear.contact.kalker import linear_forces
 from railwear.contact.polach import polach_forces_kalker
 from railwear.contact.tables import (
     T_A1,
@@ -74,6 +76,7 @@ from railwear.contact.tables import (
     table_lookup_fields,
     taping_point,
 )
+from railwear.conventions import G_ACCEL
 from railwear.track.flexible import comoving_track_forces
 from railwear.track.irregularities import rail_lookup
 from railwear.track.layout import track_lookup
@@ -86,8 +89,6 @@ from railwear.vehicle.force_elements import (
     nested_springs,
     side_bearer_vertical,
 )
-
-G_ACCEL = 9.81
 
 # ---------------------------------------------------------------- state layout
 CB = 0  # carbody y, z, phi, theta, psi
@@ -546,14 +547,21 @@ def rhs(t, x, dxdt, P, mass, lay_x, lay_k, lay_s, lay_g, cant_sign, irr_x0, irr_
                 eta = (rvy * tyy + rvz * tyz) / V
                 spin = (wx * nx_ + wy * ny_ + wz * nz_) / V
                 if fn > 0.0:
+                    # creep model (P_CREEP): 0 Polach, 1 FASTSIM, 2 FaStrip, 3 Kalker linear
                     if P[P_CREEP] < 0.5:
                         fx, fy, mz = polach_forces_kalker(
                             a_, b_, fn, P[P_GMOD], P[P_MU], xi, eta, spin, 1.0, 1.0,
                             cand[k, T_C11], cand[k, T_C22], cand[k, T_C23])
-                    else:
+                    elif P[P_CREEP] < 1.5:
                         fx, fy, mz = fastsim_forces(a_, b_, fn, P[P_GMOD], P[P_NU], P[P_MU],
                                                     xi, eta, spin, int(P[P_FNX]),
                                                     int(P[P_FNY]), False)
+                    elif P[P_CREEP] < 2.5:
+                        fx, fy, mz = fastrip_forces(a_, b_, fn, P[P_GMOD], P[P_NU], P[P_MU],
+                                                    xi, eta, spin, int(P[P_FNX]),
+                                                    int(P[P_FNY]))
+                    else:
+                        fx, fy, mz = linear_forces(a_, b_, P[P_GMOD], P[P_NU], xi, eta, spin)
                 else:
                     fx = 0.0
                     fy = 0.0

@@ -19,6 +19,7 @@ from scipy.optimize import brentq
 
 from railwear.contact.geometry import F_ANGLE, F_GAP, WheelsetOnTrack, parse_rail_inclination
 from railwear.contact.tables import T_KH, build_wheelset_tables
+from railwear.conventions import shear_modulus_pa
 from railwear.dynamics import model as m
 from railwear.dynamics.evaluation import (
     GUIDE_SIGN,
@@ -206,8 +207,15 @@ class SimulationResult:
 
 def creep_model_name(s: Scenario) -> str:
     """The creep model a scenario's simulation uses, as recorded in the provenance."""
-    return ("polach" if s.creep == "fast" else
-            f"fastsim {FASTSIM_GRID[0]}x{FASTSIM_GRID[1]} (parabolic bound)")
+    grid = f"{FASTSIM_GRID[0]}x{FASTSIM_GRID[1]}"
+    return {"polach": "polach (Kalker coefficients of the patch, kA = kS = 1)",
+            "fastsim": f"fastsim {grid} (parabolic bound)",
+            "fastrip": f"fastrip {grid}",
+            "linear": "linear (Kalker's linear theory, no saturation)"}[s.creep]
+
+
+#: Code of each creep model in the parameter vector (``model.P_CREEP``).
+CREEP_CODE = {"polach": 0.0, "fastsim": 1.0, "fastrip": 2.0, "linear": 3.0}
 
 
 @lru_cache(maxsize=16)
@@ -334,9 +342,9 @@ def build(scenario: Scenario, dt_s: float | None = None):
     P[m.P_MU] = s.friction_coefficient
     P[m.P_CC] = v.contact_damping_Ns_per_m
     nu = v.contact_poisson_ratio
-    P[m.P_GMOD] = 2.1e11 / (2.0 * (1.0 + nu))
+    P[m.P_GMOD] = shear_modulus_pa(nu)
     P[m.P_NU] = nu
-    P[m.P_CREEP] = 0.0 if s.creep == "fast" else 1.0
+    P[m.P_CREEP] = CREEP_CODE[s.creep]
     P[m.P_FNX], P[m.P_FNY] = FASTSIM_GRID
     P[m.P_GTAB] = s.gauge_m
     P[m.P_YTAPE] = geo.y_tape_m

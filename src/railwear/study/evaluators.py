@@ -28,6 +28,7 @@ import time
 from pathlib import Path
 from typing import Any
 
+from railwear.conventions import STEEL_SHEAR_MODULUS_PA as _STEEL_G
 from railwear.errors import InputError, require_range
 
 #: Response names of the vehicle simulation (flattened ``SimulationResult.summary()``).
@@ -293,10 +294,10 @@ class SimulationEvaluator(Evaluator):
         return out
 
 
-#: Shear modulus of wheel and rail steel [Pa] used for the wear distribution when the result
-#: does not carry one (8.0e10 Pa, the value railwear's creep CLI defaults to; an assumption).
-STEEL_SHEAR_MODULUS_PA = 8.0e10
-
+#: Shear modulus of wheel and rail steel [Pa] for the wear distribution when the vehicle's
+#: Poisson ratio is unknown: railwear.conventions' G = E / (2 (1 + nu)), the simulation's own
+#: value (railwear 0.1 used 8.0e10 here while the simulation used 8.2e10).
+STEEL_SHEAR_MODULUS_PA = _STEEL_G
 
 def patch_history(result: Any, scenario: Any) -> dict[str, Any] | None:
     """The leading wheelset's contact-patch history of a ``SimulationResult`` as plain data.
@@ -322,13 +323,16 @@ def patch_history(result: Any, scenario: Any) -> dict[str, Any] | None:
         "measured_m": (float(lo), float(hi)),
         "outer_side": getattr(result, "outer_side", ""),
         "friction_coefficient": float(scenario.friction_coefficient),
-        "g_pa": STEEL_SHEAR_MODULUS_PA,
+        "g_pa": STEEL_SHEAR_MODULUS_PA,  # replaced below by the vehicle's nu
     }
     try:
         from railwear.vehicle.parameters import load_vehicle
 
         veh = load_vehicle(scenario.vehicle)
         hist["nu"] = float(veh.contact_poisson_ratio)
+        from railwear.conventions import shear_modulus_pa
+
+        hist["g_pa"] = shear_modulus_pa(hist["nu"])
         hist["wheel_radius_m"] = float(veh.wheel_radius_m)
     except Exception:  # noqa: BLE001 - the report then says which constants are missing
         pass
