@@ -1,0 +1,23 @@
+"""The benchmark scripts run and end with their JSON line (their figures are measured, not
+asserted: speed targets live in benchmarks/, not in timed tests)."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def test_rhs_profile_benchmark_runs():
+    out = subprocess.run([sys.executable, str(ROOT / "benchmarks" / "bench_rhs_profile.py"),
+                          "--quick"], capture_output=True, text=True, timeout=600, check=True)
+    res = json.loads(out.stdout.strip().splitlines()[-1])
+    for name in ("polach", "fastsim", "fastrip"):
+        parts = (res["lookups_per_rhs_us"], res[f"creep_{name}_per_rhs_us"],
+                 res[f"rest_{name}_us"])
+        assert all(p > 0 for p in parts[:2]), res
+        assert res[f"rhs_{name}_us"] > 0 and res[f"rk4_step_{name}_us"] > 0
+    assert res["stiffest_modes"] and res["rk4_stable_dt_s"] > 0
