@@ -558,17 +558,25 @@ def run_calibration(spec: CalibrationSpec, out_dir: str | Path, *, workers: int 
     stages: dict[str, Any] = {}
     with CaseStore(out, lock=True) as store:
         run_id = store.start_run(command)
+
+        def run_stage(stage: str, sets: list[dict[str, float]], targets: list[Target],
+                      model: str, extra: dict[str, Any] | None = None
+                      ) -> dict[int, dict[str, float]]:
+            """Plan the cases of ``sets`` x ``targets``, compute the missing ones, and return
+            every set's target values."""
+            ent = _entries(spec, stage, sets, targets, model, extra)
+            plan.extend(ent)
+            write_plan(out, plan)
+            _sweep(store, ent, workers, run_id, out, progress, stage)
+            return _values_by_set(spec, store, ent, targets)
+
         # 1. screen: the base set and each parameter alone at its bounds
         sets = [dict(base)]
         for p in spec.parameters:
             for v in (p.lo, p.hi):
                 sets.append({**base, p.path: v})
-        ent = _entries(spec, "screen", sets, fit, spec.screen_model)
-        plan += ent
-        write_plan(out, plan)
         t0 = time.perf_counter()
-        _sweep(store, ent, workers, run_id, out, progress, "screen")
-        vals = _values_by_set(spec, store, ent, fit)
+        vals = run_stage("screen", sets, fit, spec.screen_model)
         screen = []
         kept = []
         for i, p in enumerate(spec.parameters):
@@ -585,11 +593,7 @@ def run_calibration(spec: CalibrationSpec, out_dir: str | Path, *, workers: int 
                             "base_values": vals[0], "wall_s": time.perf_counter() - t0}
         if spec.screen_model != spec.model:
             # the base set with the exploration model (the screen's values are of another)
-            ent = _entries(spec, "base", [dict(base)], fit, spec.model)
-            plan += ent
-            write_plan(out, plan)
-            _sweep(store, ent, workers, run_id, out, progress, "base set")
-            vals = {**vals, 0: _values_by_set(spec, store, ent, fit)[0]}
+            vals = {**vals, 0: run_stage("base set", [dict(base)], fit, spec.model)[0]}
             evaluated: list[tuple[dict[str, float], dict[str, float]]] = [(sets[0], vals[0])]
         else:
             evaluated = [(sets[0], vals[0])]
@@ -620,12 +624,8 @@ def run_calibration(spec: CalibrationSpec, out_dir: str | Path, *, workers: int 
                                    for p, v in zip(kept, row, strict=True)}}
 
             sets = [physical(row) for row in u]
-            ent = _entries(spec, "sample", sets, fit, spec.model)
-            plan += ent
-            write_plan(out, plan)
             t0 = time.perf_counter()
-            _sweep(store, ent, workers, run_id, out, progress, "sample")
-            sv = _values_by_set(spec, store, ent, fit)
+            sv = run_stage("sample", sets, fit, spec.model)
             evaluated += [(sets[k], sv[k]) for k in range(len(sets))]
             stages["sample"] = {"n": len(sets), "wall_s": time.perf_counter() - t0}
             # 3. surrogate + PSO + infill
@@ -645,11 +645,7 @@ def run_calibration(spec: CalibrationSpec, out_dir: str | Path, *, workers: int 
                 r = opt.optimum(problem, pop_size=spec.pop_size, n_gen=spec.n_gen,
                                 seed=spec.seed + it, swarms=2, bruteforce_points=bf)
                 cand = physical(np.asarray(r["x"], float))
-                ent = _entries(spec, f"infill{it}", [cand], fit, spec.model)
-                plan += ent
-                write_plan(out, plan)
-                _sweep(store, ent, workers, run_id, out, progress, f"infill {it + 1}")
-                cv = _values_by_set(spec, store, ent, fit)[0]
+                cv = run_stage(f"infill {it + 1}", [cand], fit, spec.model)[0]
                 evaluated.append((cand, cv))
                 infill_log.append({"parameters": cand, "predicted_misfit": float(r["f"]),
                                    "misfit": misfit(cv, fit),
@@ -664,15 +660,10 @@ def run_calibration(spec: CalibrationSpec, out_dir: str | Path, *, workers: int 
         best_mis, best, best_vals = min(scored, key=lambda z: z[0])
         # 4. confirm: fit and held-out targets with the confirm model
         t0 = time.perf_counter()
-        ent_c = _entries(spec, "confirm", [best, dict(base)], spec.targets, spec.confirm_model,
+        conf = run_stage("confirm", [best, dict(base)], spec.targets, spec.confirm_model,
                          spec.confirm_scenario)
-        ent_h = _entries(spec, "holdout", [best, dict(base)], spec.holdout_targets, spec.model)
-        plan += ent_c + ent_h
-        write_plan(out, plan)
-        _sweep(store, ent_c + ent_h, workers, run_id, out, progress, "confirm and hold-out")
-        conf = _values_by_set(spec, store, ent_c, spec.targets)
-        hold = _values_by_set(spec, store, ent_h, spec.holdout_targets) if ent_h else {0: {},
-                                                                                    1: {}}
+        hold = (run_stage("hold-out", [best, dict(base)], spec.holdout_targets, spec.model)
+                if spec.holdout_targets else {0: {}, 1: {}})
         stages["confirm"] = {"wall_s": time.perf_counter() - t0}
         runs = store.status_of(e["key"] for e in plan)
         rows = store.rows(e["key"] for e in plan)
