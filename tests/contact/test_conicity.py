@@ -1,6 +1,6 @@
 """EN 15302 equivalent conicity: Annex E reference cases, exact limits, invariants, bad input.
 
-Reference data: shared/reference/en15302 (README.md there): the standard's nine Annex E
+Reference data: tests/data/en15302 (README.md there): the standard's nine Annex E
 rolling-radius-difference functions dr_ce_E*.dat and the reference tan(gamma_e) with the
 Annex F tolerance +-min(0.05, 0.5 tan(gamma_e)) in ben_E*.dat.
 """
@@ -17,7 +17,7 @@ from scipy.integrate import quad
 from railwear.contact.conicity import equivalent_conicity, kinematic_wavelength
 from railwear.errors import InputError
 
-# lateral grids of the dr_ce files (mm, step 0.1), from shared/reference/en15302/README.md
+# lateral grids of the dr_ce files (mm, step 0.1), from tests/data/en15302/README.md
 GRIDS_MM = {
     "E1": (-6.8, 6.8), "E2": (-6.8, 6.8), "E3": (-6.8, 6.8), "E4": (-7.1, 7.1),
     "E5": (-6.8, 6.8), "E6": (-6.9, 6.8), "E7": (-6.8, 6.7), "E8": (-7.1, 7.0),

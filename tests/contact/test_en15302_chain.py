@@ -1,6 +1,6 @@
 """EN 15302 whole chain: the Annex D reference profiles -> railwear's rigid contact geometry ->
 Delta r(y) -> equivalent conicity, against the nine Annex E cases and the Annex F tolerance
-(../shared/reference/en15302/README.md).
+(tests/data/en15302/README.md).
 
 Set-up of the cases (README): track gauge 1435.16 mm, wheels A, B, H, I and rail A; E1-E4
 symmetric (920/920 mm), E5-E8 the same wheel pairs with 920/918 mm, E9 wheels A and B. Rail A

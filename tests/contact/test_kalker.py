@@ -29,7 +29,7 @@ NU_NODES = (0.0, 0.25, 0.5)
 
 def _facts_table(reference_dir):
     """Rows (a/b, [C11 x3, C22 x3, C23 x3]) of the Kalker table in contact-facts.md 3.2."""
-    text = (reference_dir / "contact-facts.md").read_text(encoding="utf-8")
+    text = (reference_dir / "published" / "kalker_table_E3.md").read_text(encoding="utf-8")
     start = text.index("Kalker Table E.3")
     rows = []
     side = "ab"

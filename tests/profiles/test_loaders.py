@@ -1,7 +1,7 @@
 """Profile loaders: SIMPACK .prw/.prr, two-column files, names; orientation and every error.
 
-Reference files: shared/reference/profiles (Manchester benchmark MBench_S1002_v3.prw and
-MBench_UIC60_v3.prr, from CONTACT) and shared/reference/en15302 (EN 15302 Annex D profiles).
+Reference files: tests/data/profiles (Manchester benchmark MBench_S1002_v3.prw and
+MBench_UIC60_v3.prr, from CONTACT) and tests/data/en15302 (EN 15302 Annex D profiles).
 Published values: contact-facts.md 1.1 (S1002 spot values), 1.2 (60E1 at 1:40), 1.3 (format).
 """
 

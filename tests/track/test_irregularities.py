@@ -31,7 +31,7 @@ FACTS = {
 
 
 def test_facts_table_matches_file(reference_dir):
-    text = (reference_dir / "vehicle-facts.md").read_text()
+    text = (reference_dir / "published" / "erri_b176_band_rms.md").read_text(encoding="utf-8")
     rows = re.findall(r"^\| (\d+)–(\d+) m[^|]*\| (low|high) \| ([\d.]+) \| ([\d.]+) \| "
                       r"([\d.]+) \| ([\d.]+) \|", text, flags=re.M)
     got = {((int(a), int(b)), lev): tuple(map(float, v)) for a, b, lev, *v in rows}

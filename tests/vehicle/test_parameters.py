@@ -19,10 +19,7 @@ from railwear.vehicle.parameters import (
 
 def test_study_table1_values_are_carried(reference_dir):
     # Cross-check a sample of Table 1 values against the study text itself (exact numbers).
-    seed = (reference_dir.parent / "seed" / "000_94bfe05992f0bce3.txt")
-    if not seed.is_file():
-        pytest.skip(f"study text {seed} absent")
-    text = seed.read_text()
+    text = (reference_dir / "published" / "study_table1.md").read_text(encoding="utf-8")
     v = load_vehicle()
     for label, value in [("Bogie frame mass", v.bogie_frame_mass_kg),
                          ("Axlebox mass", v.axlebox_mass_kg),
