@@ -149,8 +149,19 @@ def test_curving_cli_json(capsys):
     assert set(w0["wheels"][0]) >= {"side", "Y_N", "Q_N", "creepages", "tgamma_N"}
     assert set(w0["wheels"][0]["creepages"]) == {"xi", "eta", "spin_per_m"}
     assert "released" in doc["provenance"]["method"]
+    # the wheel loads (normal to the track plane) carry the wagon's weight and centrifugal
+    # force resolved on that normal: M (g cos(phi) + V^2/R sin(phi)), phi = asin(S / 1.5 m);
+    # within 0.5 % (Q is the vertical contact force in the track frame, which the flange
+    # contact angles and the rails' tilt under load shift by a few per mille)
+    from railwear.conventions import G_ACCEL
+    from railwear.vehicle.parameters import load_vehicle
+
+    phi = math.asin(0.02 / 1.5)
+    v = 51 / 3.6
+    expect = load_vehicle().total_mass_kg * (G_ACCEL * math.cos(phi)
+                                             + v * v / 1500 * math.sin(phi))
     q = sum(wh["Q_N"] for w in doc["wheelsets"] for wh in w["wheels"])
-    assert q > 7.0e5  # the wheel loads carry the wagon (79.5 t, 780 kN with the cant)
+    assert q == pytest.approx(expect, rel=5e-3)
 
 
 def test_curving_cli_reports_bad_options(capsys):

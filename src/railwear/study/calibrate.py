@@ -482,14 +482,18 @@ def _response_of(t: Target, rows: list[dict[str, Any]]) -> float:
     return float(xs[i])
 
 
-def misfit(values: dict[str, float], targets: list[Target]) -> float:
-    """Weighted RMS relative error of ``targets`` (module docstring); NaN if one is missing."""
-    num = den = 0.0
+def misfit(values: dict[str, Any], targets: list[Target]) -> Any:
+    """Weighted RMS relative error of ``targets`` (module docstring):
+    J = sqrt(sum w_i ((m_i - t_i) / t_i)^2 / sum w_i), for model values given as numbers or as
+    arrays of equal shape (the surrogate's predictions); NaN where one is missing."""
+    num = 0.0
+    den = 0.0
     for t in targets:
         m = values.get(t.name, math.nan)
-        num += t.weight * ((m - t.value) / t.value) ** 2
+        num = num + t.weight * ((np.asarray(m, float) - t.value) / t.value) ** 2
         den += t.weight
-    return math.sqrt(num / den)
+    out = np.sqrt(num / den)
+    return float(out) if np.ndim(out) == 0 else out
 
 
 def _friction_parameter(path: str) -> bool:
@@ -530,13 +534,8 @@ class _Misfit:
 
     def predict(self, x: np.ndarray) -> np.ndarray:
         x = np.atleast_2d(x)
-        num = np.zeros(len(x))
-        den = 0.0
-        for t in self.targets:
-            m = self.models[t.name].predict(x)
-            num += t.weight * ((m - t.value) / t.value) ** 2
-            den += t.weight
-        return np.sqrt(num / den)
+        return misfit({t.name: self.models[t.name].predict(x) for t in self.targets},
+                      self.targets)
 
 
 def run_calibration(spec: CalibrationSpec, out_dir: str | Path, *, workers: int | None = None,
