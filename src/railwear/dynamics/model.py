@@ -1,34 +1,23 @@
-"""The Sgnss/Y25 vehicle on flexible track: state layout, parameters, compiled equations of motion.
+"""Equations of motion of a bogie vehicle on flexible track: the generic compiled right-hand side.
 
-Frame (docs/nomenclature.md): every body is described in the **track-following frame at its own
-position along the track**, x forward, y left, z up (normal to the canted track plane), with
-small rotations roll phi, pitch theta, yaw psi relative to that frame. The vehicle runs at
-constant speed V; the frame of a body at distance s has curvature k(s), cant angle phi_t(s)
-(signed track roll, ``railwear.track.layout``).
+The vehicle is data (``railwear.vehicle.assembly``): bodies with their DOFs and tables of force
+elements by type; this module knows no vehicle. Frame (docs/nomenclature.md): every body is
+described in the **track-following frame at its own position along the track**, x forward, y
+left, z up (normal to the canted track plane), with small rotations roll phi, pitch theta, yaw
+psi relative to that frame. The vehicle runs at constant speed V; the frame of a body at
+distance s has curvature k(s), cant angle phi_t(s) (signed track roll,
+``railwear.track.layout``).
 
-Degrees of freedom (75, the study has 55):
+State (``assembly.StateLayout``): positions q of the carbody and the bogie frames (y, z, phi,
+theta, psi), the wheelsets (y, z, phi, psi), the axlebox pitches (when the vehicle has axlebox
+bodies), the co-moving track under each wheelset (7: rails' y, z, sleeper y, z, phi,
+``railwear.track.flexible``), the wheelsets' x; their velocities; the wheelset spins
+(omega_p = spin rate - V/r0); the sliders of the friction elements. For the Sgnss/Y25 (two
+bogies, four wheelsets, eight axleboxes, 8 Lenoir faces, 4 side bearers, 2 centre bowls): 71
+positions, 75 velocities, 22 sliders.
 
-======================  ==========================  =====
-carbody                 y, z, phi, theta, psi           5
-bogie frames 0, 1       y, z, phi, theta, psi          10
-wheelsets 0..3          y, z, phi, psi, spin omega_p   20  (omega_p: spin rate - V/r0)
-axleboxes (8)           pitch about the axle            8
-co-moving track (x4)    y_rL, z_rL, y_rR, z_rR,        28  (railwear.track.flexible)
-                        y_s, z_s, phi_s
-wheelsets 0..3          x (longitudinal)                4
-======================  ==========================  =====
-
-plus 22 first-order friction states (sliders of the 8 two-dimensional Lenoir faces (lateral y
-and vertical z: the pusher presses along x on the axlebox's vertical wear plate,
-vehicle-facts.md §2.2 as corrected 2026-12-14), the 4 side bearers and the 2 centre bowls,
-``railwear.vehicle.force_elements``). The axleboxes follow their wheelset in x, y, z, roll and
-yaw (their mass and inertia are added to it). Longitudinally each axlebox sits between its
-guide face and the Lenoir pusher (``axlebox_guide``: the pusher's preload N = Q_s tan(alpha)
-holds the box on its guide; it leaves the guide only under a force above N, by at most the
-pusher travel, then bears on steel); the pushers are taken on the bogie-centre side of the
-boxes (by symmetry the yaw restraint of a wheelset is the same on either side).
-
-Equations of a body of mass m (track-plane frame, Newton-Euler, small angles):
+Equations of a body of mass m (track-plane frame, Newton-Euler, small angles); m, I_z include
+the bodies that share its DOFs (axleboxes on their wheelset, parallel axis)::
 
     m y''   = sum F_y + m (-g sin(phi_t) - V^2 k cos(phi_t))       centripetal and gravity
     m z''   = sum F_z + m (-g cos(phi_t) + V^2 k sin(phi_t))
@@ -37,11 +26,16 @@ Equations of a body of mass m (track-plane frame, Newton-Euler, small angles):
     I_z psi'' = sum M_z - I_z V^2 dk/dx (- I_wy Omega phi' for a wheelset)
     I_wy omega_p' = sum M_y (wheelset spin)
 
-Connection geometry: a body point at longitudinal offset p_x from the body's centre is seen in
-the track frame at that point with the lateral offset -k p_x^2 / 2 (the body is straight, the
-track curves), the yaw -k p_x and the roll -(phi_t(s + p_x) - phi_t(s)); the moment arms are the
-rest positions rotated by the body's small rotations (so that gravity acting on a rolled body
-gives its overturning moment).
+Force elements: each acts between body A (upper) and B (lower) at its attachment point and is
+evaluated in the track frame at body B. A body point at longitudinal offset a_x from the body's
+reference is seen there with the lateral offset -k a_x^2 / 2 (the body is straight, the track
+curves), the yaw -k a_x and the roll -(phi_t(B) - phi_t(body)) (cant difference); the moment
+arms are the rest positions rotated by the body's small rotations (so gravity acting on a rolled
+body gives its overturning moment). The element's law (``railwear.vehicle.elements``) gives the
+force and moment on A from the relative displacement, velocity and rotation; B takes the
+reaction. Elements are evaluated in table order, which puts the load-carrying springs before
+the friction faces and guides that take their normal force from them (a load register per
+instance).
 
 Wheel-rail contact per wheel: the contact table (``railwear.contact.tables``) gives every
 candidate; with the rail displaced by its deflection (track DOFs), the irregularities and the
@@ -49,8 +43,11 @@ gauge change of the layout, the normal approach delta_n of each candidate gives 
 N = K_H delta_n^1.5 plus contact damping c_c (delta_n)', ellipse a, b ~ sqrt(delta_n); the
 creepages are the projections of the slip velocity of the wheel material point on the contact
 axes (t_x = track x, t_y = n x t_x, n the contact normal), divided by V; the creep forces come
-from Polach (fast mode) or FASTSIM (reference mode). The contact force acts on the wheelset at
-the contact point and, reversed, on the co-moving rail.
+from Polach, FASTSIM, FaStrip or Kalker's linear theory. The contact force acts on the wheelset
+at the contact point and, reversed, on the co-moving rail.
+
+A readable plain-NumPy version of these equations, written apart, is
+``railwear.dynamics.reference_rhs``; a test holds the two together on random states.
 """
 
 from __future__ import annotations
@@ -80,112 +77,99 @@ from railwear.conventions import G_ACCEL
 from railwear.track.flexible import comoving_track_forces
 from railwear.track.irregularities import rail_lookup
 from railwear.track.layout import track_lookup
-from railwear.vehicle.force_elements import (
-    axlebox_guide,
-    bump_stop,
-    centre_bowl_roll_torque,
-    friction_1d,
-    friction_2d,
-    nested_springs,
-    side_bearer_vertical,
+from railwear.vehicle.assembly import (
+    B_HOSTED,
+    B_PHI,
+    B_PSI,
+    B_SLOT,
+    B_THETA,
+    B_X,
+    B_Y,
+    B_Z,
+    E_A,
+    E_B,
+    E_DIR,
+    E_FRIC_REC,
+    E_GUIDE_REC,
+    E_REG_IN,
+    E_REG_OUT,
+    E_STATE,
+    E_TYPE,
+    LAYOUT_FIELDS,
+    NC,
+    NPF,
+    StateLayout,
 )
+from railwear.vehicle.elements import element_forces
 
-# ---------------------------------------------------------------- state layout
-CB = 0  # carbody y, z, phi, theta, psi
-FR = 5  # frames: 5 + 5 i
-WS = 15  # wheelsets: 15 + 4 w: y, z, phi, psi
-AB = 31  # axlebox pitch: 31 + 2 w + side
-TR = 39  # track: 39 + 7 w
-WSX = 67  # wheelset longitudinal x: 67 + w
-NPOS = 71
-NVEL = NPOS + 4  # + wheelset spin
-SPIN = 2 * NPOS  # index of omega_p of wheelset 0 in the state
-FRIC = 2 * NPOS + 4  # friction states
-LEN_S = FRIC  # Lenoir: 2 per axlebox (lateral y, vertical z) = 16
-SB_S = FRIC + 16  # side bearers: 4
-CBW_S = FRIC + 20  # centre bowls: 2
-NSTATE = FRIC + 22
-NC = 4  # candidates per wheel
 #: the contact-table columns the equations of motion use (the lookup interpolates only these)
 DYN_FIELDS = np.array([F_GAP, F_S, F_X, F_ANGLE, F_RADIUS, T_KH, T_A1, T_B1, T_C11, T_C22, T_C23],
                       dtype=np.int64)
-NWORK = NVEL + 37  # scratch of the right-hand side
 NCAND_COLS = T_WEIGHT + 1  # columns of the contact-candidate scratch (fields, then weight)
 
-# ---------------------------------------------------------------- parameter vector P
-(P_V, P_MC, P_ICX, P_ICY, P_ICZ, P_HC, P_MB, P_IBX, P_IBY, P_IBZ, P_HB, P_MW, P_IWX, P_IWY,
- P_IWZ, P_R0, P_MA, P_IAY, P_ASTAR, P_APLUS, P_BP, P_OFF, P_HSPR, P_HBOWL, P_BSB,
- P_KO, P_KI, P_CI, P_KOS, P_KIS, P_D0, P_SMOOTH,
- P_LEN_MUTAN, P_LEN_SHARE, P_LEN_E,
- P_STX, P_STY, P_STZ, P_KSTOP,
- P_SB_PRE, P_SB_K, P_SB_MU, P_SB_CLR, P_SB_KSTOP, P_FR_E,
- P_CB_R, P_CB_MU, P_CB_KROLL, P_CB_CLRX, P_CB_KSTOP, P_CB_N0, P_CB_KZ, P_CB_KY, P_CSEC,
- P_MU, P_CC, P_GMOD, P_NU, P_CREEP, P_FNX, P_FNY,
- P_GTAB, P_YTAPE, P_NEXP, P_CB_E,
- P_LEN_TAN, P_GK, P_GC, P_GSM) = range(69)
-NPAR = 69
+# ---------------------------------------------------------------- layout array (StateLayout)
+(L_NW, L_NB, L_NAB, L_NPOS, L_NVEL, L_NSTATE, L_WS, L_AB, L_TR, L_WSX, L_SPIN, L_FRIC,
+ L_NFRIC_STATES, L_NFRIC_ELEMENTS, L_NGUIDES, L_NSLOT, L_NREG, L_REC_Y, L_REC_Q, L_REC_WS,
+ L_REC_POWER, L_REC_CREEP, L_REC_FRIC, L_REC_GUIDE, L_REC_FU, L_REC_TGW, L_REC_PATCH, L_NREC,
+ L_NWORK) = range(29)
+assert len(LAYOUT_FIELDS) == 29 and LAYOUT_FIELDS[L_NWORK] == "nwork"
 
-# ---------------------------------------------------------------- recorded outputs
-# per wheel (4 wheelsets x 2 sides): Y (lateral force of the rail on the wheel, track y), Q
-REC_Y = 0
-REC_Q = 8
-REC_WS = 16  # wheelset y, psi (angle of attack) x 4 = 8
-REC_POWER = 24  # contact power from vectors (all wheels), sum of V T-gamma, sum V Tg+spin
-# per wheel (2 w + side): normal-force-weighted creepages xi, eta, spin [-, -, 1/m]
-REC_CREEP = 27
-# friction sliders: |ds/dt| of the 8 Lenoir faces [m/s], 4 side bearers [m/s], 2 bowls [rad/s]
-REC_FRIC = 51
-NFRIC = 14
-# axlebox guides (2 w + side): displacement u off the guide face toward the pusher [m]
-REC_GUIDE = 65
-# friction elements' relative displacements u (the sliders' driving coordinates), in state order:
-# Lenoir (u_y, u_z) x 8 [m], side bearers u_x x 4 [m], centre bowls psi_rel x 2 [rad]
-REC_FU = 73
-# per wheel (2 w + side): T-gamma summed over its patches [N]
-REC_TGW = 95
-NREC_BASE = 103
+# ---------------------------------------------------------------- global parameter vector P
+(P_V, P_R0, P_MU, P_CC, P_GMOD, P_NU, P_CREEP, P_FNX, P_FNY, P_GTAB, P_YTAPE, P_NEXP) = range(12)
+NPAR = 12
+
 # per patch of the leading wheelset: 2 sides x NC slots x fields
 (PF_N, PF_TG, PF_ANG, PF_S, PF_A, PF_B, PF_XI, PF_ETA, PF_PHI, PF_FX, PF_FY, PF_TGX,
  PF_TGS) = range(13)
-NPF = 13
-REC_PATCH = NREC_BASE
-NREC = NREC_BASE + 2 * NC * NPF
+assert NPF == 13
+
+#: positions of the model arrays in ``build()["args"]`` (after the layout array)
+(ARG_P, ARG_L, ARG_MASS, ARG_BODY_I, ARG_BODY_F, ARG_OWN_I, ARG_OWN_F, ARG_WS_I, ARG_ELEM_I,
+ ARG_ELEM_F, ARG_LAY_X, ARG_LAY_K, ARG_LAY_S, ARG_LAY_G, ARG_CANT, ARG_IRR_X0, ARG_IRR_DX,
+ ARG_IRR_TAB) = range(18)
+
+
+def scratch(layout: StateLayout) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """(dxdt, rec, work, cand) scratch arrays of the right-hand side for a layout."""
+    return (np.empty(layout.nstate), np.zeros(layout.nrec), np.empty(layout.nwork),
+            np.empty((NC, NCAND_COLS)))
 
 
 @njit(cache=True)
-def _body_point(q, v, i0, xb, hb, px, py, pz, k, has_pitch):
-    """Small-angle displacement and velocity (3,) + (3,) of a body point.
+def _point(q, v, body_i, body_f, bi, kb, dphi, px, py, pz):
+    """Small-angle displacement, velocity and rotated arm of a body point.
 
-    Body DOFs at q[i0:]: y, z, phi, (theta), psi; rest CoG at (xb, 0, hb); point at rest
-    (px, py, pz) (vehicle frame). Includes the straight-body-on-curve offset -k dx^2/2.
-    Returns (dx, dy, dz, vx, vy, vz, rx, ry, rz): displacement, velocity, moment arm (rotated).
-    The displacement is expressed in the track frame at the point: lateral offset -k dx^2/2 of
-    the straight body from the curved track, yaw relative to the track tangent there psi - k dx.
+    Body ``bi`` (its DOF indices in ``body_i``, rest reference (x_b, z_b) in ``body_f``), point
+    at rest (px, py, pz) (vehicle frame), expressed in the track frame at the element's home:
+    the body's roll there is phi - dphi (dphi = cant at the home - cant at the body), its yaw
+    relative to the track tangent at the point psi - k a_x, and the straight body is offset by
+    -k a_x^2 / 2 from the curved track. Returns (dx, dy, dz, vx, vy, vz, rx, ry, rz).
     """
-    ax = px - xb
+    ax = px - body_f[bi, 0]
     ay = py
-    az = pz - hb
-    y = q[i0]
-    z = q[i0 + 1]
-    phi = q[i0 + 2]
-    if has_pitch:
-        th = q[i0 + 3]
-        psi = q[i0 + 4]
-        thd = v[i0 + 3]
-        psid = v[i0 + 4]
-    else:
-        th = 0.0
-        psi = q[i0 + 3]
-        thd = 0.0
-        psid = v[i0 + 3]
-    yd = v[i0]
-    zd = v[i0 + 1]
-    phid = v[i0 + 2]
-    # in the track frame at the point: the track tangent there is turned by k ax
-    dx = th * az - (psi - k * ax) * ay
-    dy = y + psi * ax - phi * az - 0.5 * k * ax * ax
+    az = pz - body_f[bi, 1]
+    i = body_i[bi, B_X]
+    x_ = q[i] if i >= 0 else 0.0
+    xd = v[i] if i >= 0 else 0.0
+    i = body_i[bi, B_Y]
+    y = q[i]
+    yd = v[i]
+    i = body_i[bi, B_Z]
+    z = q[i]
+    zd = v[i]
+    i = body_i[bi, B_PHI]
+    phi = q[i] - dphi
+    phid = v[i]
+    i = body_i[bi, B_THETA]
+    th = q[i] if i >= 0 else 0.0
+    thd = v[i] if i >= 0 else 0.0
+    i = body_i[bi, B_PSI]
+    psi = q[i]
+    psid = v[i]
+    dx = x_ + th * az - (psi - kb * ax) * ay
+    dy = y + psi * ax - phi * az - 0.5 * kb * ax * ax
     dz = z + phi * ay - th * ax
-    vx = thd * az - psid * ay
+    vx = xd + thd * az - psid * ay
     vy = yd + psid * ax - phid * az
     vz = zd + phid * ay - thd * ax
     rx = ax + (th * az - psi * ay)
@@ -195,272 +179,206 @@ def _body_point(q, v, i0, xb, hb, px, py, pz, k, has_pitch):
 
 
 @njit(cache=True)
-def _apply(f, i0, has_pitch, fx, fy, fz, rx, ry, rz):
-    """Add force (fx, fy, fz) at arm (rx, ry, rz) to the generalised forces of a body."""
-    f[i0] += fy
-    f[i0 + 1] += fz
-    f[i0 + 2] += ry * fz - rz * fy
-    if has_pitch:
-        f[i0 + 3] += rz * fx - rx * fz
-        f[i0 + 4] += rx * fy - ry * fx
-    else:
-        f[i0 + 3] += rx * fy - ry * fx
+def _apply(f, body_i, bi, q, fx, fy, fz, mx, my, mz, rx, ry, rz):
+    """Add force (fx, fy, fz) at arm (rx, ry, rz) and moment (mx, my, mz) to body ``bi``.
+
+    Moments go to the track-frame axes of the body's roll and yaw DOFs; the pitch of a body
+    that shares its host's roll and yaw (an axlebox on its axle) is about the host's rolled and
+    yawed axle e_y = (-psi, 1, phi), so it takes the projection -psi M_x + M_y + phi M_z (a
+    one-sided body: the track-frame M_y alone would count psi times the roll moment).
+    """
+    i = body_i[bi, B_X]
+    if i >= 0:
+        f[i] += fx
+    f[body_i[bi, B_Y]] += fy
+    f[body_i[bi, B_Z]] += fz
+    m_x = ry * fz - rz * fy + mx
+    m_y = rz * fx - rx * fz + my
+    m_z = rx * fy - ry * fx + mz
+    f[body_i[bi, B_PHI]] += m_x
+    f[body_i[bi, B_PSI]] += m_z
+    i = body_i[bi, B_THETA]
+    if i >= 0:
+        if body_i[bi, B_HOSTED] > 0:
+            f[i] += m_y - q[body_i[bi, B_PSI]] * m_x + q[body_i[bi, B_PHI]] * m_z
+        else:
+            f[i] += m_y
 
 
 @njit(cache=True)
-def rhs(t, x, dxdt, P, mass, lay_x, lay_k, lay_s, lay_g, cant_sign, irr_x0, irr_dx, irr_tab,
-        tabL, cntL, tabR, cntR, tab_geo, trk_par, trk_mass, s_start, rec, record, work, cand):
+def _body_rotation(q, v, body_i, bi, kb, dphi, ax):
+    """Rotations (phi, theta, psi) of a body in the home frame at the point, and their rates."""
+    i = body_i[bi, B_THETA]
+    th = q[i] if i >= 0 else 0.0
+    thd = v[i] if i >= 0 else 0.0
+    return (q[body_i[bi, B_PHI]] - dphi, th, q[body_i[bi, B_PSI]] - kb * ax,
+            v[body_i[bi, B_PHI]], thd, v[body_i[bi, B_PSI]])
+
+
+@njit(cache=True)
+def rhs(t, x, dxdt, P, L, mass, body_i, body_f, own_i, own_f, ws_i, elem_i, elem_f, lay_x,
+        lay_k, lay_s, lay_g, cant_sign, irr_x0, irr_dx, irr_tab, tabL, cntL, tabR, cntR,
+        tab_geo, trk_par, s_start, rec, record, work, cand):
     """Compiled right-hand side dx/dt of the full model (module docstring).
 
-    ``x`` state (NSTATE,), ``dxdt`` output, ``P`` parameters (NPAR,), ``mass`` (NVEL,)
-    generalised masses, layout nodes, irregularity table, contact tables (left, right) with
-    ``tab_geo`` = (y0, dy, roll0, droll) of each (2, 4), track parameters/masses, ``s_start``
-    the carbody's distance at t = 0; when ``record`` is true the outputs are written to ``rec``.
-    ``work`` (NWORK,) and ``cand`` (NC, table fields) are scratch arrays (no allocation here).
+    ``x`` state, ``dxdt`` output, ``P`` global parameters (NPAR,), ``L`` the layout
+    (``StateLayout.as_array``), ``mass`` generalised masses, the vehicle tables of
+    ``assembly.VehicleModel``, layout nodes, irregularity table, contact tables (left, right)
+    with ``tab_geo`` = (y0, dy, roll0, droll) of each (2, 4), track parameters, ``s_start`` the
+    carbody's distance at t = 0; when ``record`` is true the outputs are written to ``rec``.
+    ``work`` (nwork,) and ``cand`` (NC, NCAND_COLS) are scratch arrays (no allocation here).
     """
     V = P[P_V]
-    q = x[:NPOS]
-    v = x[NPOS:2 * NPOS]
-    f = work[0:NVEL]
-    for i in range(NVEL):
+    nw = L[L_NW]
+    nb = L[L_NB]
+    npos = L[L_NPOS]
+    nvel = L[L_NVEL]
+    nslot = L[L_NSLOT]
+    spin0 = L[L_SPIN]
+    rec_y = L[L_REC_Y]
+    rec_q = L[L_REC_Q]
+    rec_ws = L[L_REC_WS]
+    rec_power = L[L_REC_POWER]
+    rec_creep = L[L_REC_CREEP]
+    rec_fric = L[L_REC_FRIC]
+    rec_guide = L[L_REC_GUIDE]
+    rec_fu = L[L_REC_FU]
+    rec_tgw = L[L_REC_TGW]
+    rec_patch = L[L_REC_PATCH]
+    fric0 = L[L_FRIC]
+    q = x[:npos]
+    v = x[npos:2 * npos]
+    f = work[0:nvel]
+    for i in range(nvel):
         f[i] = 0.0
-    kf = work[NVEL:NVEL + 2]
-    phif = work[NVEL + 2:NVEL + 4]
-    dkf = work[NVEL + 4:NVEL + 6]
-    kw = work[NVEL + 6:NVEL + 10]
-    phiw = work[NVEL + 10:NVEL + 14]
-    dkw = work[NVEL + 14:NVEL + 18]
-    gw = work[NVEL + 18:NVEL + 22]
-    rv = work[NVEL + 22:NVEL + 26]
-    rd = work[NVEL + 26:NVEL + 30]
-    trk_f = work[NVEL + 30:NVEL + 37]
+    o = nvel
+    kk = work[o:o + nslot]
+    dkk = work[o + nslot:o + 2 * nslot]
+    phk = work[o + 2 * nslot:o + 3 * nslot]
+    gg = work[o + 3 * nslot:o + 4 * nslot]
+    o += 4 * nslot
+    reg = work[o:o + L[L_NREG]]
+    for i in range(L[L_NREG]):
+        reg[i] = 0.0
+    o += L[L_NREG]
+    rv = work[o:o + 4]
+    rd = work[o + 4:o + 8]
+    trk_f = work[o + 8:o + 15]
     s_c = s_start + V * t
-    a_star = P[P_ASTAR]
-    a_plus = P[P_APLUS]
     r0 = P[P_R0]
-    hc = P[P_HC]
-    hb = P[P_HB]
-    bogie_x = (a_star, -a_star)
-    ws_x = (a_star + a_plus, a_star - a_plus, -a_star + a_plus, -a_star - a_plus)
-    # -------- track at the carbody, frames, wheelsets
-    kc, dkc, _sc, phic, _dphic, _gc, _dgc = track_lookup(s_c, lay_x, lay_k, lay_s, lay_g,
-                                                         cant_sign)
-    for i in range(2):
-        kk, dk, _s, ph, _dph, _g, _dg = track_lookup(s_c + bogie_x[i], lay_x, lay_k, lay_s,
-                                                     lay_g, cant_sign)
-        kf[i] = kk
-        phif[i] = ph
-        dkf[i] = dk
-    for w in range(4):
-        kk, dk, _s, ph, _dph, gg, _dg = track_lookup(s_c + ws_x[w], lay_x, lay_k, lay_s,
-                                                     lay_g, cant_sign)
-        kw[w] = kk
-        phiw[w] = ph
-        dkw[w] = dk
-        gw[w] = gg
-    # -------- inertial (centripetal + gravity) loads and frame-rotation terms
-    mc = P[P_MC]
-    f[CB] += mc * (-G_ACCEL * math.sin(phic) - V * V * kc * math.cos(phic))
-    f[CB + 1] += mc * (-G_ACCEL * math.cos(phic) + V * V * kc * math.sin(phic))
-    f[CB + 4] -= P[P_ICZ] * V * V * dkc
-    mb = P[P_MB]
-    for i in range(2):
-        i0 = FR + 5 * i
-        f[i0] += mb * (-G_ACCEL * math.sin(phif[i]) - V * V * kf[i] * math.cos(phif[i]))
-        f[i0 + 1] += mb * (-G_ACCEL * math.cos(phif[i]) + V * V * kf[i] * math.sin(phif[i]))
-        f[i0 + 4] -= P[P_IBZ] * V * V * dkf[i]
-    mwt = P[P_MW] + 2.0 * P[P_MA]
-    iwz = P[P_IWZ] + 2.0 * P[P_MA] * P[P_BP] ** 2
-    for w in range(4):
-        i0 = WS + 4 * w
-        f[i0] += mwt * (-G_ACCEL * math.sin(phiw[w]) - V * V * kw[w] * math.cos(phiw[w]))
-        f[i0 + 1] += mwt * (-G_ACCEL * math.cos(phiw[w]) + V * V * kw[w] * math.sin(phiw[w]))
-        f[i0 + 3] -= iwz * V * V * dkw[w]
-        omega = V / r0 + x[SPIN + w]
-        f[i0 + 2] += P[P_IWY] * omega * (v[i0 + 3] + V * kw[w])
-        f[i0 + 3] -= P[P_IWY] * omega * v[i0 + 2]
-    # -------- primary suspension (per axlebox): spring sets, Lenoir, stops
-    for w in range(4):
-        ib = 0 if w < 2 else 1
-        fi0 = FR + 5 * ib
-        wi0 = WS + 4 * w
-        xw = ws_x[w]
-        xf = bogie_x[ib]
-        for side in range(2):
-            sg = 1.0 if side == 0 else -1.0
-            ia = AB + 2 * w + side
-            th_a = q[ia]
-            thd_a = v[ia]
-            fz_box = 0.0
-            for j in range(2):
-                offx = P[P_OFF] if j == 0 else -P[P_OFF]
-                px = xw + offx
-                py = sg * P[P_BP]
-                pz = P[P_HSPR]
-                # frame point
-                fdx, fdy, fdz, fvx, fvy, fvz, frx, fry, frz = _body_point(
-                    q, v, fi0, xf, hb, px, py, pz, kf[ib], True)
-                # axlebox point (wheelset motion + axlebox pitch)
-                bdx, bdy, bdz, bvx, bvy, bvz, brx, bry, brz = _body_point(
-                    q, v, wi0, xw, r0, px, py, pz, 0.0, False)
-                bdx += q[WSX + w]
-                bvx += v[WSX + w]
-                az = pz - r0
-                bdx += th_a * az
-                bdz -= th_a * offx
-                bvx += thd_a * az
-                bvz -= thd_a * offx
-                ddx = fdx - bdx
-                ddy = fdy - bdy
-                ddz = fdz - bdz
-                comp = P[P_D0] - ddz
-                fz_s, kshear = nested_springs(comp, P[P_KO], P[P_KI], P[P_CI], P[P_SMOOTH],
-                                              P[P_KOS], P[P_KIS])
-                fx_s = -kshear * ddx
-                fy_s = -kshear * ddy
-                _apply(f, fi0, True, fx_s, fy_s, fz_s, frx, fry, frz)
-                _apply(f, wi0, False, -fx_s, -fy_s, -fz_s, brx, bry, brz)
-                f[WSX + w] -= fx_s
-                # axlebox pitch moment: arm (offx, az) about the axle
-                f[ia] += az * (-fx_s) - offx * (-fz_s)
-                fz_box += fz_s
-            # Lenoir link: it carries the load Q_s = share x (spring load of the box) and presses
-            # the pusher horizontally (along x) on the axlebox's vertical wear plate with
-            # N = Q_s tan(alpha); the friction face is normal to x, so the friction mu N is a
-            # 2-D Coulomb element in the lateral-vertical (y, z) plane (vehicle-facts.md 2.2,
-            # corrected 2026-12-14). Face at the axle height.
-            px = xw
-            py = sg * P[P_BP]
-            pz = r0
-            fdx, fdy, fdz, fvx, fvy, fvz, frx, fry, frz = _body_point(
-                q, v, fi0, xf, hb, px, py, pz, kf[ib], True)
-            bdx, bdy, bdz, bvx, bvy, bvz, brx, bry, brz = _body_point(
-                q, v, wi0, xw, r0, px, py, pz, 0.0, False)
-            bdx += q[WSX + w]
-            bvx += v[WSX + w]
-            ddx = fdx - bdx
-            ddy = fdy - bdy
-            ddz = fdz - bdz
-            dvx = fvx - bvx
-            dvy = fvy - bvy
-            dvz = fvz - bvz
-            q_link = P[P_LEN_SHARE] * max(fz_box, 0.0)
-            fmax = P[P_LEN_MUTAN] * q_link
-            il = LEN_S + 2 * (2 * w + side)
-            f1, f2, r1, r2, _pw = friction_2d(ddy, ddz, x[il], x[il + 1], dvy, dvz,
-                                              max(fmax, 1e-3), P[P_LEN_E], P[P_NEXP])
-            dxdt[il] = r1
-            dxdt[il + 1] = r2
-            # longitudinal guidance: pusher (preload N) on the bogie-centre side, guide face
-            # on the other; e_p points from the guide to the pusher
-            e_p = -1.0 if xw > xf else 1.0
-            u_g = -ddx * e_p
-            f_box = axlebox_guide(u_g, -dvx * e_p, P[P_LEN_TAN] * q_link, P[P_STX], P[P_GK],
-                                  P[P_GC], P[P_GSM])
-            # lateral and vertical stops
-            sy = bump_stop(ddy, dvy, P[P_STY], P[P_STY], P[P_KSTOP], 0.0, 0.0, P[P_SMOOTH])
-            sz = bump_stop(ddz, dvz, P[P_STZ], 1.0, P[P_KSTOP], 0.0, 0.0, P[P_SMOOTH])
-            fx_t = -e_p * f_box
-            fy_t = f1 + sy
-            fz_t = f2 + sz
-            _apply(f, fi0, True, fx_t, fy_t, fz_t, frx, fry, frz)
-            _apply(f, wi0, False, -fx_t, -fy_t, -fz_t, brx, bry, brz)
-            f[WSX + w] -= fx_t
+    nexp = P[P_NEXP]
+    # -------- track at every body slot (carbody, frames, wheelsets)
+    for sl in range(nslot):
+        k_, dk_, _s, ph_, _dph, g_, _dg = track_lookup(s_c + own_f[sl, 0], lay_x, lay_k, lay_s,
+                                                       lay_g, cant_sign)
+        kk[sl] = k_
+        dkk[sl] = dk_
+        phk[sl] = ph_
+        gg[sl] = g_
+    # -------- inertial (centripetal + gravity) loads, frame rotation, gyroscopic terms
+    for sl in range(nslot):
+        m_ = own_f[sl, 1]
+        ph_ = phk[sl]
+        f[own_i[sl, 0]] += m_ * (-G_ACCEL * math.sin(ph_) - V * V * kk[sl] * math.cos(ph_))
+        f[own_i[sl, 1]] += m_ * (-G_ACCEL * math.cos(ph_) + V * V * kk[sl] * math.sin(ph_))
+        f[own_i[sl, 2]] -= own_f[sl, 2] * V * V * dkk[sl]
+        w = own_i[sl, 4]
+        if w >= 0:
+            omega = V / r0 + x[spin0 + w]
+            iph = ws_i[w, 2]
+            ips = ws_i[w, 3]
+            f[iph] += own_f[sl, 3] * omega * (v[ips] + V * kk[sl])
+            f[ips] -= own_f[sl, 3] * omega * v[iph]
+    # -------- force elements
+    for e in range(elem_i.shape[0]):
+        ba = elem_i[e, E_A]
+        bb = elem_i[e, E_B]
+        sa = body_i[ba, B_SLOT]
+        sb = body_i[bb, B_SLOT]
+        px = elem_f[e, 0]
+        py = elem_f[e, 1]
+        pz = elem_f[e, 2]
+        dphi_a = phk[sb] - phk[sa]
+        adx, ady, adz, avx, avy, avz, arx, ary, arz = _point(q, v, body_i, body_f, ba, kk[sa],
+                                                             dphi_a, px, py, pz)
+        bdx, bdy, bdz, bvx, bvy, bvz, brx, bry, brz = _point(q, v, body_i, body_f, bb, kk[sb],
+                                                             0.0, px, py, pz)
+        typ = elem_i[e, E_TYPE]
+        a0 = 0.0
+        a1 = 0.0
+        a2 = 0.0
+        w0 = 0.0
+        w1 = 0.0
+        w2 = 0.0
+        if typ == 1 or typ == 8:
+            pa, ta, sa_, pad, tad, sad = _body_rotation(q, v, body_i, ba, kk[sa], dphi_a,
+                                                        px - body_f[ba, 0])
+            pb, tb, sb_, pbd, tbd, sbd = _body_rotation(q, v, body_i, bb, kk[sb], 0.0,
+                                                        px - body_f[bb, 0])
+            a0 = pa - pb
+            a1 = ta - tb
+            a2 = sa_ - sb_
+            w0 = pad - pbd
+            w1 = tad - tbd
+            w2 = sad - sbd
+        ist = elem_i[e, E_STATE]
+        s1 = 0.0
+        s2 = 0.0
+        if ist >= 0:
+            s1 = x[ist]
+            if typ == 5:
+                s2 = x[ist + 1]
+        ir = elem_i[e, E_REG_IN]
+        qload = reg[ir] if ir >= 0 else 0.0
+        fx, fy, fz, mx, my, mz, r1, r2, out = element_forces(
+            typ, elem_i[e, E_DIR], adx - bdx, ady - bdy, adz - bdz, avx - bvx, avy - bvy,
+            avz - bvz, a0, a1, a2, w0, w1, w2, elem_f[e, 3:], s1, s2, qload, nexp)
+        _apply(f, body_i, ba, q, fx, fy, fz, mx, my, mz, arx, ary, arz)
+        _apply(f, body_i, bb, q, -fx, -fy, -fz, -mx, -my, -mz, brx, bry, brz)
+        io = elem_i[e, E_REG_OUT]
+        if io >= 0:
+            reg[io] += fz
+        if ist >= 0:
+            dxdt[ist] = r1
+            if typ == 5:
+                dxdt[ist + 1] = r2
             if record:
-                rec[REC_FU + il - LEN_S] = ddy
-                rec[REC_FU + il - LEN_S + 1] = ddz
-                rec[REC_FRIC + 2 * w + side] = math.sqrt(r1 * r1 + r2 * r2)
-                rec[REC_GUIDE + 2 * w + side] = u_g
-    # -------- secondary: centre bowls, side bearers, dampers
-    for i in range(2):
-        fi0 = FR + 5 * i
-        xf = bogie_x[i]
-        # relative roll from the cant difference between carbody centre and bogie
-        dphi_t = phif[i] - phic
-        px = xf
-        pz = P[P_HBOWL]
-        cdx, cdy, cdz, cvx, cvy, cvz, crx, cry, crz = _body_point(q, v, CB, 0.0, hc, px, 0.0,
-                                                                  pz, kc, True)
-        cdy -= -dphi_t * (pz - hc)  # carbody rolled relative to the bogie's track frame
-        bdx, bdy, bdz, bvx, bvy, bvz, brx, bry, brz = _body_point(q, v, fi0, xf, hb, px, 0.0,
-                                                                  pz, kf[i], True)
-        ddx = cdx - bdx
-        ddy = cdy - bdy
-        ddz = cdz - bdz
-        dvx = cvx - bvx
-        dvy = cvy - bvy
-        dvz = cvz - bvz
-        n_cb = P[P_CB_N0] - P[P_CB_KZ] * ddz
-        if n_cb < 0.0:
-            n_cb = 0.0
-        fy_c = -P[P_CB_KY] * ddy - P[P_CSEC] * dvy
-        fz_c = n_cb - P[P_CSEC] * dvz
-        fx_c = bump_stop(ddx, dvx, P[P_CB_CLRX], P[P_CB_CLRX], P[P_CB_KSTOP], 0.0, 0.0,
-                         P[P_SMOOTH])
-        _apply(f, CB, True, fx_c, fy_c, fz_c, crx, cry, crz)
-        _apply(f, fi0, True, -fx_c, -fy_c, -fz_c, brx, bry, brz)
-        # roll restraint and yaw friction of the bowl
-        phi_rel = (q[CB + 2] - dphi_t) - q[fi0 + 2]
-        t_roll = centre_bowl_roll_torque(phi_rel, n_cb, P[P_CB_R], P[P_CB_KROLL])
-        psi_rel = (q[CB + 4] - kc * xf) - q[fi0 + 4]
-        psid_rel = v[CB + 4] - v[fi0 + 4]
-        t_lim = P[P_CB_MU] * n_cb * (2.0 / 3.0) * P[P_CB_R]
-        icb = CBW_S + i
-        t_yaw, rate, _pw = friction_1d(psi_rel, x[icb], psid_rel, max(t_lim, 1e-3),
-                                       P[P_CB_E], P[P_NEXP])
-        dxdt[icb] = rate
-        if record:
-            rec[REC_FRIC + 12 + i] = abs(rate)
-            rec[REC_FU + 20 + i] = psi_rel
-        f[CB + 2] += t_roll
-        f[fi0 + 2] -= t_roll
-        f[CB + 4] += t_yaw
-        f[fi0 + 4] -= t_yaw
-        # side bearers
-        for j in range(2):
-            sg = 1.0 if j == 0 else -1.0
-            py = sg * P[P_BSB]
-            cdx, cdy, cdz, cvx, cvy, cvz, crx, cry, crz = _body_point(q, v, CB, 0.0, hc, px,
-                                                                      py, pz, kc, True)
-            cdz += -dphi_t * py
-            cdy -= -dphi_t * (pz - hc)
-            bdx, bdy, bdz, bvx, bvy, bvz, brx, bry, brz = _body_point(q, v, fi0, xf, hb, px,
-                                                                      py, pz, kf[i], True)
-            ddx = cdx - bdx
-            ddz = cdz - bdz
-            dvx = cvx - bvx
-            dvz = cvz - bvz
-            n_sb = side_bearer_vertical(-ddz, -dvz, P[P_SB_PRE], P[P_SB_K], P[P_SB_CLR],
-                                        P[P_SB_KSTOP], P[P_SMOOTH], 0.0)
-            isb = SB_S + 2 * i + j
-            # longitudinal sliding from the relative yaw: u = d_x at the bearer
-            fxs, rate, _pw = friction_1d(ddx, x[isb], dvx,
-                                         max(P[P_SB_MU] * n_sb, 1e-3), P[P_FR_E], P[P_NEXP])
-            dxdt[isb] = rate
-            if record:
-                rec[REC_FRIC + 8 + 2 * i + j] = abs(rate)
-                rec[REC_FU + 16 + 2 * i + j] = ddx
-            _apply(f, CB, True, fxs, 0.0, n_sb, crx, cry, crz)
-            _apply(f, fi0, True, -fxs, 0.0, -n_sb, brx, bry, brz)
+                j = ist - fric0
+                if typ == 5:
+                    rec[rec_fu + j] = ady - bdy
+                    rec[rec_fu + j + 1] = adz - bdz
+                    rec[rec_fric + elem_i[e, E_FRIC_REC]] = math.sqrt(r1 * r1 + r2 * r2)
+                else:
+                    rec[rec_fu + j] = out
+                    rec[rec_fric + elem_i[e, E_FRIC_REC]] = abs(r1)
+        if record and elem_i[e, E_GUIDE_REC] >= 0:
+            rec[rec_guide + elem_i[e, E_GUIDE_REC]] = out
     # -------- wheel-rail contact and track
     p_vec = 0.0
     p_tg = 0.0
     p_tgs = 0.0
-    for w in range(4):
-        wi0 = WS + 4 * w
-        ti0 = TR + 7 * w
-        s_w = s_c + ws_x[w]
+    for w in range(nw):
+        iy_w = ws_i[w, 0]
+        iz_w = ws_i[w, 1]
+        iph_w = ws_i[w, 2]
+        ips_w = ws_i[w, 3]
+        ix_w = ws_i[w, 4]
+        ti0 = ws_i[w, 5]
+        sl = 1 + nb + w
+        s_w = s_c + own_f[sl, 0]
         rail_lookup(s_w, irr_x0, irr_dx, irr_tab, rv, rd)
-        y_w = q[wi0]
-        z_w = q[wi0 + 1]
-        phi_w = q[wi0 + 2]
-        psi_w = q[wi0 + 3]
-        yd_w = v[wi0]
-        zd_w = v[wi0 + 1]
-        phid_w = v[wi0 + 2]
-        psid_w = v[wi0 + 3]
-        omega = V / r0 + x[SPIN + w]
-        dg_half = 0.5 * (gw[w] - P[P_GTAB])
+        y_w = q[iy_w]
+        z_w = q[iz_w]
+        phi_w = q[iph_w]
+        psi_w = q[ips_w]
+        yd_w = v[iy_w]
+        zd_w = v[iz_w]
+        phid_w = v[iph_w]
+        psid_w = v[ips_w]
+        vx_w = v[ix_w]
+        kw = kk[sl]
+        omega = V / r0 + x[spin0 + w]
+        dg_half = 0.5 * (gg[sl] - P[P_GTAB])
         fwy = 0.0
         fwz = 0.0
         for side in range(2):
@@ -489,7 +407,7 @@ def rhs(t, x, dxdt, P, mass, lay_x, lay_k, lay_s, lay_g, cant_sign, irr_x0, irr_
             if n < 0:
                 # outside the table: derailment-like state; stop the contact (flagged)
                 if record:
-                    rec[REC_POWER] = math.nan
+                    rec[rec_power] = math.nan
                 n = 0
             fqy = 0.0
             fqz = 0.0
@@ -504,7 +422,7 @@ def rhs(t, x, dxdt, P, mass, lay_x, lay_k, lay_s, lay_g, cant_sign, irr_x0, irr_
                 cg = math.cos(gam)
                 sgm = math.sin(gam)
                 dn = dv_ * cg
-                slot = REC_PATCH + (side * NC + k) * NPF
+                slot = rec_patch + (side * NC + k) * NPF
                 if dn <= 0.0:
                     if record and w == 0:
                         for qq in range(NPF):
@@ -526,8 +444,8 @@ def rhs(t, x, dxdt, P, mass, lay_x, lay_k, lay_s, lay_g, cant_sign, irr_x0, irr_
                 # sin phi); plus the roll rate and the yaw rate of wheelset and frame
                 wx = phid_w - omega * math.sin(psi_w) * cph
                 wy = omega * math.cos(psi_w) * cph
-                wz = psid_w + V * kw[w] + omega * sph
-                vx = V * (1.0 - kw[w] * y_w) + (wy * d_z - wz * d_y) + v[WSX + w]
+                wz = psid_w + V * kw + omega * sph
+                vx = V * (1.0 - kw * y_w) + (wy * d_z - wz * d_y) + vx_w
                 vy = yd_w + (wz * d_x - wx * d_z)
                 vz = zd_w + (wx * d_y - wy * d_x)
                 # relative to the rail material point
@@ -581,12 +499,12 @@ def rhs(t, x, dxdt, P, mass, lay_x, lay_k, lay_s, lay_g, cant_sign, irr_x0, irr_
                 Mx = d_y * Fz - d_z * Fy + mz * nx_
                 My = d_z * Fx - d_x * Fz + mz * ny_
                 Mz = d_x * Fy - d_y * Fx + mz * nz_
-                f[wi0] += Fy
-                f[wi0 + 1] += Fz
-                f[wi0 + 2] += Mx
-                f[wi0 + 3] += Mz
-                f[NPOS + w] += My
-                f[WSX + w] += Fx
+                f[iy_w] += Fy
+                f[iz_w] += Fz
+                f[iph_w] += Mx
+                f[ips_w] += Mz
+                f[npos + w] += My
+                f[ix_w] += Fx
                 f[ti0 + 2 * side] -= Fy
                 f[ti0 + 2 * side + 1] -= Fz
                 fqy += Fy
@@ -617,10 +535,10 @@ def rhs(t, x, dxdt, P, mass, lay_x, lay_k, lay_s, lay_g, cant_sign, irr_x0, irr_
                         rec[slot + PF_TGX] = abs(fx * xi)
                         rec[slot + PF_TGS] = abs(mz * spin)
             if record:
-                rec[REC_Y + 2 * w + side] = fqy
-                rec[REC_Q + 2 * w + side] = fqz
-                rec[REC_TGW + 2 * w + side] = wtg
-                ic = REC_CREEP + 3 * (2 * w + side)
+                rec[rec_y + 2 * w + side] = fqy
+                rec[rec_q + 2 * w + side] = fqz
+                rec[rec_tgw + 2 * w + side] = wtg
+                ic = rec_creep + 3 * (2 * w + side)
                 if wn > 0.0:
                     rec[ic] = wxi / wn
                     rec[ic + 1] = weta / wn
@@ -631,7 +549,7 @@ def rhs(t, x, dxdt, P, mass, lay_x, lay_k, lay_s, lay_g, cant_sign, irr_x0, irr_
                     rec[ic + 2] = 0.0
                 if w == 0:
                     for k in range(n, NC):
-                        slot = REC_PATCH + (side * NC + k) * NPF
+                        slot = rec_patch + (side * NC + k) * NPF
                         for qq in range(NPF):
                             rec[slot + qq] = 0.0
             fwy += fqy
@@ -641,29 +559,32 @@ def rhs(t, x, dxdt, P, mass, lay_x, lay_k, lay_s, lay_g, cant_sign, irr_x0, irr_
         for r in range(7):
             f[ti0 + r] += trk_f[r]
         if record:
-            rec[REC_WS + 2 * w] = y_w
-            rec[REC_WS + 2 * w + 1] = psi_w
+            rec[rec_ws + 2 * w] = y_w
+            rec[rec_ws + 2 * w + 1] = psi_w
     if record:
-        rec[REC_POWER] = p_vec if not math.isnan(rec[REC_POWER]) else math.nan
-        rec[REC_POWER + 1] = p_tg
-        rec[REC_POWER + 2] = p_tgs
+        rec[rec_power] = p_vec if not math.isnan(rec[rec_power]) else math.nan
+        rec[rec_power + 1] = p_tg
+        rec[rec_power + 2] = p_tgs
     # -------- assemble
-    for i in range(NPOS):
+    for i in range(npos):
         dxdt[i] = v[i]
-    for i in range(NVEL):
-        dxdt[NPOS + i] = f[i] / mass[i]
+    for i in range(nvel):
+        dxdt[npos + i] = f[i] / mass[i]
+
+
 
 
 @njit(cache=True)
-def integrate_rk4(x0, dt, n_steps, rec_every, P, mass, lay_x, lay_k, lay_s, lay_g, cant_sign,
-                  irr_x0, irr_dx, irr_tab, tabL, cntL, tabR, cntR, tab_geo, trk_par,
-                  trk_mass, s_start):
+def integrate_rk4(x0, dt, n_steps, rec_every, P, L, mass, body_i, body_f, own_i, own_f, ws_i,
+                  elem_i, elem_f, lay_x, lay_k, lay_s, lay_g, cant_sign, irr_x0, irr_dx,
+                  irr_tab, tabL, cntL, tabR, cntR, tab_geo, trk_par, s_start):
     """Classical fixed-step Runge-Kutta 4; returns (times, records, final state).
 
     Outputs are recorded every ``rec_every`` steps by an extra evaluation of the right-hand
     side at the recorded state (it does not influence the solution).
     """
     n = x0.size
+    nrec = L[L_NREC]
     x = x0.copy()
     k1 = np.empty(n)
     k2 = np.empty(n)
@@ -671,47 +592,48 @@ def integrate_rk4(x0, dt, n_steps, rec_every, P, mass, lay_x, lay_k, lay_s, lay_
     k4 = np.empty(n)
     xt = np.empty(n)
     n_rec = n_steps // rec_every + 1
-    recs = np.zeros((n_rec, NREC))
+    recs = np.zeros((n_rec, nrec))
     times = np.zeros(n_rec)
-    scratch = np.zeros(NREC)
+    scr = np.zeros(nrec)
     dummy = np.empty(n)
-    work = np.empty(NWORK)
+    work = np.empty(L[L_NWORK])
     cand = np.empty((NC, NCAND_COLS))
     irec = 0
+    rp = L[L_REC_POWER]
     for step in range(n_steps + 1):
         t = step * dt
         if step % rec_every == 0 and irec < n_rec:
-            for i in range(NREC):
-                scratch[i] = 0.0
-            rhs(t, x, dummy, P, mass, lay_x, lay_k, lay_s, lay_g, cant_sign, irr_x0, irr_dx,
-                irr_tab, tabL, cntL, tabR, cntR, tab_geo, trk_par, trk_mass, s_start,
-                scratch, True, work, cand)
-            for i in range(NREC):
-                recs[irec, i] = scratch[i]
+            for i in range(nrec):
+                scr[i] = 0.0
+            rhs(t, x, dummy, P, L, mass, body_i, body_f, own_i, own_f, ws_i, elem_i, elem_f,
+                lay_x, lay_k, lay_s, lay_g, cant_sign, irr_x0, irr_dx, irr_tab, tabL, cntL,
+                tabR, cntR, tab_geo, trk_par, s_start, scr, True, work, cand)
+            for i in range(nrec):
+                recs[irec, i] = scr[i]
             times[irec] = t
             irec += 1
-            if math.isnan(scratch[REC_POWER]):
+            if math.isnan(scr[rp]):
                 return times[:irec], recs[:irec], x
         if step == n_steps:
             break
-        rhs(t, x, k1, P, mass, lay_x, lay_k, lay_s, lay_g, cant_sign, irr_x0, irr_dx, irr_tab,
-            tabL, cntL, tabR, cntR, tab_geo, trk_par, trk_mass, s_start, scratch, False, work,
-            cand)
+        rhs(t, x, k1, P, L, mass, body_i, body_f, own_i, own_f, ws_i, elem_i, elem_f, lay_x,
+            lay_k, lay_s, lay_g, cant_sign, irr_x0, irr_dx, irr_tab, tabL, cntL, tabR, cntR,
+            tab_geo, trk_par, s_start, scr, False, work, cand)
         for i in range(n):
             xt[i] = x[i] + 0.5 * dt * k1[i]
-        rhs(t + 0.5 * dt, xt, k2, P, mass, lay_x, lay_k, lay_s, lay_g, cant_sign, irr_x0,
-            irr_dx, irr_tab, tabL, cntL, tabR, cntR, tab_geo, trk_par, trk_mass, s_start,
-            scratch, False, work, cand)
+        rhs(t + 0.5 * dt, xt, k2, P, L, mass, body_i, body_f, own_i, own_f, ws_i, elem_i,
+            elem_f, lay_x, lay_k, lay_s, lay_g, cant_sign, irr_x0, irr_dx, irr_tab, tabL, cntL,
+            tabR, cntR, tab_geo, trk_par, s_start, scr, False, work, cand)
         for i in range(n):
             xt[i] = x[i] + 0.5 * dt * k2[i]
-        rhs(t + 0.5 * dt, xt, k3, P, mass, lay_x, lay_k, lay_s, lay_g, cant_sign, irr_x0,
-            irr_dx, irr_tab, tabL, cntL, tabR, cntR, tab_geo, trk_par, trk_mass, s_start,
-            scratch, False, work, cand)
+        rhs(t + 0.5 * dt, xt, k3, P, L, mass, body_i, body_f, own_i, own_f, ws_i, elem_i,
+            elem_f, lay_x, lay_k, lay_s, lay_g, cant_sign, irr_x0, irr_dx, irr_tab, tabL, cntL,
+            tabR, cntR, tab_geo, trk_par, s_start, scr, False, work, cand)
         for i in range(n):
             xt[i] = x[i] + dt * k3[i]
-        rhs(t + dt, xt, k4, P, mass, lay_x, lay_k, lay_s, lay_g, cant_sign, irr_x0, irr_dx,
-            irr_tab, tabL, cntL, tabR, cntR, tab_geo, trk_par, trk_mass, s_start, scratch,
-            False, work, cand)
+        rhs(t + dt, xt, k4, P, L, mass, body_i, body_f, own_i, own_f, ws_i, elem_i, elem_f,
+            lay_x, lay_k, lay_s, lay_g, cant_sign, irr_x0, irr_dx, irr_tab, tabL, cntL, tabR,
+            cntR, tab_geo, trk_par, s_start, scr, False, work, cand)
         for i in range(n):
             x[i] += dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
     return times[:irec], recs[:irec], x

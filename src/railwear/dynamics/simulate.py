@@ -15,7 +15,6 @@ from dataclasses import dataclass, field
 from functools import lru_cache
 
 import numpy as np
-from scipy.optimize import brentq
 
 from railwear.contact.geometry import F_ANGLE, F_GAP, WheelsetOnTrack, parse_rail_inclination
 from railwear.contact.tables import T_KH, build_wheelset_tables
@@ -34,7 +33,6 @@ from railwear.scenario import Scenario
 from railwear.track.flexible import ComovingTrack
 from railwear.track.irregularities import for_scenario
 from railwear.track.layout import TrackLayout
-from railwear.vehicle.force_elements import nested_springs, ramp_inverse
 from railwear.vehicle.parameters import load_track, load_vehicle
 
 #: Default integration step [s] (at and above 14 m/s, about 50 km/h; below, the step shrinks in
@@ -55,7 +53,7 @@ SLIP_SPEED_THRESHOLD = 1.0e-4
 #: FASTSIM grid used inside the simulation (reference creep mode).
 FASTSIM_GRID = (10, 10)
 #: Regularisation exponent of the friction sliders (see build()).
-FRICTION_EXPONENT = 4.0
+from railwear.vehicle.assembly import FRICTION_EXPONENT  # noqa: E402  (re-exported)
 
 
 @dataclass(frozen=True, eq=False)
@@ -94,6 +92,7 @@ class SimulationResult:
     creepages: np.ndarray | None = None
     friction_rate: np.ndarray | None = None
     guide_u_m: np.ndarray | None = None
+    friction_groups: dict[str, list[int]] = field(default_factory=dict)
 
     def _inside(self) -> np.ndarray:
         return (self.x_m >= self.measured_m[0]) & (self.x_m <= self.measured_m[1])
@@ -129,7 +128,7 @@ class SimulationResult:
         att = self.outward_sign * self.angle_of_attack_rad[inside] * 1e3
         outer = 1 if self.outer_side == "right" else 0
         wheelsets = []
-        for w in range(4):
+        for w in range(self.wheelset_y_m.shape[1]):
             wheels = []
             for side in (outer, 1 - outer):
                 entry = {"side": "outer" if side == outer else "inner",
@@ -151,12 +150,11 @@ class SimulationResult:
                 "attack_range_outward_mrad": [float(att[:, w].min()), float(att[:, w].max())],
                 "wheels": wheels})
         out: dict = {"wheelsets": wheelsets}
-        if self.friction_rate is not None:
+        if self.friction_rate is not None and self.friction_groups:
             slip = (self.friction_rate[inside] > SLIP_SPEED_THRESHOLD).mean(axis=0)
-            out["friction_slip_fraction"] = {"lenoir": slip[:8].round(4).tolist(),
-                                             "side_bearer": slip[8:12].round(4).tolist(),
-                                             "centre_bowl": slip[12:14].round(4).tolist()}
-        if self.guide_u_m is not None:
+            out["friction_slip_fraction"] = {name: slip[rows].round(4).tolist()
+                                             for name, rows in self.friction_groups.items()}
+        if self.guide_u_m is not None and self.guide_u_m.shape[1]:
             out["axlebox_off_guide_fraction"] = (
                 (self.guide_u_m[inside] > 0.0).mean(axis=0).round(4).tolist())
         return out
@@ -275,70 +273,11 @@ def build(scenario: Scenario, dt_s: float | None = None):
         trk = ComovingTrack.from_parameters(load_track(s.track))
         rigid_track = False
     V = s.speed_kmh / 3.6
+    vm = v.model()
+    lay_s = vm.layout
     P = np.zeros(m.NPAR)
     P[m.P_V] = V
-    P[m.P_MC] = v.carbody_mass_kg
-    P[m.P_ICX] = v.carbody_roll_inertia_kgm2
-    P[m.P_ICY] = v.carbody_pitch_inertia_kgm2
-    P[m.P_ICZ] = v.carbody_yaw_inertia_kgm2
-    P[m.P_HC] = v.carbody_cog_height_m
-    P[m.P_MB] = v.bogie_frame_mass_kg
-    P[m.P_IBX] = v.bogie_frame_roll_inertia_kgm2
-    P[m.P_IBY] = v.bogie_frame_pitch_inertia_kgm2
-    P[m.P_IBZ] = v.bogie_frame_yaw_inertia_kgm2
-    P[m.P_HB] = v.bogie_frame_cog_height_m
-    P[m.P_MW] = v.wheelset_mass_kg
-    P[m.P_IWX] = v.wheelset_roll_inertia_kgm2
-    P[m.P_IWY] = v.wheelset_spin_inertia_kgm2
-    P[m.P_IWZ] = v.wheelset_yaw_inertia_kgm2
     P[m.P_R0] = r0
-    P[m.P_MA] = v.axlebox_mass_kg
-    P[m.P_IAY] = v.axlebox_pitch_inertia_kgm2
-    P[m.P_ASTAR] = v.half_pivot_distance_m
-    P[m.P_APLUS] = v.half_wheelbase_m
-    P[m.P_BP] = v.geometry_primary_lateral_semispacing_m
-    P[m.P_OFF] = v.geometry_spring_set_longitudinal_offset_m
-    P[m.P_HSPR] = v.geometry_primary_spring_top_height_m
-    P[m.P_HBOWL] = v.geometry_centre_bowl_height_m
-    P[m.P_BSB] = v.geometry_side_bearer_lateral_semispacing_m
-    P[m.P_KO] = v.primary_outer_vertical_stiffness_N_per_m
-    P[m.P_KI] = v.primary_inner_vertical_stiffness_N_per_m
-    P[m.P_CI] = v.primary_inner_clearance_m
-    P[m.P_KOS] = v.primary_outer_shear_stiffness_N_per_m
-    P[m.P_KIS] = v.primary_inner_shear_stiffness_N_per_m
-    P[m.P_SMOOTH] = v.primary_stops_smoothing_m
-    spring_load = 0.5 * v.sprung_load_per_axlebox_N
-    P[m.P_D0] = brentq(lambda d: nested_springs(d, P[m.P_KO], P[m.P_KI], P[m.P_CI],
-                                                P[m.P_SMOOTH], 0.0, 0.0)[0] - spring_load,
-                       0.0, 0.5)
-    P[m.P_LEN_MUTAN] = v.lenoir_friction_coefficient_ratio * math.tan(v.lenoir_link_angle_rad)
-    P[m.P_LEN_SHARE] = v.lenoir_load_share_ratio
-    P[m.P_LEN_E] = v.lenoir_slip_displacement_m
-    P[m.P_LEN_TAN] = math.tan(v.lenoir_link_angle_rad)
-    P[m.P_STX] = v.axlebox_guide_clearance_m
-    P[m.P_GK] = v.axlebox_guide_stiffness_N_per_m
-    P[m.P_GC] = v.axlebox_guide_damping_Ns_per_m
-    P[m.P_GSM] = v.axlebox_guide_smoothing_m
-    P[m.P_STY] = v.primary_stops_lateral_clearance_m
-    P[m.P_STZ] = v.primary_stops_vertical_clearance_m
-    P[m.P_KSTOP] = v.primary_stops_stop_stiffness_N_per_m
-    P[m.P_SB_PRE] = v.secondary_side_bearer_preload_N
-    P[m.P_SB_K] = v.secondary_side_bearer_stiffness_N_per_m
-    P[m.P_SB_MU] = v.secondary_side_bearer_friction_coefficient_ratio
-    P[m.P_SB_CLR] = v.secondary_side_bearer_clearance_m
-    P[m.P_SB_KSTOP] = v.secondary_side_bearer_stop_stiffness_N_per_m
-    P[m.P_FR_E] = v.secondary_friction_slip_displacement_m
-    P[m.P_CB_R] = v.secondary_centre_bowl_radius_m
-    P[m.P_CB_MU] = v.secondary_centre_bowl_friction_coefficient_ratio
-    P[m.P_CB_KROLL] = v.secondary_centre_bowl_roll_stiffness_Nm_per_rad
-    P[m.P_CB_CLRX] = v.secondary_longitudinal_clearance_m
-    P[m.P_CB_KSTOP] = v.secondary_stop_stiffness_N_per_m
-    P[m.P_CB_N0] = v.centre_bowl_static_load_N
-    P[m.P_CB_KZ] = v.secondary_stop_stiffness_N_per_m
-    P[m.P_CB_KY] = v.secondary_stop_stiffness_N_per_m
-    P[m.P_CSEC] = v.secondary_damping_Ns_per_m
-    P[m.P_CB_E] = v.secondary_friction_slip_displacement_m / (
-        2.0 / 3.0 * v.secondary_centre_bowl_radius_m)
     P[m.P_MU] = s.friction_coefficient
     P[m.P_CC] = v.contact_damping_Ns_per_m
     nu = v.contact_poisson_ratio
@@ -355,32 +294,16 @@ def build(scenario: Scenario, dt_s: float | None = None):
     # (6 % of the sliding rate at half the friction limit instead of 0.4 %)
     P[m.P_NEXP] = FRICTION_EXPONENT
 
-    mass = np.zeros(m.NVEL)
-    ma = v.axlebox_mass_kg
-    bp = P[m.P_BP]
-    mass[m.CB:m.CB + 5] = (v.carbody_mass_kg, v.carbody_mass_kg, v.carbody_roll_inertia_kgm2,
-                           v.carbody_pitch_inertia_kgm2, v.carbody_yaw_inertia_kgm2)
-    for i in range(2):
-        mass[m.FR + 5 * i:m.FR + 5 * i + 5] = (
-            v.bogie_frame_mass_kg, v.bogie_frame_mass_kg, v.bogie_frame_roll_inertia_kgm2,
-            v.bogie_frame_pitch_inertia_kgm2, v.bogie_frame_yaw_inertia_kgm2)
-    for w in range(4):
-        mw = v.wheelset_mass_kg + 2 * ma
-        mass[m.WS + 4 * w:m.WS + 4 * w + 4] = (
-            mw, mw, v.wheelset_roll_inertia_kgm2 + 2 * ma * bp**2,
-            v.wheelset_yaw_inertia_kgm2 + 2 * ma * bp**2)
-        mass[m.NPOS + w] = v.wheelset_spin_inertia_kgm2
-        mass[m.WSX + w] = mw
-    mass[m.AB:m.AB + 8] = v.axlebox_pitch_inertia_kgm2
-    for w in range(4):
-        mass[m.TR + 7 * w:m.TR + 7 * w + 7] = 1e30 if rigid_track else trk.mass
+    mass = vm.mass.copy()
+    nw = lay_s.nw
+    for w in range(nw):
+        mass[lay_s.tr + 7 * w:lay_s.tr + 7 * w + 7] = 1e30 if rigid_track else trk.mass
 
     # ---------------- static equilibrium on straight track (fixed point: the rails deflect
     # laterally under the lateral component of the normal forces, which moves the wheels
     # relative to their rails and so changes the contact)
     q0 = v.static_wheel_load_N
     qt = np.zeros(7)
-    x0 = np.zeros(m.NSTATE)
     z_w = 0.0
     from railwear.contact.tables import taping_point
 
@@ -403,31 +326,24 @@ def build(scenario: Scenario, dt_s: float | None = None):
         qt = qt_new
     # penetration dv0 = -(gap + z_w - z_rail) at the centred wheelset
     z_w = qt[1] - main[F_GAP] - dv0
-    for w in range(4):
-        x0[m.TR + 7 * w:m.TR + 7 * w + 7] = qt
-        x0[m.WS + 4 * w + 1] = z_w
-    for i in range(2):
-        x0[m.FR + 5 * i + 1] = z_w
-    x0[m.CB + 1] = z_w
-    # axleboxes at rest on their guide faces: the pusher preload N is balanced by the guide's
-    # reaction at the penetration p0 with k_g ramp(p0) = N (force_elements.ramp); the pushers
-    # face the bogie centre, so the boxes (and their wheelset) sit p0 outboard
-    p0 = ramp_inverse(v.lenoir_static_pusher_force_N / v.axlebox_guide_stiffness_N_per_m,
-                      v.axlebox_guide_smoothing_m)
-    a_star, a_plus = v.half_pivot_distance_m, v.half_wheelbase_m
-    ws_x = (a_star + a_plus, a_star - a_plus, -a_star + a_plus, -a_star - a_plus)
-    for w in range(4):
-        # e_p (guide -> pusher) as in model.rhs: toward the bogie centre; the box sits -e_p p0
-        e_p = -1.0 if ws_x[w] > (a_star if w < 2 else -a_star) else 1.0
-        x0[m.WSX + w] = -e_p * p0
+    x0 = np.zeros(lay_s.nstate)
+    for w in range(nw):
+        x0[lay_s.tr + 7 * w:lay_s.tr + 7 * w + 7] = qt
+    for body in vm.bodies:
+        if body.host < 0:
+            x0[body.dofs[2]] = z_w
+    # axleboxes at rest on their guide faces (the pusher preload balanced by the guide's
+    # reaction, assembly): the wheelsets sit that far off their nominal positions
+    for w in range(nw):
+        x0[vm.ws_i[w, 4]] = vm.wheelset_x0_m[w]
 
-    a_star, a_plus = v.half_pivot_distance_m, v.half_wheelbase_m
-    s_start = a_star + a_plus + 0.5  # the rear wheelset starts 0.5 m into the track
-    x_lead0 = s_start + a_star + a_plus
+    x_front = max(vm.wheelset_positions_m)
+    span = x_front - min(vm.wheelset_positions_m)
+    s_start = -min(vm.wheelset_positions_m) + 0.5  # the rear wheelset starts 0.5 m in
+    x_lead0 = s_start + x_front
     t_end = (lay.length_m - x_lead0 - 0.5) / V
     if t_end <= 0:
         raise InputError("the track is shorter than the vehicle")
-    span = 2.0 * (a_star + a_plus)
     if s.curve_length_m < span:
         raise InputError(f"curve_length_m: {s.curve_length_m:g} m is shorter than the vehicle "
                          f"({span:g} m between its outer wheelsets): no part of the curve has "
@@ -446,13 +362,14 @@ def build(scenario: Scenario, dt_s: float | None = None):
     rail_tab *= 0.5 - 0.5 * np.cos(np.pi * win)
     tab_geo = np.array([[tab_l.y0, tab_l.dy, tab_l.roll0, tab_l.droll],
                         [tab_r.y0, tab_r.dy, tab_r.roll0, tab_r.droll]])
-    args = (P, mass, lay.nodes_x_m, lay.nodes_curvature_1pm, lay.nodes_superelevation_m,
-            lay.nodes_gauge_m, float(lay.cant_sign), float(irr.x_m[0]),
-            float(irr.x_m[1] - irr.x_m[0]), rail_tab,
-            tab_l.data, tab_l.count, tab_r.data, tab_r.count, tab_geo, trk.params, trk.mass,
-            s_start)
+    args = (P, lay_s.as_array(), mass, vm.body_i, vm.body_f, vm.own_i, vm.own_f, vm.ws_i,
+            vm.elem_i, vm.elem_f, lay.nodes_x_m, lay.nodes_curvature_1pm,
+            lay.nodes_superelevation_m, lay.nodes_gauge_m, float(lay.cant_sign),
+            float(irr.x_m[0]), float(irr.x_m[1] - irr.x_m[0]), rail_tab,
+            tab_l.data, tab_l.count, tab_r.data, tab_r.count, tab_geo, trk.params, s_start)
     return {"x0": x0, "dt": dt_s, "n_steps": n_steps, "rec_every": rec_every, "args": args,
-            "layout": lay, "vehicle": v, "x_lead0": x_lead0, "geometry": geo}
+            "layout": lay, "vehicle": v, "model": vm, "state": lay_s, "x_lead0": x_lead0,
+            "geometry": geo}
 
 
 def simulate(scenario: Scenario | dict, *, dt_s: float | None = None,
@@ -470,14 +387,17 @@ def simulate(scenario: Scenario | dict, *, dt_s: float | None = None,
         n_steps = min(n_steps, int(math.ceil(max_time_s / dt_s)))
     times, recs, _xf = m.integrate_rk4(b["x0"], b["dt"], n_steps, b["rec_every"], *b["args"])
     wall = time.perf_counter() - t0
-    derailed = bool(np.isnan(recs[-1, m.REC_POWER])) or not np.all(np.isfinite(recs[:, :24]))
+    L = b["state"]
+    nw = L.nw
+    derailed = bool(np.isnan(recs[-1, L.rec_power])) or not np.all(
+        np.isfinite(recs[:, :L.rec_power]))
     V = scenario.speed_kmh / 3.6
     x_lead = b["x_lead0"] + V * times
     nt = times.size
-    Y = recs[:, m.REC_Y:m.REC_Y + 8].reshape(nt, 4, 2)
-    Q = recs[:, m.REC_Q:m.REC_Q + 8].reshape(nt, 4, 2)
-    ws = recs[:, m.REC_WS:m.REC_WS + 8].reshape(nt, 4, 2)
-    patch = recs[:, m.REC_PATCH:].reshape(nt, 2 * m.NC, m.NPF)
+    Y = recs[:, L.rec_y:L.rec_y + 2 * nw].reshape(nt, nw, 2)
+    Q = recs[:, L.rec_q:L.rec_q + 2 * nw].reshape(nt, nw, 2)
+    ws = recs[:, L.rec_ws:L.rec_ws + 2 * nw].reshape(nt, nw, 2)
+    patch = recs[:, L.rec_patch:L.nrec].reshape(nt, 2 * m.NC, m.NPF)
     names = ("normal_N", "tgamma_N", "angle_rad", "wheel_s_m", "a_m", "b_m", "xi", "eta",
              "phi_per_m", "fx_N", "fy_N", "tgamma_x_N", "spin_work_N")
     patches = {nm: np.ascontiguousarray(patch[:, :, i]) for i, nm in enumerate(names)}
@@ -487,11 +407,12 @@ def simulate(scenario: Scenario | dict, *, dt_s: float | None = None,
         measured = (measured[0], float(x_lead[-1]))
     if measured[1] <= measured[0]:
         measured = (float(x_lead[0]), float(x_lead[-1]))
-    creep = recs[:, m.REC_CREEP:m.REC_CREEP + 24].reshape(nt, 4, 2, 3)
-    fric = np.ascontiguousarray(recs[:, m.REC_FRIC:m.REC_FRIC + m.NFRIC])
-    guide = np.ascontiguousarray(recs[:, m.REC_GUIDE:m.REC_GUIDE + 8])
+    creep = recs[:, L.rec_creep:L.rec_creep + 6 * nw].reshape(nt, nw, 2, 3)
+    fric = np.ascontiguousarray(recs[:, L.rec_fric:L.rec_fric + L.nfric_elements])
+    guide = np.ascontiguousarray(recs[:, L.rec_guide:L.rec_guide + L.nguides])
+    groups = {name: recs_ for name, _st, recs_, _e in b["model"].friction_groups()}
     return SimulationResult(scenario, times, x_lead, Y, Q, ws[:, :, 0], ws[:, :, 1], patches,
-                            recs[:, m.REC_POWER:m.REC_POWER + 3], measured, lay.outer_side,
+                            recs[:, L.rec_power:L.rec_power + 3], measured, lay.outer_side,
                             b["vehicle"].static_axle_load_N, wall, dt_s, derailed,
                             creepages=np.ascontiguousarray(creep), friction_rate=fric,
-                            guide_u_m=guide)
+                            guide_u_m=guide, friction_groups=groups)

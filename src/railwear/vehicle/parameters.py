@@ -30,8 +30,8 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
+from railwear.conventions import G_ACCEL
 from railwear.errors import InputError
-from railwear.scenario import G_ACCEL
 
 __all__ = [
     "TrackParameters",
@@ -57,8 +57,10 @@ class Entry:
     calibrated: str = ""
 
 
-def read_parameter_file(path: str | Path) -> tuple[dict[str, str], dict[str, Entry]]:
-    """Parse a parameter TOML into (meta, {section_key: Entry}) with format checks only."""
+def read_parameter_file(path: str | Path, skip: tuple[str, ...] = ()
+                        ) -> tuple[dict[str, str], dict[str, Entry]]:
+    """Parse a parameter TOML into (meta, {section_key: Entry}) with format checks only;
+    the top-level tables in ``skip`` (a vehicle's structure) are left out."""
     p = Path(path)
     try:
         with p.open("rb") as fh:
@@ -68,6 +70,8 @@ def read_parameter_file(path: str | Path) -> tuple[dict[str, str], dict[str, Ent
     except tomllib.TOMLDecodeError as exc:
         raise InputError(f"parameter file {str(p)!r}: not valid TOML ({exc})") from None
     meta = {k: str(v) for k, v in raw.pop("meta", {}).items()}
+    for k in skip:
+        raw.pop(k, None)
     entries: dict[str, Entry] = {}
     for section, table in raw.items():
         if not isinstance(table, dict):
@@ -151,12 +155,17 @@ def _check_value(name: str, v: float, allow_zero: frozenset[str]) -> None:
         ok, rng = 0.0 < v < 1.4, "(0, 1.4) rad"
     elif name.endswith("ratio"):
         ok, rng = 0.0 < v <= 1.0, "(0, 1]"
-    elif name in allow_zero:
+    elif name in allow_zero or _zero_ok(name):
         ok, rng = v >= 0.0, "[0, inf)"
     else:
         ok, rng = v > 0.0, "(0, inf)"
     if not ok:
         raise InputError(f"{name}: {v:g} is outside the allowed range {rng}")
+
+
+def _zero_ok(name: str) -> bool:
+    """Entries that may be zero: dampings, clearances, preloads, offsets, progressive terms."""
+    return any(w in name for w in ("damping", "clearance", "preload", "offset"))
 
 
 #: keys of older parameter files and what took their place (named in the error message)
@@ -175,10 +184,7 @@ def _build(cls, path: Path, allow_zero: frozenset[str]):
     missing = [n for n in names if n not in entries]
     unknown = [n for n in entries if n not in names]
     if missing:
-        hints = [f"{old} was replaced by {new}" for old, new in _REPLACED.items()
-                 if old in entries]
-        raise InputError(f"{path.name}: missing parameter(s) {', '.join(missing)}"
-                         + (f" ({'; '.join(hints)})" if hints else ""))
+        raise InputError(f"{path.name}: missing parameter(s) {', '.join(missing)}")
     if unknown:
         raise InputError(f"{path.name}: unknown parameter(s) {', '.join(unknown)}; valid: "
                          f"{', '.join(names)}")
@@ -200,91 +206,93 @@ def _data_path(name_or_path: str, default_dir_file: str) -> Path:
     return Path(str(resources.files("railwear") / "data" / f"{name_or_path}.toml"))
 
 
-@dataclass(frozen=True)
-class VehicleParameters:
-    """Parameter set of a two-bogie wagon with Y25-type bogies (SI units, see the key suffixes).
+#: entries every vehicle file must have (the bodies, the bogie geometry and the contact)
+VEHICLE_CORE = (
+    "carbody_mass_kg", "carbody_roll_inertia_kgm2", "carbody_pitch_inertia_kgm2",
+    "carbody_yaw_inertia_kgm2", "carbody_cog_height_m",
+    "bogie_frame_mass_kg", "bogie_frame_roll_inertia_kgm2", "bogie_frame_pitch_inertia_kgm2",
+    "bogie_frame_yaw_inertia_kgm2", "bogie_frame_cog_height_m",
+    "wheelset_mass_kg", "wheelset_roll_inertia_kgm2", "wheelset_spin_inertia_kgm2",
+    "wheelset_yaw_inertia_kgm2", "wheelset_wheel_diameter_m", "wheelset_flange_back_distance_m",
+    "geometry_pivot_distance_m", "geometry_wheelbase_m",
+    "contact_friction_coefficient_ratio", "contact_poisson_ratio", "contact_damping_Ns_per_m",
+)
+AXLEBOX_CORE = ("axlebox_mass_kg", "axlebox_roll_inertia_kgm2", "axlebox_pitch_inertia_kgm2",
+                "axlebox_yaw_inertia_kgm2")
 
-    Field ``<section>_<key>`` is ``[section] key`` of the data file; ``sources[field]`` cites it,
-    ``estimates`` lists the fields that are estimates. Per-axlebox / per-spring-set / per-side-
-    bearer values as the data file's comments state. Load with :func:`load_vehicle`.
+
+@dataclass(frozen=True, eq=False)
+class VehicleParameters:
+    """A vehicle parameter set: cited entries and the structure that assembles them.
+
+    ``entries`` maps ``section_key`` (``[section] key`` of the file) to its
+    :class:`Entry`; every entry is also an attribute (``v.carbody_mass_kg``). ``structure`` is
+    the file's ``[structure]`` with its ``[[element]]`` list (``railwear.vehicle.assembly``).
+    Every file has the :data:`VEHICLE_CORE` entries (and :data:`AXLEBOX_CORE` when its
+    structure has axlebox bodies); what else it holds is what its elements name. Load with
+    :func:`load_vehicle`; :meth:`model` assembles it.
     """
 
-    carbody_mass_kg: float
-    carbody_roll_inertia_kgm2: float
-    carbody_pitch_inertia_kgm2: float
-    carbody_yaw_inertia_kgm2: float
-    carbody_cog_height_m: float
-    bogie_frame_mass_kg: float
-    bogie_frame_roll_inertia_kgm2: float
-    bogie_frame_pitch_inertia_kgm2: float
-    bogie_frame_yaw_inertia_kgm2: float
-    bogie_frame_cog_height_m: float
-    axlebox_mass_kg: float
-    axlebox_roll_inertia_kgm2: float
-    axlebox_pitch_inertia_kgm2: float
-    axlebox_yaw_inertia_kgm2: float
-    wheelset_mass_kg: float
-    wheelset_roll_inertia_kgm2: float
-    wheelset_spin_inertia_kgm2: float
-    wheelset_yaw_inertia_kgm2: float
-    wheelset_wheel_diameter_m: float
-    wheelset_flange_back_distance_m: float
-    geometry_pivot_distance_m: float
-    geometry_wheelbase_m: float
-    geometry_primary_lateral_semispacing_m: float
-    geometry_spring_set_longitudinal_offset_m: float
-    geometry_side_bearer_lateral_semispacing_m: float
-    geometry_centre_bowl_height_m: float
-    geometry_primary_spring_top_height_m: float
-    primary_outer_vertical_stiffness_N_per_m: float
-    primary_inner_vertical_stiffness_N_per_m: float
-    primary_inner_clearance_m: float
-    primary_outer_shear_stiffness_N_per_m: float
-    primary_inner_shear_stiffness_N_per_m: float
-    primary_vertical_damping_Ns_per_m: float
-    lenoir_link_angle_rad: float
-    lenoir_friction_coefficient_ratio: float
-    lenoir_load_share_ratio: float
-    lenoir_slip_displacement_m: float
-    axlebox_guide_clearance_m: float
-    axlebox_guide_stiffness_N_per_m: float
-    axlebox_guide_damping_Ns_per_m: float
-    axlebox_guide_smoothing_m: float
-    primary_stops_lateral_clearance_m: float
-    primary_stops_vertical_clearance_m: float
-    primary_stops_stop_stiffness_N_per_m: float
-    primary_stops_smoothing_m: float
-    secondary_damping_Ns_per_m: float
-    secondary_side_bearer_preload_N: float
-    secondary_side_bearer_stiffness_N_per_m: float
-    secondary_side_bearer_friction_coefficient_ratio: float
-    secondary_side_bearer_clearance_m: float
-    secondary_side_bearer_stop_stiffness_N_per_m: float
-    secondary_centre_bowl_radius_m: float
-    secondary_centre_bowl_friction_coefficient_ratio: float
-    secondary_centre_bowl_roll_stiffness_Nm_per_rad: float
-    secondary_longitudinal_clearance_m: float
-    secondary_stop_stiffness_N_per_m: float
-    secondary_friction_slip_displacement_m: float
-    contact_friction_coefficient_ratio: float
-    contact_poisson_ratio: float
-    contact_damping_Ns_per_m: float
+    entries: dict[str, Entry]
+    structure: dict[str, Any]
     name: str = ""
     path: str = ""
-    sources: dict[str, str] = field(default_factory=dict, compare=False, hash=False, repr=False)
-    estimates: frozenset[str] = field(default_factory=frozenset, compare=False, repr=False)
+
+    def __getattr__(self, item: str) -> float:
+        if item.startswith("_"):
+            raise AttributeError(item)
+        entries = self.__dict__.get("entries", {})
+        if item in entries:
+            return entries[item].value
+        raise AttributeError(f"vehicle {self.__dict__.get('name', '')!r} has no parameter "
+                             f"{item!r}")
+
+    @property
+    def sources(self) -> dict[str, str]:
+        return {k: e.source for k, e in self.entries.items()}
+
+    @property
+    def estimates(self) -> frozenset[str]:
+        return frozenset(k for k, e in self.entries.items() if e.estimate)
+
+    @property
+    def n_bogies(self) -> int:
+        return int(self.structure.get("bogies", 2))
+
+    @property
+    def n_wheelsets(self) -> int:
+        return self.n_bogies * int(self.structure.get("wheelsets_per_bogie", 2))
+
+    @property
+    def has_axleboxes(self) -> bool:
+        return bool(self.structure.get("axleboxes", False))
+
+    def model(self):
+        """The assembled :class:`~railwear.vehicle.assembly.VehicleModel` (cached)."""
+        cached = self.__dict__.get("_model")
+        if cached is None:
+            from railwear.vehicle.assembly import assemble
+
+            cached = assemble(self)
+            object.__setattr__(self, "_model", cached)
+        return cached
 
     # ---------------------------------------------------------------- derived (not typed in)
     @property
+    def axlebox_mass_total_kg(self) -> float:
+        return 2 * self.n_wheelsets * self.entries["axlebox_mass_kg"].value \
+            if self.has_axleboxes else 0.0
+
+    @property
     def total_mass_kg(self) -> float:
-        """M = m_c + 2 m_b + 8 m_a + 4 m_w [kg] (one carbody, two frames, 8 axleboxes, 4 sets)."""
-        return (self.carbody_mass_kg + 2 * self.bogie_frame_mass_kg + 8 * self.axlebox_mass_kg
-                + 4 * self.wheelset_mass_kg)
+        """M = m_c + n_b m_b + n_ab m_a + n_w m_w [kg] (carbody, frames, axleboxes, wheelsets)."""
+        return (self.carbody_mass_kg + self.n_bogies * self.bogie_frame_mass_kg
+                + self.axlebox_mass_total_kg + self.n_wheelsets * self.wheelset_mass_kg)
 
     @property
     def static_axle_load_N(self) -> float:
-        """P0 = M g / 4 [N]: the four wheelsets share the weight equally (body CoG centred)."""
-        return self.total_mass_kg * G_ACCEL / 4.0
+        """P0 = M g / n_w [N]: the wheelsets share the weight equally (body CoG centred)."""
+        return self.total_mass_kg * G_ACCEL / self.n_wheelsets
 
     @property
     def static_wheel_load_N(self) -> float:
@@ -313,52 +321,58 @@ class VehicleParameters:
 
     @property
     def sprung_load_per_axlebox_N(self) -> float:
-        """Static load on the primary springs of one axlebox, (m_c + 2 m_b) g / 8 [N]."""
-        return (self.carbody_mass_kg + 2 * self.bogie_frame_mass_kg) * G_ACCEL / 8.0
+        """Static load on the primary suspension of one axlebox (wheelset end),
+        (m_c + n_b m_b) g / (2 n_w) [N]."""
+        return ((self.carbody_mass_kg + self.n_bogies * self.bogie_frame_mass_kg) * G_ACCEL
+                / (2 * self.n_wheelsets))
 
     @property
-    def static_spring_set_deflection_m(self) -> float:
-        """Static compression of one spring set under half the axlebox load [m], two-stage law:
-        F = k_o d for d <= c, F = k_o d + k_i (d - c) beyond (c the inner clearance)."""
-        f = 0.5 * self.sprung_load_per_axlebox_N
-        ko, ki = self.primary_outer_vertical_stiffness_N_per_m, \
-            self.primary_inner_vertical_stiffness_N_per_m
-        c = self.primary_inner_clearance_m
-        if f <= ko * c:
-            return f / ko
-        return (f + ki * c) / (ko + ki)
+    def mass_height_kgm(self) -> float:
+        """sum m_i h_i [kg m] of the bodies at rest (quasi-static load transfer)."""
+        r0 = self.wheel_radius_m
+        return (self.carbody_mass_kg * self.carbody_cog_height_m
+                + self.n_bogies * self.bogie_frame_mass_kg * self.bogie_frame_cog_height_m
+                + (self.axlebox_mass_total_kg + self.n_wheelsets * self.wheelset_mass_kg) * r0)
 
-    @property
-    def lenoir_static_friction_force_N(self) -> float:
-        """Slip force of one Lenoir damper at the static load: mu tan(alpha) Q_s [N], with Q_s =
-        load_share x axlebox spring load (vehicle-facts.md §2.2)."""
-        qs = self.lenoir_load_share_ratio * self.sprung_load_per_axlebox_N
-        return self.lenoir_friction_coefficient_ratio * math.tan(self.lenoir_link_angle_rad) * qs
 
-    @property
-    def lenoir_static_pusher_force_N(self) -> float:
-        """Horizontal force of one Lenoir pusher on its axlebox at the static load,
-        N = Q_s tan(alpha) [N] (vehicle-facts.md §2.2): the longitudinal force above which the
-        box leaves its guide face."""
-        qs = self.lenoir_load_share_ratio * self.sprung_load_per_axlebox_N
-        return math.tan(self.lenoir_link_angle_rad) * qs
+def _vehicle_from_file(path: Path) -> VehicleParameters:
+    meta, entries, structure = _read_vehicle_file(path)
+    missing = [n for n in VEHICLE_CORE if n not in entries]
+    if structure.get("axleboxes", False):
+        missing += [n for n in AXLEBOX_CORE if n not in entries]
+    if missing:
+        hints = [f"{old} was replaced by {new}" for old, new in _REPLACED.items()
+                 if old in entries]
+        raise InputError(f"{path.name}: missing parameter(s) {', '.join(missing)}"
+                         + (f" ({'; '.join(hints)})" if hints else ""))
+    for n, en in entries.items():
+        _check_value(n, en.value, frozenset())
+    v = VehicleParameters(entries=entries, structure=structure,
+                          name=meta.get("name", path.stem), path=str(path))
+    if any(old in entries for old in _REPLACED):
+        old = next(o for o in _REPLACED if o in entries)
+        raise InputError(f"{path.name}: {old} was replaced by {_REPLACED[old]}")
+    v.model()  # validates the structure (names, types, references, unused entries)
+    return v
 
-    @property
-    def centre_bowl_static_load_N(self) -> float:
-        """Carbody weight on one centre bowl, m_c g / 2 minus the two side-bearer preloads [N]."""
-        return 0.5 * self.carbody_mass_kg * G_ACCEL - 2.0 * self.secondary_side_bearer_preload_N
 
-    @property
-    def static_bogie_yaw_friction_torque_Nm(self) -> float:
-        """Breakaway bogie yaw torque [N m]: centre bowl mu_c W_c (2/3) R (uniform pressure on a
-        flat disc) + two side bearers 2 mu_sb N_sb b_sb (vehicle-facts.md §2.3 form)."""
-        bowl = (self.secondary_centre_bowl_friction_coefficient_ratio
-                * self.centre_bowl_static_load_N * (2.0 / 3.0)
-                * self.secondary_centre_bowl_radius_m)
-        sb = (2.0 * self.secondary_side_bearer_friction_coefficient_ratio
-              * self.secondary_side_bearer_preload_N
-              * self.geometry_side_bearer_lateral_semispacing_m)
-        return bowl + sb
+def _read_vehicle_file(path: Path):
+    """(meta, entries, structure) of a vehicle file: the parameter entries as
+    :func:`read_parameter_file`, ``[structure]`` and the ``[[element]]`` list apart."""
+    try:
+        with path.open("rb") as fh:
+            raw = tomllib.load(fh)
+    except FileNotFoundError:
+        raise InputError(f"parameter file: {str(path)!r} not found") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise InputError(f"parameter file {str(path)!r}: not valid TOML ({exc})") from None
+    structure = raw.get("structure", {})
+    if not isinstance(structure, dict):
+        raise InputError(f"{path.name}: [structure] must be a table")
+    structure = dict(structure)
+    structure["element"] = raw.get("element", [])
+    meta, entries = read_parameter_file(path, skip=("structure", "element"))
+    return meta, entries, structure
 
 
 @dataclass(frozen=True)
@@ -428,13 +442,19 @@ class TrackParameters:
         return 2.0 * kprime / beta
 
 
-_VEHICLE_ZERO_OK = frozenset({"primary_vertical_damping_Ns_per_m"})
 _TRACK_ZERO_OK = frozenset()
+
+#: the vehicles shipped with railwear (src/railwear/data/<name>.toml)
+BUNDLED_VEHICLES = ("sgnss_y25", "manchester_v1")
 
 
 def load_vehicle(name_or_path: str = "sgnss_y25") -> VehicleParameters:
-    """Load a vehicle parameter set: a bundled name ("sgnss_y25") or a TOML path."""
-    return _build(VehicleParameters, _data_path(name_or_path, "vehicle"), _VEHICLE_ZERO_OK)
+    """Load a vehicle parameter set: a bundled name (:data:`BUNDLED_VEHICLES`) or a TOML path."""
+    p = _data_path(name_or_path, "vehicle")
+    if not p.exists() and Path(name_or_path).suffix != ".toml":
+        raise InputError(f"vehicle: {name_or_path!r} is neither a bundled vehicle "
+                         f"({', '.join(BUNDLED_VEHICLES)}) nor a TOML file")
+    return _vehicle_from_file(p)
 
 
 def load_track(name_or_path: str = "track_flexible") -> TrackParameters:
@@ -445,6 +465,9 @@ def load_track(name_or_path: str = "track_flexible") -> TrackParameters:
 def describe(params: VehicleParameters | TrackParameters) -> list[dict[str, Any]]:
     """Rows (field, value, source, estimate) for reports and docs."""
     rows = []
+    if isinstance(params, VehicleParameters):
+        return [{"field": k, "value": e.value, "source": e.source, "estimate": e.estimate}
+                for k, e in params.entries.items()]
     for f in dataclasses.fields(params):
         if f.name in ("name", "path", "sources", "estimates"):
             continue

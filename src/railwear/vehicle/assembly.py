@@ -1,0 +1,744 @@
+"""A vehicle as data: bodies, their DOFs and force-element tables built from the vehicle file.
+
+The vehicle file (``src/railwear/data/*.toml``) holds the cited parameter entries
+(``railwear.vehicle.parameters``) and a ``[structure]`` that says how they are assembled::
+
+    [structure]
+    bogies = 2                 # two-bogie vehicle (carbody on two bogies)
+    wheelsets_per_bogie = 2
+    axleboxes = true           # axleboxes as bodies with their own pitch (the Y25), or not
+
+    [[element]]
+    name = "primary_spring_set"       # a group: one element per instance of ``per``
+    type = "nested_spring"            # the force law (ELEMENT_TYPES)
+    between = ["bogie_frame", "axlebox"]   # body A (upper), body B (lower)
+    per = "axlebox"                   # axlebox | wheelset_side | bogie | bogie_side
+    x_m = ["geometry.spring_set_longitudinal_offset_m",
+           "-geometry.spring_set_longitudinal_offset_m"]
+    y_m = "geometry.primary_lateral_semispacing_m"
+    z_m = "geometry.primary_spring_top_height_m"
+    [element.parameters]
+    k_outer = "primary.outer_vertical_stiffness_N_per_m"
+    ...
+
+A value is the name of an entry of the file (``"section.key"``, ``"-section.key"`` negated), a
+number (positions only: a geometric zero needs no source) or ``"axle"`` (z: the axle height r0).
+Every entry of the file must be used by the bodies or an element (a misspelt key is an error, not
+a silently ignored value). Points: ``per = "axlebox" | "wheelset_side"`` relative to the axle
+centre of its wheelset (x along the track, y toward the instance's side, z above rail top);
+``per = "bogie"`` relative to the bogie centre (y to the left), ``"bogie_side"`` the same with
+y toward the side. A list in ``x_m`` or ``y_m`` makes one element per entry.
+
+Bodies and DOFs (track-following frame at each body, docs/nomenclature.md): the carbody and the
+bogie frames move in y, z, phi, theta, psi; a wheelset in y, z, phi, psi, x and spin; an axlebox
+follows its wheelset in x, y, z, phi, psi and has its own pitch. State order (the compiled
+right-hand side, ``railwear.dynamics.model``): carbody, frames, wheelsets (y, z, phi, psi),
+axlebox pitches, co-moving track (7 per wheelset), wheelset x; velocities of all those; the
+wheelset spins; the friction sliders of the elements in file order.
+
+Static preloads: the secondary elements carry the carbody weight, the primary ones the carbody
+and the frames; fixed preloads (side bearers) are subtracted and the rest is shared equally by
+the level's load-carrying elements (spring-dampers with a vertical stiffness, nested springs,
+centre bowls). With the vehicle centred the sums reproduce the weights (tested).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+from scipy.optimize import brentq
+
+from railwear.conventions import G_ACCEL
+from railwear.errors import InputError
+from railwear.vehicle.force_elements import nested_springs, ramp_inverse
+
+__all__ = [
+    "ELEMENT_TYPES",
+    "Body",
+    "ElementGroup",
+    "StateLayout",
+    "VehicleModel",
+    "assemble",
+]
+
+# ---------------------------------------------------------------- element types (kernel codes)
+T_SPRING_DAMPER = 0
+T_ROTATIONAL_SPRING = 1
+T_NESTED_SPRING = 2
+T_BUMP_STOP = 3
+T_TABLE_STOP = 4
+T_FRICTION_FACE = 5
+T_GUIDE = 6
+T_SIDE_BEARER = 7
+T_CENTRE_BOWL = 8
+
+#: number of float parameters per element row after the point (px, py, pz)
+NEP = 24
+#: element row, integer columns
+(E_TYPE, E_A, E_B, E_STATE, E_REG_OUT, E_REG_IN, E_FRIC_REC, E_GUIDE_REC, E_DIR) = range(9)
+NEI = 9
+#: body row, integer columns: DOF index of x, y, z, phi, theta, psi (-1: none), track slot,
+#: 1 if the body shares its host's DOFs (axlebox)
+(B_X, B_Y, B_Z, B_PHI, B_THETA, B_PSI, B_SLOT, B_HOSTED) = range(8)
+NBI = 8
+
+_DIRS = {"x": 0, "y": 1, "z": 2}
+
+#: parameters of each element type: (key, required, default); order = kernel order
+ELEMENT_TYPES: dict[str, dict[str, Any]] = {
+    "spring_damper": {"code": T_SPRING_DAMPER, "states": 0, "params": [
+        ("k_x", False, 0.0), ("k_y", False, 0.0), ("k_z", False, 0.0),
+        ("c_x", False, 0.0), ("c_y", False, 0.0), ("c_z", False, 0.0)],
+        "doc": "linear spring-damper in x, y, z: F_A = f0 - k d - c v (f0: the static "
+               "vertical preload when k_z > 0)"},
+    "rotational_spring": {"code": T_ROTATIONAL_SPRING, "states": 0, "params": [
+        ("k_roll", False, 0.0), ("k_pitch", False, 0.0), ("k_yaw", False, 0.0),
+        ("c_roll", False, 0.0), ("c_pitch", False, 0.0), ("c_yaw", False, 0.0)],
+        "doc": "torsion spring-damper on the relative rotations (anti-roll bar, yaw "
+               "stiffness): M_A = -k theta_rel - c theta_rel'"},
+    "nested_spring": {"code": T_NESTED_SPRING, "states": 0, "params": [
+        ("k_outer", True, None), ("k_inner", True, None), ("inner_clearance", True, None),
+        ("smoothing", True, None), ("k_outer_shear", True, None), ("k_inner_shear", True, None),
+        ("c_vertical", False, 0.0)],
+        "doc": "two nested coils (force_elements.nested_springs) + vertical damper"},
+    "bump_stop": {"code": T_BUMP_STOP, "states": 0, "params": [
+        ("clearance_negative", True, None), ("clearance_positive", True, None),
+        ("stiffness", True, None), ("smoothing", True, None)],
+        "doc": "stop with clearances along one direction (force_elements.bump_stop)"},
+    "table_stop": {"code": T_TABLE_STOP, "states": 0, "params": [],
+                   "doc": "symmetric tabulated force-deflection stop along one direction"},
+    "friction_face": {"code": T_FRICTION_FACE, "states": 2, "params": [
+        ("friction_coefficient", True, None), ("link_angle", True, None),
+        ("load_share", True, None), ("slip_displacement", True, None)],
+        "doc": "Lenoir face: 2-D Coulomb friction in the plane normal to x, N = share Q "
+               "tan(alpha) from the load of the group ``load_from``"},
+    "guide": {"code": T_GUIDE, "states": 0, "params": [
+        ("link_angle", True, None), ("load_share", True, None), ("clearance", True, None),
+        ("stiffness", True, None), ("damping", True, None), ("smoothing", True, None)],
+        "doc": "longitudinal guidance with clearance, held by the pusher force N = share Q "
+               "tan(alpha) (force_elements.axlebox_guide)"},
+    "side_bearer": {"code": T_SIDE_BEARER, "states": 1, "params": [
+        ("preload", True, None), ("stiffness", True, None), ("clearance", True, None),
+        ("stop_stiffness", True, None), ("smoothing", True, None),
+        ("friction_coefficient", True, None), ("slip_displacement", True, None)],
+        "doc": "sprung side bearer with longitudinal friction"},
+    "centre_bowl": {"code": T_CENTRE_BOWL, "states": 1, "params": [
+        ("vertical_stiffness", True, None), ("lateral_stiffness", True, None),
+        ("damping", True, None), ("longitudinal_clearance", True, None),
+        ("longitudinal_stiffness", True, None), ("smoothing", True, None),
+        ("radius", True, None), ("roll_stiffness", True, None),
+        ("friction_coefficient", True, None), ("slip_displacement", True, None)],
+        "doc": "flat centre bowl: vertical contact, lateral pivot, longitudinal play, roll "
+               "restraint to the edge torque, yaw friction"},
+}
+
+_PER = ("axlebox", "wheelset_side", "bogie", "bogie_side")
+_BODY_CLASSES = ("carbody", "bogie_frame", "wheelset", "axlebox")
+#: the friction regularisation exponent n of the sliders (force_elements; simulate.build)
+FRICTION_EXPONENT = 4.0
+
+
+@dataclass(frozen=True)
+class Body:
+    """A rigid body: ``kind`` (carbody, bogie_frame, wheelset, axlebox), its index within the
+    kind, mass [kg], inertias (Ixx, Iyy, Izz) [kg m^2] about its CoG, reference point (x, z) [m]
+    at rest (vehicle frame: x forward from the carbody centre, z above rail top), ``dofs``:
+    state index of each of x, y, z, phi, theta, psi (-1 none; an axlebox shares its wheelset's
+    translations, roll and yaw), ``host``: the body whose DOFs it shares (axleboxes)."""
+
+    name: str
+    kind: str
+    index: int
+    mass_kg: float
+    inertia_kgm2: tuple[float, float, float]
+    x_m: float
+    z_m: float
+    dofs: tuple[int, int, int, int, int, int]
+    slot: int
+    host: int = -1
+
+
+@dataclass(frozen=True)
+class ElementGroup:
+    """The elements of one ``[[element]]`` entry: name, type, body classes, their rows in the
+    element table, the static force each carries [N] and its state (slider) indices."""
+
+    name: str
+    type: str
+    between: tuple[str, str]
+    per: str
+    rows: tuple[int, ...]
+    static_force_N: tuple[float, ...]
+    slip_displacement: float = math.nan
+
+
+@dataclass(frozen=True)
+class StateLayout:
+    """Offsets of the state vector and of the recorded outputs (module docstring)."""
+
+    nw: int
+    nb: int
+    nab: int
+    npos: int
+    nvel: int
+    nstate: int
+    ws: int
+    ab: int
+    tr: int
+    wsx: int
+    spin: int
+    fric: int
+    nfric_states: int
+    nfric_elements: int
+    nguides: int
+    nslot: int
+    nreg: int
+    rec_y: int
+    rec_q: int
+    rec_ws: int
+    rec_power: int
+    rec_creep: int
+    rec_fric: int
+    rec_guide: int
+    rec_fu: int
+    rec_tgw: int
+    rec_patch: int
+    nrec: int
+    nwork: int
+
+    def as_array(self) -> np.ndarray:
+        """The integer array the compiled kernel reads (``L_*`` indices in dynamics.model)."""
+        return np.array([getattr(self, f) for f in LAYOUT_FIELDS], dtype=np.int64)
+
+
+LAYOUT_FIELDS = tuple(StateLayout.__dataclass_fields__)
+
+#: contact candidates per wheel and fields per recorded patch (dynamics.model uses the same)
+NC = 4
+NPF = 13
+
+
+def make_layout(nb: int, nw: int, nab: int, nfric_states: int, nfric_elements: int,
+                nguides: int, nreg: int) -> StateLayout:
+    """The state and record layout of a vehicle with ``nb`` frames, ``nw`` wheelsets, ``nab``
+    axlebox bodies and the given friction states, friction elements, guides and load
+    registers."""
+    ws = 5 + 5 * nb
+    ab = ws + 4 * nw
+    tr = ab + nab
+    wsx = tr + 7 * nw
+    npos = wsx + nw
+    nvel = npos + nw
+    spin = 2 * npos
+    fric = 2 * npos + nw
+    nstate = fric + nfric_states
+    nslot = 1 + nb + nw
+    rec_y = 0
+    rec_q = rec_y + 2 * nw
+    rec_ws = rec_q + 2 * nw
+    rec_power = rec_ws + 2 * nw
+    rec_creep = rec_power + 3
+    rec_fric = rec_creep + 6 * nw
+    rec_guide = rec_fric + nfric_elements
+    rec_fu = rec_guide + nguides
+    rec_tgw = rec_fu + nfric_states
+    rec_patch = rec_tgw + 2 * nw
+    nrec = rec_patch + 2 * NC * NPF
+    nwork = nvel + 4 * nslot + nreg + 8 + 7
+    return StateLayout(nw=nw, nb=nb, nab=nab, npos=npos, nvel=nvel, nstate=nstate, ws=ws, ab=ab,
+                       tr=tr, wsx=wsx, spin=spin, fric=fric, nfric_states=nfric_states,
+                       nfric_elements=nfric_elements, nguides=nguides, nslot=nslot, nreg=nreg,
+                       rec_y=rec_y, rec_q=rec_q, rec_ws=rec_ws, rec_power=rec_power,
+                       rec_creep=rec_creep, rec_fric=rec_fric, rec_guide=rec_guide,
+                       rec_fu=rec_fu, rec_tgw=rec_tgw, rec_patch=rec_patch, nrec=nrec,
+                       nwork=nwork)
+
+
+@dataclass(frozen=True, eq=False)
+class VehicleModel:
+    """The assembled vehicle: bodies, element groups, the flat tables of the compiled kernel
+    (``body_i``, ``body_f``, ``own_i``, ``own_f``, ``ws_i``, ``elem_i``, ``elem_f``), the layout,
+    the generalised masses of the vehicle DOFs (track DOFs left 0) and the initial longitudinal
+    offsets of the wheelsets (held on their guides)."""
+
+    bodies: tuple[Body, ...]
+    groups: tuple[ElementGroup, ...]
+    layout: StateLayout
+    body_i: np.ndarray
+    body_f: np.ndarray
+    own_i: np.ndarray
+    own_f: np.ndarray
+    ws_i: np.ndarray
+    elem_i: np.ndarray
+    elem_f: np.ndarray
+    mass: np.ndarray
+    wheelset_x0_m: np.ndarray
+    wheelset_positions_m: tuple[float, ...]
+    bogie_positions_m: tuple[float, ...]
+    names: dict[str, Any] = field(default_factory=dict)
+
+    def group(self, name: str) -> ElementGroup:
+        for g in self.groups:
+            if g.name == name:
+                return g
+        raise KeyError(name)
+
+    def friction_groups(self) -> list[tuple[str, list[int], list[int], float]]:
+        """Per friction group: (name, its slider state offsets from ``layout.fric``, its rows in
+        the recorded slider rates, the pre-slip displacement [m or rad] of its sliders)."""
+        out = []
+        for g in self.groups:
+            nst = ELEMENT_TYPES[g.type]["states"]
+            if not nst:
+                continue
+            states = [int(self.elem_i[r, E_STATE]) - self.layout.fric + k
+                      for r in g.rows for k in range(nst)]
+            recs = [int(self.elem_i[r, E_FRIC_REC]) for r in g.rows]
+            out.append((g.name, states, recs, g.slip_displacement))
+        return out
+
+    def slider_groups(self) -> list[tuple[list[int], float]]:
+        """The sliders of each friction element, (state offsets, pre-slip displacement)."""
+        out = []
+        for g in self.groups:
+            nst = ELEMENT_TYPES[g.type]["states"]
+            for r in g.rows:
+                s0 = int(self.elem_i[r, E_STATE]) - self.layout.fric
+                out.append((list(range(s0, s0 + nst)), g.slip_displacement))
+        return out
+
+    @property
+    def guide_rows(self) -> list[int]:
+        return [r for g in self.groups if g.type == "guide" for r in g.rows]
+
+    def dof_names(self) -> list[str]:
+        """Names of the NVEL velocity DOFs (vehicle, track, spins)."""
+        lay = self.layout
+        names = [""] * lay.nvel
+        axes = ("x", "y", "z", "roll", "pitch", "yaw")
+        for b in self.bodies:
+            for a, i in zip(axes, b.dofs, strict=True):
+                if i >= 0 and (b.host < 0 or a == "pitch"):
+                    names[i] = f"{b.name} {a}"
+        track = ("rail L y", "rail L z", "rail R y", "rail R z", "sleeper y", "sleeper z",
+                 "sleeper roll")
+        for w in range(lay.nw):
+            for r in range(7):
+                names[lay.tr + 7 * w + r] = f"track {w} {track[r]}"
+            names[lay.npos + w] = f"wheelset {w} spin"
+        return names
+
+
+# ---------------------------------------------------------------- value references
+class _Refs:
+    """Resolves value references against the file's entries and records which were used."""
+
+    def __init__(self, entries: dict, r0: float, where: str):
+        self.entries = entries
+        self.r0 = r0
+        self.used: set[str] = set()
+        self.where = where
+
+    def value(self, ref: Any, what: str, allow_number: bool = False) -> float:
+        if isinstance(ref, bool):
+            raise InputError(f"{self.where}: {what}: {ref!r} is not a number or an entry name")
+        if isinstance(ref, (int, float)):
+            if not allow_number:
+                raise InputError(f"{self.where}: {what}: a plain number {ref!r} has no source; "
+                                 "name an entry of the file ('section.key')")
+            if not math.isfinite(ref):
+                raise InputError(f"{self.where}: {what}: {ref!r} is not finite")
+            return float(ref)
+        if not isinstance(ref, str):
+            raise InputError(f"{self.where}: {what}: {ref!r} is not a number or an entry name")
+        if ref == "axle":
+            return self.r0
+        sign = 1.0
+        name = ref
+        if name.startswith("-"):
+            sign, name = -1.0, name[1:]
+        key = name.replace(".", "_", 1)
+        if "." not in name or key not in self.entries:
+            raise InputError(f"{self.where}: {what}: {ref!r} names no entry of the file "
+                             "(expected 'section.key')")
+        self.used.add(key)
+        return sign * self.entries[key].value
+
+
+def _instances(per: str, nb: int, wpb: int) -> list[tuple[int, int, int]]:
+    """(bogie, wheelset or -1, side or -1) of every instance of ``per``."""
+    if per in ("axlebox", "wheelset_side"):
+        return [(w // wpb, w, side) for w in range(nb * wpb) for side in range(2)]
+    if per == "bogie":
+        return [(i, -1, -1) for i in range(nb)]
+    return [(i, -1, side) for i in range(nb) for side in range(2)]
+
+
+def assemble(vehicle: Any) -> VehicleModel:
+    """Build the :class:`VehicleModel` of a :class:`~railwear.vehicle.parameters.VehicleParameters`
+    from its entries and ``structure`` (module docstring); raises InputError on a malformed or
+    inconsistent structure."""
+    st = vehicle.structure
+    where = f"{vehicle.name or 'vehicle'} [structure]"
+    nb = st.get("bogies", 2)
+    wpb = st.get("wheelsets_per_bogie", 2)
+    has_ab = st.get("axleboxes", False)
+    if nb != 2:
+        raise InputError(f"{where}: bogies = {nb!r}: railwear models a carbody on two bogies "
+                         "(allowed: 2)")
+    if not isinstance(wpb, int) or isinstance(wpb, bool) or not 1 <= wpb <= 3:
+        raise InputError(f"{where}: wheelsets_per_bogie = {wpb!r} is outside the allowed "
+                         "range 1..3")
+    if not isinstance(has_ab, bool):
+        raise InputError(f"{where}: axleboxes must be true or false")
+    nw = nb * wpb
+    nab = 2 * nw if has_ab else 0
+    e = vehicle.entries
+    r0 = vehicle.wheel_radius_m
+    refs = _Refs(e, r0, where)
+    a_star = vehicle.half_pivot_distance_m
+    a_plus = vehicle.half_wheelbase_m
+    bogie_x = (a_star, -a_star)
+    if wpb == 1:
+        offs = (0.0,)
+    elif wpb == 2:
+        offs = (a_plus, -a_plus)
+    else:
+        offs = (a_plus, 0.0, -a_plus)
+    ws_x = tuple(bx + o for bx in bogie_x for o in offs)
+
+    # ---------------- bodies and DOFs
+    lay0 = make_layout(nb, nw, nab, 0, 0, 0, 0)
+    bodies: list[Body] = []
+
+    def inertia(section):
+        return (e[f"{section}_roll_inertia_kgm2"].value, e[f"{section}_pitch_inertia_kgm2"].value,
+                e[f"{section}_yaw_inertia_kgm2"].value)
+
+    bodies.append(Body("carbody", "carbody", 0, e["carbody_mass_kg"].value, inertia("carbody"),
+                       0.0, e["carbody_cog_height_m"].value, (-1, 0, 1, 2, 3, 4), 0))
+    for i in range(nb):
+        i0 = 5 + 5 * i
+        bodies.append(Body(f"bogie frame {i}", "bogie_frame", i, e["bogie_frame_mass_kg"].value,
+                           inertia("bogie_frame"), bogie_x[i], e["bogie_frame_cog_height_m"].value,
+                           (-1, i0, i0 + 1, i0 + 2, i0 + 3, i0 + 4), 1 + i))
+    ws_spin = e["wheelset_spin_inertia_kgm2"].value
+    for w in range(nw):
+        i0 = lay0.ws + 4 * w
+        bodies.append(Body(f"wheelset {w}", "wheelset", w, e["wheelset_mass_kg"].value,
+                           (e["wheelset_roll_inertia_kgm2"].value, ws_spin,
+                            e["wheelset_yaw_inertia_kgm2"].value), ws_x[w], r0,
+                           (lay0.wsx + w, i0, i0 + 1, i0 + 2, -1, i0 + 3), 1 + nb + w))
+    ws_body = [1 + nb + w for w in range(nw)]
+    ab_body: dict[tuple[int, int], int] = {}
+    if has_ab:
+        for w in range(nw):
+            hb = bodies[ws_body[w]]
+            for side in range(2):
+                ia = lay0.ab + 2 * w + side
+                d = hb.dofs
+                ab_body[(w, side)] = len(bodies)
+                bodies.append(Body(f"axlebox {w}{'LR'[side]}", "axlebox", 2 * w + side,
+                                   e["axlebox_mass_kg"].value, inertia("axlebox"), ws_x[w], r0,
+                                   (d[0], d[1], d[2], d[3], ia, d[5]), hb.slot, ws_body[w]))
+    for k in ("carbody", "bogie_frame", "wheelset") + (("axlebox",) if has_ab else ()):
+        for f in ("mass_kg", "roll_inertia_kgm2", "pitch_inertia_kgm2", "yaw_inertia_kgm2",
+                  "cog_height_m", "spin_inertia_kgm2", "wheel_diameter_m",
+                  "flange_back_distance_m"):
+            if f"{k}_{f}" in e:
+                refs.used.add(f"{k}_{f}")
+    refs.used.update({"geometry_pivot_distance_m", "geometry_wheelbase_m",
+                      "contact_friction_coefficient_ratio", "contact_poisson_ratio",
+                      "contact_damping_Ns_per_m"})
+
+    # lateral semi-spacing of the axleboxes (roll/yaw inertia of the boxes about the axle)
+    b_ab = refs.value(st.get("axlebox_y_m", 0.0), f"{where} axlebox_y_m", True) if has_ab \
+        else 0.0
+    extra_keys = set(st) - {"bogies", "wheelsets_per_bogie", "axleboxes", "axlebox_y_m",
+                            "element"}
+    if extra_keys:
+        raise InputError(f"{where}: unknown key(s) {', '.join(sorted(extra_keys))}; valid: "
+                         "bogies, wheelsets_per_bogie, axleboxes, axlebox_y_m, [[element]]")
+
+    # ---------------- elements
+    raw = st.get("element", [])
+    if not isinstance(raw, list) or not raw:
+        raise InputError(f"{where}: no [[element]] entries (a vehicle needs its suspension)")
+    rows_i: list[list[int]] = []
+    rows_f: list[list[float]] = []
+    groups_tmp: list[dict] = []
+    names_seen: set[str] = set()
+    nstate = 0
+    nfric_el = 0
+    nguide = 0
+    regs: dict[tuple[str, int], int] = {}
+    for k, item in enumerate(raw):
+        w_el = f"{where} element {k + 1}"
+        if not isinstance(item, dict):
+            raise InputError(f"{w_el}: expected a table")
+        name = item.get("name")
+        if not isinstance(name, str) or not name:
+            raise InputError(f"{w_el}: every element group needs a name")
+        w_el = f"{where} element {name!r}"
+        if name in names_seen:
+            raise InputError(f"{w_el}: the name is used twice")
+        names_seen.add(name)
+        known = {"name", "type", "between", "per", "x_m", "y_m", "z_m", "parameters",
+                 "direction", "load_from", "deflection_m", "force_N", "source"}
+        extra = set(item) - known
+        if extra:
+            raise InputError(f"{w_el}: unknown key(s) {', '.join(sorted(extra))}; valid: "
+                             f"{', '.join(sorted(known))}")
+        typ = item.get("type")
+        if typ not in ELEMENT_TYPES:
+            raise InputError(f"{w_el}: type {typ!r} is not one of {', '.join(ELEMENT_TYPES)}")
+        spec = ELEMENT_TYPES[typ]
+        between = item.get("between")
+        if (not isinstance(between, list) or len(between) != 2
+                or any(b not in _BODY_CLASSES for b in between)):
+            raise InputError(f"{w_el}: between must be two of {', '.join(_BODY_CLASSES)}")
+        per = item.get("per")
+        if per not in _PER:
+            raise InputError(f"{w_el}: per {per!r} is not one of {', '.join(_PER)}")
+        if "axlebox" in between and not has_ab:
+            raise InputError(f"{w_el}: the vehicle has no axlebox bodies ([structure] "
+                             "axleboxes = false); connect the wheelset")
+        if per in ("bogie", "bogie_side") and between != ["carbody", "bogie_frame"]:
+            raise InputError(f"{w_el}: per {per!r} connects carbody and bogie_frame")
+        if per in ("axlebox", "wheelset_side") and (
+                between[0] != "bogie_frame" or between[1] not in ("axlebox", "wheelset")):
+            raise InputError(f"{w_el}: per {per!r} connects bogie_frame and axlebox/wheelset")
+        xs = item.get("x_m", 0.0)
+        ys = item.get("y_m", 0.0)
+        xs = xs if isinstance(xs, list) else [xs]
+        ys = ys if isinstance(ys, list) else [ys]
+        xv = [refs.value(x, f"{w_el} x_m", True) for x in xs]
+        yv = [refs.value(y, f"{w_el} y_m", True) for y in ys]
+        zv = refs.value(item.get("z_m", 0.0), f"{w_el} z_m", True)
+        prm = item.get("parameters", {})
+        if not isinstance(prm, dict):
+            raise InputError(f"{w_el}: parameters must be a table")
+        allowed = [p for p, _r, _d in spec["params"]]
+        unknown = set(prm) - set(allowed)
+        if unknown:
+            raise InputError(f"{w_el}: unknown parameter(s) {', '.join(sorted(unknown))} for "
+                             f"type {typ!r}; valid: {', '.join(allowed) or 'none'}")
+        pv = []
+        for p, req, default in spec["params"]:
+            if p in prm:
+                pv.append(refs.value(prm[p], f"{w_el} parameters.{p}"))
+            elif req:
+                raise InputError(f"{w_el}: parameter {p!r} is missing (type {typ!r} needs "
+                                 f"{', '.join(q for q, r, _ in spec['params'] if r)})")
+            else:
+                pv.append(default)
+        direction = -1
+        if typ in ("bump_stop", "table_stop"):
+            d = item.get("direction")
+            if d not in _DIRS:
+                raise InputError(f"{w_el}: direction {d!r} is not one of x, y, z")
+            direction = _DIRS[d]
+        elif "direction" in item:
+            raise InputError(f"{w_el}: direction applies to bump_stop and table_stop only")
+        if typ == "table_stop":
+            dtab = item.get("deflection_m")
+            ftab = item.get("force_N")
+            src = item.get("source")
+            if not isinstance(src, str) or not src.strip():
+                raise InputError(f"{w_el}: a table_stop needs the source of its table")
+            if (not isinstance(dtab, list) or not isinstance(ftab, list)
+                    or len(dtab) != len(ftab) or not 2 <= len(dtab) <= (NEP - 2) // 2):
+                raise InputError(f"{w_el}: deflection_m and force_N must be lists of equal "
+                                 f"length 2..{(NEP - 2) // 2}")
+            dtab = [float(x) for x in dtab]
+            ftab = [float(x) for x in ftab]
+            if (dtab[0] < 0 or any(b <= a for a, b in zip(dtab[:-1], dtab[1:], strict=True))
+                    or any(f < 0 for f in ftab) or any(b < a for a, b in zip(ftab[:-1], ftab[1:], strict=True))):
+                raise InputError(f"{w_el}: deflection_m must increase from >= 0 and force_N "
+                                 "be >= 0 and non-decreasing (a symmetric stop)")
+            pv = [float(len(dtab))] + dtab + ftab
+        load_from = item.get("load_from")
+        if typ in ("friction_face", "guide"):
+            if load_from not in [g["name"] for g in groups_tmp]:
+                raise InputError(f"{w_el}: load_from {load_from!r} must name an earlier "
+                                 "nested_spring or spring_damper group (its vertical load per "
+                                 "instance is the normal-force law)")
+            src_g = next(g for g in groups_tmp if g["name"] == load_from)
+            if src_g["per"] != per:
+                raise InputError(f"{w_el}: load_from {load_from!r} is per {src_g['per']}, "
+                                 f"this group per {per}")
+        elif load_from is not None:
+            raise InputError(f"{w_el}: load_from applies to friction_face and guide only")
+        rows = []
+        slip = math.nan
+        for inst_no, (ib, w, side) in enumerate(_instances(per, nb, wpb)):
+            sg = 1.0 if side != 1 else -1.0
+            for xo in xv:
+                for yo in yv:
+                    if per in ("axlebox", "wheelset_side"):
+                        px, py = ws_x[w] + xo, (sg * yo)
+                        ba = 1 + ib
+                        bb = ab_body[(w, side)] if between[1] == "axlebox" else ws_body[w]
+                    else:
+                        px = bogie_x[ib] + xo
+                        py = sg * yo if per == "bogie_side" else yo
+                        ba, bb = 0, 1 + ib
+                    ri = [spec["code"], ba, bb, -1, -1, -1, -1, -1, direction]
+                    fl = [px, py, zv] + list(pv)
+                    if typ in ("nested_spring", "spring_damper"):
+                        key = (name, inst_no)
+                        if key not in regs:
+                            regs[key] = len(regs)
+                        ri[E_REG_OUT] = regs[key]
+                    if typ in ("friction_face", "guide"):
+                        ri[E_REG_IN] = regs[(load_from, inst_no)]
+                    if spec["states"]:
+                        ri[E_STATE] = nstate
+                        nstate += spec["states"]
+                        ri[E_FRIC_REC] = nfric_el
+                        nfric_el += 1
+                    if typ == "guide":
+                        ri[E_GUIDE_REC] = nguide
+                        nguide += 1
+                    rows.append(len(rows_i))
+                    rows_i.append(ri)
+                    rows_f.append(fl + [0.0] * (3 + NEP - len(fl)))
+        if typ == "friction_face":
+            slip = pv[3]
+        elif typ == "side_bearer":
+            slip = pv[6]
+        elif typ == "centre_bowl":
+            slip = pv[9] / (2.0 / 3.0 * pv[6])
+        groups_tmp.append({"name": name, "type": typ, "between": tuple(between), "per": per,
+                           "rows": rows, "slip": slip})
+    if len(rows_i) > 400:
+        raise InputError(f"{where}: {len(rows_i)} elements; at most 400")
+    unused = sorted(set(e) - refs.used)
+    if unused:
+        raise InputError(f"{vehicle.name}: parameter(s) {', '.join(unused)} are used by no "
+                         "body or element of the [structure] (a misspelt key?)")
+
+    elem_i = np.array(rows_i, dtype=np.int64)
+    elem_f = np.array(rows_f, dtype=np.float64)
+    lay = make_layout(nb, nw, nab, nstate, nfric_el, nguide, len(regs))
+    for r in range(elem_i.shape[0]):
+        if elem_i[r, E_STATE] >= 0:
+            elem_i[r, E_STATE] += lay.fric
+
+    # ---------------- static loads: secondary carries the carbody, primary carbody + frames
+    m_c = e["carbody_mass_kg"].value
+    m_b = e["bogie_frame_mass_kg"].value
+    static: dict[str, list[float]] = {}
+    for level, weight in (("secondary", m_c * G_ACCEL), ("primary", (m_c + nb * m_b) * G_ACCEL)):
+        fixed = 0.0
+        carriers = []
+        for g in groups_tmp:
+            is_sec = g["per"] in ("bogie", "bogie_side")
+            if is_sec != (level == "secondary"):
+                continue
+            if g["type"] == "side_bearer":
+                fixed += sum(elem_f[r, 3] for r in g["rows"])
+            elif g["type"] in ("nested_spring", "centre_bowl") or (
+                    g["type"] == "spring_damper" and elem_f[g["rows"][0], 3 + 2] > 0.0):
+                carriers.extend(g["rows"])
+        if not carriers:
+            raise InputError(f"{where}: no {level} element carries the vertical load (a "
+                             "nested_spring, centre_bowl or spring_damper with k_z)")
+        each = (weight - fixed) / len(carriers)
+        if each <= 0.0:
+            raise InputError(f"{where}: the {level} preloads ({fixed:.0f} N) exceed the weight "
+                             f"they carry ({weight:.0f} N)")
+        for r in carriers:
+            typ = elem_i[r, E_TYPE]
+            if typ == T_NESTED_SPRING:
+                p = elem_f[r, 3:]
+                d0 = brentq(lambda d, p=p, f=each: nested_springs(d, p[0], p[1], p[2], p[3], 0.0,
+                                                             0.0)[0] - f, 0.0, 1.0)
+                elem_f[r, 3 + 7] = d0
+            elif typ == T_CENTRE_BOWL:
+                elem_f[r, 3 + 10] = each
+            else:
+                elem_f[r, 3 + 6] = each
+            static[str(r)] = [each]
+    # friction faces and guides: their load register's static load -> coefficients
+    wheelset_x0 = np.zeros(nw)
+    for r in range(elem_i.shape[0]):
+        typ = elem_i[r, E_TYPE]
+        p = elem_f[r, 3:]
+        if typ in (T_FRICTION_FACE, T_GUIDE):
+            ang = p[1] if typ == T_FRICTION_FACE else p[0]
+            share = p[2] if typ == T_FRICTION_FACE else p[1]
+            if typ == T_FRICTION_FACE:
+                # f_max = mu share tan(alpha) Q, slip displacement
+                elem_f[r, 3 + 4] = p[0] * share * math.tan(ang)
+            else:
+                # pusher N = share tan(alpha) Q; e_p points from the guide face to the pusher
+                # (toward the bogie centre)
+                b = elem_i[r, E_A]
+                xb = bodies[b].x_m
+                e_p = -1.0 if elem_f[r, 0] > xb else 1.0
+                elem_f[r, 3 + 6] = share * math.tan(ang)
+                elem_f[r, 3 + 7] = e_p
+                src_rows = [rr for rr in range(elem_i.shape[0])
+                            if elem_i[rr, E_REG_OUT] == elem_i[r, E_REG_IN]]
+                q_static = sum(static[str(rr)][0] for rr in src_rows)
+                n0 = share * math.tan(ang) * q_static
+                p0 = ramp_inverse(n0 / p[3], p[5])
+                wb = bodies[elem_i[r, E_B]]
+                w = wb.index if wb.kind == "wheelset" else wb.index // 2
+                wheelset_x0[w] = -e_p * p0
+    groups = tuple(ElementGroup(g["name"], g["type"], g["between"], g["per"], tuple(g["rows"]),
+                                tuple(static.get(str(r), [0.0])[0] for r in g["rows"]),
+                                g["slip"]) for g in groups_tmp)
+
+    # ---------------- tables for the kernel
+    body_i = np.full((len(bodies), NBI), -1, dtype=np.int64)
+    body_f = np.zeros((len(bodies), 2))
+    for bi, b in enumerate(bodies):
+        body_i[bi, :6] = b.dofs
+        body_i[bi, B_SLOT] = b.slot
+        body_i[bi, B_HOSTED] = 1 if b.host >= 0 else 0
+        body_f[bi] = (b.x_m, b.z_m)
+    # inertial loads per track slot (owner body + the bodies sharing its DOFs)
+    own_i = np.full((lay.nslot, 5), -1, dtype=np.int64)
+    own_f = np.zeros((lay.nslot, 4))
+    mass = np.zeros(lay.nvel)
+    for b in bodies:
+        s = b.slot
+        ix, iy, iz, iph, ith, ips = b.dofs
+        if b.host < 0:
+            own_i[s, :3] = (iy, iz, ips)
+            own_i[s, 3] = ith
+            own_i[s, 4] = b.index if b.kind == "wheelset" else -1
+            own_f[s, 0] = b.x_m
+            own_f[s, 3] = b.inertia_kgm2[1] if b.kind == "wheelset" else 0.0
+        own_f[s, 1] += b.mass_kg
+        dy = b_ab if b.kind == "axlebox" else 0.0
+        # yaw inertia about the owner's axis (parallel axis for the axleboxes)
+        own_f[s, 2] += b.inertia_kgm2[2] + b.mass_kg * dy * dy
+        # generalised masses
+        for axis, i in enumerate(b.dofs):
+            if i < 0:
+                continue
+            if axis < 3:
+                mass[i] += b.mass_kg
+            elif b.host < 0:
+                mass[i] += b.inertia_kgm2[axis - 3]
+            elif axis == 4:
+                mass[i] += b.inertia_kgm2[1]
+            else:
+                # the host's roll and yaw: own inertia + parallel axis (the box sits at +-b_ab)
+                mass[i] += b.inertia_kgm2[axis - 3] + b.mass_kg * dy * dy
+        if b.kind == "wheelset":
+            mass[lay.npos + b.index] = b.inertia_kgm2[1]
+    ws_i = np.zeros((nw, 6), dtype=np.int64)
+    for w in range(nw):
+        d = bodies[ws_body[w]].dofs
+        ws_i[w] = (d[1], d[2], d[3], d[5], d[0], lay.tr + 7 * w)
+    return VehicleModel(tuple(bodies), groups, lay, body_i, body_f, own_i, own_f, ws_i, elem_i,
+                        elem_f, mass, wheelset_x0, ws_x, bogie_x,
+                        {"wheelset_bodies": ws_body, "axlebox_bodies": ab_body})
+
