@@ -87,3 +87,7 @@ def parse_rail_inclination(value: str | float) -> float:
     require_range("rail_inclination N (of 1:N)", n, 5.0, 1000.0,
                   hint="rail inclinations in use lie between 1:10 and 1:40; 'vertical' for none")
     return math.atan(1.0 / n)
+
+
+#: the vehicle parameter sets shipped with railwear (``src/railwear/data/<name>.toml``)
+BUNDLED_VEHICLES = ("sgnss_y25", "manchester_v1")

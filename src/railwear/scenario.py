@@ -39,6 +39,7 @@ from pathlib import Path
 from typing import Any
 
 from railwear.conventions import (  # noqa: F401 (G_ACCEL, parse_rail_inclination re-exported)
+    BUNDLED_VEHICLES,
     G_ACCEL,
     canonical_creep_model,
     parse_rail_inclination,
@@ -65,7 +66,6 @@ IRREGULARITY_KEYWORDS = ("erri-low", "erri-high", "none")
 CREEP_MODES = ("fastsim", "fastrip", "polach", "linear", "fast")
 CURVE_DIRECTIONS = ("left", "right")
 MEASURED_ZONES = ("curve", "all")
-BUNDLED_VEHICLES = ("sgnss_y25",)
 #: Shortest circular curve [m] a scenario accepts: shorter than any bogie vehicle (the Sgnss
 #: spans 16 m between its outer wheelsets; the simulation also checks the vehicle's own span).
 MIN_CURVE_LENGTH_M = 10.0

@@ -55,6 +55,7 @@ from railwear.dynamics.simulate import build, creep_model_name
 from railwear.errors import InputError, SolverError
 from railwear.provenance import provenance
 from railwear.scenario import Scenario
+from railwear.vehicle.assembly import StateLayout, layout_of, slider_groups
 
 __all__ = ["CurvingResult", "steady_curving", "equilibrium_residual"]
 
@@ -83,31 +84,37 @@ class CurvingResult:
     def outward_sign(self) -> float:
         return attack_outward_sign(self.outer_side)
 
+    @property
+    def layout(self) -> StateLayout:
+        """The state and record layout of the model (``railwear.vehicle.assembly``)."""
+        return layout_of(self.args)
+
     def wheelsets(self) -> list[dict]:
         x, rec = self.state, self.record
+        L = self.layout
         outer = 1 if self.outer_side == "right" else 0
         out = []
-        for w in range(4):
+        for w in range(L.nw):
             wheels = []
             for side in (outer, 1 - outer):
                 i = 2 * w + side
-                ic = m.REC_CREEP + 3 * i
-                fy = rec[m.REC_Y + i]
+                ic = L.rec_creep + 3 * i
+                fy = rec[L.rec_y + i]
                 wheels.append({
                     "side": "outer" if side == outer else "inner",
                     "rail": "right" if side == 1 else "left",
                     # guiding force: the rail pushes the wheel toward the track centre
                     "Y_N": float(GUIDE_SIGN[side] * fy),
                     "lateral_force_N": float(fy),
-                    "Q_N": float(rec[m.REC_Q + i]),
+                    "Q_N": float(rec[L.rec_q + i]),
                     "creepages": {"xi": float(rec[ic]), "eta": float(rec[ic + 1]),
                                   "spin_per_m": float(rec[ic + 2])},
-                    "tgamma_N": float(rec[m.REC_TGW + i]),
+                    "tgamma_N": float(rec[L.rec_tgw + i]),
                 })
             out.append({
                 "index": w,
-                "lateral_mm": float(x[m.WS + 4 * w] * 1e3),
-                "attack_outward_mrad": float(self.outward_sign * x[m.WS + 4 * w + 3] * 1e3),
+                "lateral_mm": float(x[L.ws + 4 * w] * 1e3),
+                "attack_outward_mrad": float(self.outward_sign * x[L.ws + 4 * w + 3] * 1e3),
                 "wheels": wheels,
             })
         return out
@@ -117,7 +124,8 @@ class CurvingResult:
         per contact, zoned by contact angle as in the time-domain evaluation,
         ``railwear.dynamics.evaluation.wear_numbers``): {inner_tread, outer_tread,
         outer_flange, inner_flange, total}."""
-        patch = self.record[m.REC_PATCH:m.REC_PATCH + 2 * m.NC * m.NPF].reshape(2 * m.NC, m.NPF)
+        rp = self.layout.rec_patch
+        patch = self.record[rp:rp + 2 * m.NC * m.NPF].reshape(2 * m.NC, m.NPF)
         tg = np.repeat(patch[None, :, m.PF_TG], 2, axis=0)
         ang = np.repeat(patch[None, :, m.PF_ANG], 2, axis=0)
         side = np.array([0] * m.NC + [1] * m.NC)
@@ -139,22 +147,43 @@ def _constant_curve_args(args: tuple, curvature: float, superelevation: float, g
     """The model's argument tuple on a constant curve without irregularities."""
     a = list(args)
     xs = np.array([-1.0e5, 1.0e5])
-    a[2] = xs
-    a[3] = np.full(2, curvature)
-    a[4] = np.full(2, superelevation)
-    a[5] = np.full(2, gauge)
-    a[6] = cant_sign
-    a[9] = np.zeros_like(args[9])
+    a[m.ARG_LAY_X] = xs
+    a[m.ARG_LAY_K] = np.full(2, curvature)
+    a[m.ARG_LAY_S] = np.full(2, superelevation)
+    a[m.ARG_LAY_G] = np.full(2, gauge)
+    a[m.ARG_CANT] = cant_sign
+    a[m.ARG_IRR_TAB] = np.zeros_like(args[m.ARG_IRR_TAB])
     return tuple(a)
 
 
-def _friction_groups(P: np.ndarray) -> list[tuple[list[int], float]]:
-    """The friction elements as (slider components within the 22, pre-slip travel e_slip [m]):
-    8 two-dimensional Lenoir faces (y, z), 4 side bearers, 2 centre bowls [rad]."""
-    groups = [([2 * j, 2 * j + 1], float(P[m.P_LEN_E])) for j in range(8)]
-    groups += [([16 + k], float(P[m.P_FR_E])) for k in range(4)]
-    groups += [([20 + k], float(P[m.P_CB_E])) for k in range(2)]
-    return groups
+def _friction_groups(args: tuple) -> list[tuple[list[int], float]]:
+    """The friction elements as (slider components within the sliders, pre-slip travel e_slip
+    [m; rad for the centre bowls' yaw]), from the model's element tables."""
+    L = layout_of(args)
+    return slider_groups(args[m.ARG_ELEM_I], args[m.ARG_ELEM_F], L.fric)
+
+
+def friction_element_names(vm) -> list[str]:
+    """A name per friction element in slider order: the group name and its instance (wheelset
+    and side per axlebox, bogie and side per bogie side, bogie per bogie)."""
+    names = []
+    for g in vm.groups:
+        if g.slip_displacement != g.slip_displacement:  # nan: no sliders
+            continue
+        for r in g.rows:
+            b = vm.bodies[int(vm.elem_i[r, 2])]
+            if g.per in ("axlebox", "wheelset_side"):
+                w = b.index // 2 if b.kind == "axlebox" else b.index
+                side = "left" if vm.elem_f[r, 1] > 0 else "right"
+                names.append(f"{g.name}_{w}_{side}")
+            elif g.per == "bogie_side":
+                side = "left" if vm.elem_f[r, 1] > 0 else "right"
+                names.append(f"{g.name}_{b.index}_{side}")
+            else:
+                names.append(f"{g.name}_{b.index}")
+    order = np.argsort([int(vm.elem_i[r, 3]) for g in vm.groups
+                        if g.slip_displacement == g.slip_displacement for r in g.rows])
+    return [names[i] for i in order]
 
 
 def return_map(u: np.ndarray, s_old: np.ndarray, groups: list[tuple[list[int], float]],
@@ -193,20 +222,18 @@ class _Model:
     def __init__(self, x0: np.ndarray, args: tuple, s_old: np.ndarray, released: bool = False):
         self.args = args
         self.released = released
-        self.mass = args[1]
+        self.mass = args[m.ARG_MASS]
+        L = self.L = layout_of(args)
         self.x = x0.copy()
-        self.x[m.NPOS:2 * m.NPOS] = 0.0
+        self.x[L.npos:2 * L.npos] = 0.0
         self.s_old = s_old.copy()
-        self.groups = _friction_groups(args[0])
+        self.groups = _friction_groups(args)
         # unknowns: positions (except rigid-track DOFs) and the spin perturbations
-        free_pos = [i for i in range(m.NPOS) if self.mass[i] < 1e20]
+        free_pos = [i for i in range(L.npos) if self.mass[i] < 1e20]
         self.pos_idx = np.array(free_pos, dtype=np.int64)
-        self.spin_idx = np.arange(m.SPIN, m.SPIN + 4)
-        self.eq_idx = np.concatenate((self.pos_idx, np.arange(m.NPOS, m.NVEL)))
-        self.dxdt = np.empty(m.NSTATE)
-        self.rec = np.zeros(m.NREC)
-        self.work = np.empty(m.NWORK)
-        self.cand = np.empty((m.NC, m.NCAND_COLS))
+        self.spin_idx = np.arange(L.spin, L.spin + L.nw)
+        self.eq_idx = np.concatenate((self.pos_idx, np.arange(L.npos, L.nvel)))
+        self.dxdt, self.rec, self.work, self.cand = m.scratch(L)
 
     def unpack(self, z: np.ndarray) -> np.ndarray:
         x = self.x.copy()
@@ -221,15 +248,16 @@ class _Model:
     def forces(self, x: np.ndarray, record: bool = False) -> np.ndarray:
         self.rec[:] = 0.0
         m.rhs(0.0, x, self.dxdt, *self.args, self.rec, record, self.work, self.cand)
-        acc = self.dxdt[m.NPOS:m.NPOS + m.NVEL]
+        acc = self.dxdt[self.L.npos:self.L.npos + self.L.nvel]
         return acc * self.mass
 
     def place_sliders(self, x: np.ndarray) -> tuple[np.ndarray, list[bool]]:
         """The state with the sliders returned-mapped from the increment's start."""
         self.forces(x, record=True)
-        u = self.rec[m.REC_FU:m.REC_FU + 22].copy()
+        L = self.L
+        u = self.rec[L.rec_fu:L.rec_fu + L.nfric_states].copy()
         s, flags = return_map(u, self.s_old, self.groups, self.released)
-        x[m.FRIC:m.FRIC + 22] = s
+        x[L.fric:L.fric + L.nfric_states] = s
         return x, flags
 
     def residual(self, z: np.ndarray) -> np.ndarray:
@@ -239,7 +267,8 @@ class _Model:
 
 def equilibrium_residual(x: np.ndarray, args: tuple) -> np.ndarray:
     """Generalised forces [N, N m] at state ``x`` with zero velocities (the steady residual)."""
-    mod = _Model(x, args, x[m.FRIC:m.FRIC + 22])
+    L = layout_of(args)
+    mod = _Model(x, args, x[L.fric:L.nstate])
     return mod.forces(mod.x)
 
 
@@ -315,10 +344,10 @@ def _follow(x: np.ndarray, s_old: np.ndarray, args_at, memory_at, steps: int, to
         if verbose:
             print(f"load {lam:.4f} (increment {dlam:.4f}): residual "
                   f"{np.max(np.abs(r)) / _F_SCALE:.3g} N, {nfev} evaluations; wheelsets y "
-                  f"{np.round(z[[m.WS + 4 * w for w in range(4)]], 3)} mm")
+                  f"{np.round(z[[mod.L.ws + 4 * w for w in range(mod.L.nw)]], 3)} mm")
         if ok:
             x, at_limit = mod.place_sliders(mod.unpack(z))
-            s_old = x[m.FRIC:m.FRIC + 22].copy()
+            s_old = x[mod.L.fric:mod.L.nstate].copy()
             if lam >= 1.0:
                 return x, s_old, at_limit, iterations, mod
             lam_prev = lam
@@ -377,9 +406,10 @@ def steady_curving(scenario: Scenario | dict, *, path: str = "transition",
     k_full = float(s.curvature_1pm)
     cant_sign = float(lay.cant_sign)
     x = b["x0"].copy()
-    P = args_full[0]
-    a_star, a_plus = float(P[m.P_ASTAR]), float(P[m.P_APLUS])
-    reach = a_star + a_plus  # carbody centre to the leading (and trailing) wheelset
+    L = b["state"]
+    vm = b["model"]
+    # carbody centre to the leading (and trailing) wheelset
+    reach = max(abs(xw) for xw in vm.wheelset_positions_m)
     if path == "transition" and math.isfinite(s.radius_m):
         x_tr = s.lead_in_m  # start of the entry transition
         s_a = min(float(args_full[-1]), x_tr - reach - 1.0)
@@ -409,14 +439,16 @@ def steady_curving(scenario: Scenario | dict, *, path: str = "transition",
                                         s.gauge_m, cant_sign)
     if fixed_memory:
         sliders = np.asarray(sliders, dtype=float)
-        if sliders.shape != (22,) or not np.all(np.isfinite(sliders)):
-            raise InputError(f"sliders: expected 22 finite values, got shape {sliders.shape}")
+        n_s = L.nfric_states
+        if sliders.shape != (n_s,) or not np.all(np.isfinite(sliders)):
+            raise InputError(f"sliders: expected {n_s} finite values (the vehicle's friction "
+                             f"sliders), got shape {sliders.shape}")
     steps = n_default if steps is None else int(steps)
     if steps < 1:
         raise InputError(f"steps: {steps} must be >= 1")
     tol = tol_N * _F_SCALE
     x, s_old, at_limit, iterations, mod = _follow(
-        x, x[m.FRIC:m.FRIC + 22].copy(), args_at, None, steps, tol, min_increment, released,
+        x, x[L.fric:L.nstate].copy(), args_at, None, steps, tol, min_increment, released,
         verbose)
     if fixed_memory:
         # homotopy on the constant curve from the path's friction memory to the given one
@@ -432,12 +464,10 @@ def steady_curving(scenario: Scenario | dict, *, path: str = "transition",
                                          cant_sign), s_old, released)
     f = mod.forces(x, record=True)
     res_max = float(np.max(np.abs(f[mod.eq_idx])))
-    if not math.isfinite(res_max) or res_max > tol_N or math.isnan(mod.rec[m.REC_POWER]):
+    if not math.isfinite(res_max) or res_max > tol_N or math.isnan(mod.rec[L.rec_power]):
         raise SolverError(f"steady curving: the solver did not converge (largest residual "
                          f"{res_max:.3g} N against the tolerance {tol_N:g} N)")
-    names = ([f"lenoir_{w}_{side}" for w in range(4) for side in ("left", "right")]
-             + [f"side_bearer_{i}_{side}" for i in range(2) for side in ("left", "right")]
-             + [f"centre_bowl_{i}" for i in range(2)])
+    names = friction_element_names(vm)
     state = {"stuck": [n for n, a in zip(names, at_limit, strict=True) if not a],
              "sliding_at_limit": [n for n, a in zip(names, at_limit, strict=True) if a]}
     if released:

@@ -93,6 +93,7 @@ from railwear.vehicle.assembly import (
     E_GUIDE_REC,
     E_REG_IN,
     E_REG_OUT,
+    E_SAME,
     E_STATE,
     E_TYPE,
     LAYOUT_FIELDS,
@@ -135,7 +136,7 @@ def scratch(layout: StateLayout) -> tuple[np.ndarray, np.ndarray, np.ndarray, np
             np.empty((NC, NCAND_COLS)))
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _point(q, v, body_i, body_f, bi, kb, dphi, px, py, pz):
     """Small-angle displacement, velocity and rotated arm of a body point.
 
@@ -178,7 +179,7 @@ def _point(q, v, body_i, body_f, bi, kb, dphi, px, py, pz):
     return dx, dy, dz, vx, vy, vz, rx, ry, rz
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _apply(f, body_i, bi, q, fx, fy, fz, mx, my, mz, rx, ry, rz):
     """Add force (fx, fy, fz) at arm (rx, ry, rz) and moment (mx, my, mz) to body ``bi``.
 
@@ -205,7 +206,7 @@ def _apply(f, body_i, bi, q, fx, fy, fz, mx, my, mz, rx, ry, rz):
             f[i] += m_y
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _body_rotation(q, v, body_i, bi, kb, dphi, ax):
     """Rotations (phi, theta, psi) of a body in the home frame at the point, and their rates."""
     i = body_i[bi, B_THETA]
@@ -289,28 +290,36 @@ def rhs(t, x, dxdt, P, L, mass, body_i, body_f, own_i, own_f, ws_i, elem_i, elem
             ips = ws_i[w, 3]
             f[iph] += own_f[sl, 3] * omega * (v[ips] + V * kk[sl])
             f[ips] -= own_f[sl, 3] * omega * v[iph]
-    # -------- force elements
-    for e in range(elem_i.shape[0]):
+    # -------- force elements (E_SAME: same bodies and point as the previous element: its
+    # kinematics are reused and the forces summed before they are applied once)
+    ne = elem_i.shape[0]
+    sfx = 0.0
+    sfy = 0.0
+    sfz = 0.0
+    smx = 0.0
+    smy = 0.0
+    smz = 0.0
+    adx = ady = adz = avx = avy = avz = arx = ary = arz = 0.0
+    bdx = bdy = bdz = bvx = bvy = bvz = brx = bry = brz = 0.0
+    a0 = a1 = a2 = w0 = w1 = w2 = 0.0
+    rot_done = False
+    for e in range(ne):
         ba = elem_i[e, E_A]
         bb = elem_i[e, E_B]
         sa = body_i[ba, B_SLOT]
         sb = body_i[bb, B_SLOT]
         px = elem_f[e, 0]
-        py = elem_f[e, 1]
-        pz = elem_f[e, 2]
         dphi_a = phk[sb] - phk[sa]
-        adx, ady, adz, avx, avy, avz, arx, ary, arz = _point(q, v, body_i, body_f, ba, kk[sa],
-                                                             dphi_a, px, py, pz)
-        bdx, bdy, bdz, bvx, bvy, bvz, brx, bry, brz = _point(q, v, body_i, body_f, bb, kk[sb],
-                                                             0.0, px, py, pz)
+        if elem_i[e, E_SAME] == 0:
+            py = elem_f[e, 1]
+            pz = elem_f[e, 2]
+            adx, ady, adz, avx, avy, avz, arx, ary, arz = _point(q, v, body_i, body_f, ba,
+                                                                 kk[sa], dphi_a, px, py, pz)
+            bdx, bdy, bdz, bvx, bvy, bvz, brx, bry, brz = _point(q, v, body_i, body_f, bb,
+                                                                 kk[sb], 0.0, px, py, pz)
+            rot_done = False
         typ = elem_i[e, E_TYPE]
-        a0 = 0.0
-        a1 = 0.0
-        a2 = 0.0
-        w0 = 0.0
-        w1 = 0.0
-        w2 = 0.0
-        if typ == 1 or typ == 8:
+        if (typ == 1 or typ == 8) and not rot_done:
             pa, ta, sa_, pad, tad, sad = _body_rotation(q, v, body_i, ba, kk[sa], dphi_a,
                                                         px - body_f[ba, 0])
             pb, tb, sb_, pbd, tbd, sbd = _body_rotation(q, v, body_i, bb, kk[sb], 0.0,
@@ -321,6 +330,7 @@ def rhs(t, x, dxdt, P, L, mass, body_i, body_f, own_i, own_f, ws_i, elem_i, elem
             w0 = pad - pbd
             w1 = tad - tbd
             w2 = sad - sbd
+            rot_done = True
         ist = elem_i[e, E_STATE]
         s1 = 0.0
         s2 = 0.0
@@ -333,8 +343,21 @@ def rhs(t, x, dxdt, P, L, mass, body_i, body_f, own_i, own_f, ws_i, elem_i, elem
         fx, fy, fz, mx, my, mz, r1, r2, out = element_forces(
             typ, elem_i[e, E_DIR], adx - bdx, ady - bdy, adz - bdz, avx - bvx, avy - bvy,
             avz - bvz, a0, a1, a2, w0, w1, w2, elem_f[e, 3:], s1, s2, qload, nexp)
-        _apply(f, body_i, ba, q, fx, fy, fz, mx, my, mz, arx, ary, arz)
-        _apply(f, body_i, bb, q, -fx, -fy, -fz, -mx, -my, -mz, brx, bry, brz)
+        sfx += fx
+        sfy += fy
+        sfz += fz
+        smx += mx
+        smy += my
+        smz += mz
+        if e == ne - 1 or elem_i[e + 1, E_SAME] == 0:
+            _apply(f, body_i, ba, q, sfx, sfy, sfz, smx, smy, smz, arx, ary, arz)
+            _apply(f, body_i, bb, q, -sfx, -sfy, -sfz, -smx, -smy, -smz, brx, bry, brz)
+            sfx = 0.0
+            sfy = 0.0
+            sfz = 0.0
+            smx = 0.0
+            smy = 0.0
+            smz = 0.0
         io = elem_i[e, E_REG_OUT]
         if io >= 0:
             reg[io] += fz

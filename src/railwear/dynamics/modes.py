@@ -29,25 +29,32 @@ from dataclasses import dataclass
 import numpy as np
 
 from railwear.dynamics import model as m
+from railwear.vehicle.assembly import StateLayout, layout_of
 
 __all__ = ["Mode", "linearise", "linear_modes", "klingel_wavelength_m", "dof_names"]
 
 
-def dof_names() -> list[str]:
-    """Names of the 75 generalised coordinates in state order (positions, then spins)."""
+def dof_names(layout: StateLayout | None = None) -> list[str]:
+    """Names of the generalised coordinates in state order (positions, then spins) of a layout
+    (default: the Sgnss/Y25's 75)."""
+    if layout is None:
+        from railwear.vehicle.parameters import load_vehicle
+
+        layout = load_vehicle().model().layout
+    L = layout
     names = [f"carbody_{c}" for c in ("y", "z", "roll", "pitch", "yaw")]
-    for i in range(2):
+    for i in range(L.nb):
         names += [f"frame{i}_{c}" for c in ("y", "z", "roll", "pitch", "yaw")]
-    for w in range(4):
+    for w in range(L.nw):
         names += [f"wheelset{w}_{c}" for c in ("y", "z", "roll", "yaw")]
-    names += [f"axlebox{k}_pitch" for k in range(8)]
-    for w in range(4):
+    names += [f"axlebox{k}_pitch" for k in range(L.nab)]
+    for w in range(L.nw):
         names += [f"track{w}_{c}" for c in ("y_rail_left", "z_rail_left", "y_rail_right",
                                             "z_rail_right", "y_sleeper", "z_sleeper",
                                             "roll_sleeper")]
-    names += [f"wheelset{w}_x" for w in range(4)]
-    names += [f"wheelset{w}_spin" for w in range(4)]
-    assert len(names) == m.NVEL
+    names += [f"wheelset{w}_x" for w in range(L.nw)]
+    names += [f"wheelset{w}_spin" for w in range(L.nw)]
+    assert len(names) == L.nvel
     return names
 
 
@@ -82,22 +89,20 @@ class Mode:
                 "dominant": [{"dof": n, "share": s} for n, s in self.dominant]}
 
 
-def _free_indices(mass: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    pos = np.array([i for i in range(m.NPOS) if mass[i] < 1e20], dtype=np.int64)
-    vel = np.concatenate((m.NPOS + pos, np.arange(m.SPIN, m.SPIN + 4)))
+def _free_indices(mass: np.ndarray, L: StateLayout) -> tuple[np.ndarray, np.ndarray]:
+    pos = np.array([i for i in range(L.npos) if mass[i] < 1e20], dtype=np.int64)
+    vel = np.concatenate((L.npos + pos, np.arange(L.spin, L.spin + L.nw)))
     return pos, vel
 
 
 def linearise(x: np.ndarray, args: tuple) -> tuple[np.ndarray, np.ndarray]:
     """State matrix A (module docstring) about ``x`` with the model arguments ``args``; returns
     (A, the state indices of its rows/columns: free positions, their velocities, the spins)."""
-    mass = args[1]
-    pos, vel = _free_indices(mass)
+    mass = args[m.ARG_MASS]
+    L = layout_of(args)
+    pos, vel = _free_indices(mass, L)
     idx = np.concatenate((pos, vel))
-    dxdt = np.empty(m.NSTATE)
-    rec = np.zeros(m.NREC)
-    work = np.empty(m.NWORK)
-    cand = np.empty((m.NC, m.NCAND_COLS))
+    dxdt, rec, work, cand = m.scratch(L)
 
     def f(xx: np.ndarray) -> np.ndarray:
         m.rhs(0.0, xx, dxdt, *args, rec, False, work, cand)
@@ -105,7 +110,7 @@ def linearise(x: np.ndarray, args: tuple) -> tuple[np.ndarray, np.ndarray]:
 
     A = np.empty((idx.size, idx.size))
     for c, j in enumerate(idx):
-        h = 1e-7 if j < m.NPOS else 1e-6
+        h = 1e-7 if j < L.npos else 1e-6
         xp = x.copy()
         xm = x.copy()
         xp[j] += h
@@ -120,9 +125,10 @@ def linear_modes(x: np.ndarray, args: tuple, speed_ms: float, *, n_dominant: int
     (largest real part of the eigenvalue); real eigenvalues are listed with frequency 0."""
     A, idx = linearise(x, args)
     lam, vec = np.linalg.eig(A)
-    mass = args[1]
-    names = dof_names()
-    npos_free = int(np.sum(idx < m.NPOS))
+    mass = args[m.ARG_MASS]
+    L = layout_of(args)
+    names = dof_names(L)
+    npos_free = int(np.sum(idx < L.npos))
     pos_states = idx[:npos_free]
     weights = np.sqrt(mass[pos_states])
     modes = []
@@ -133,11 +139,11 @@ def linear_modes(x: np.ndarray, args: tuple, speed_ms: float, *, n_dominant: int
         # mass-weighted displacement amplitudes (a spin perturbation is a rate: divided by
         # |lambda| it is the angle it turns through)
         v = np.abs(vec[:npos_free, k]) * weights
-        spin = (np.abs(vec[idx.size - 4:, k]) / max(abs(lk), 1e-12)
-                * np.sqrt(mass[m.NPOS:m.NVEL]))
+        spin = (np.abs(vec[idx.size - L.nw:, k]) / max(abs(lk), 1e-12)
+                * np.sqrt(mass[L.npos:L.nvel]))
         amp = np.concatenate((v, spin))
         share = amp**2 / max(float(np.sum(amp**2)), 1e-300)
-        labels = [names[i] for i in pos_states] + names[m.NPOS:m.NVEL]
+        labels = [names[i] for i in pos_states] + names[L.npos:L.nvel]
         top = np.argsort(-share)[:n_dominant]
         f_hz = abs(lk.imag) / (2.0 * math.pi)
         modes.append(Mode(lk, f_hz, -lk.real / abs(lk) if abs(lk) > 0 else 0.0,

@@ -78,8 +78,9 @@ T_CENTRE_BOWL = 8
 #: number of float parameters per element row after the point (px, py, pz)
 NEP = 24
 #: element row, integer columns
-(E_TYPE, E_A, E_B, E_STATE, E_REG_OUT, E_REG_IN, E_FRIC_REC, E_GUIDE_REC, E_DIR) = range(9)
-NEI = 9
+(E_TYPE, E_A, E_B, E_STATE, E_REG_OUT, E_REG_IN, E_FRIC_REC, E_GUIDE_REC, E_DIR,
+ E_SAME) = range(10)
+NEI = 10
 #: body row, integer columns: DOF index of x, y, z, phi, theta, psi (-1: none), track slot,
 #: 1 if the body shares its host's DOFs (axlebox)
 (B_X, B_Y, B_Z, B_PHI, B_THETA, B_PSI, B_SLOT, B_HOSTED) = range(8)
@@ -302,13 +303,7 @@ class VehicleModel:
 
     def slider_groups(self) -> list[tuple[list[int], float]]:
         """The sliders of each friction element, (state offsets, pre-slip displacement)."""
-        out = []
-        for g in self.groups:
-            nst = ELEMENT_TYPES[g.type]["states"]
-            for r in g.rows:
-                s0 = int(self.elem_i[r, E_STATE]) - self.layout.fric
-                out.append((list(range(s0, s0 + nst)), g.slip_displacement))
-        return out
+        return slider_groups(self.elem_i, self.elem_f, self.layout.fric)
 
     @property
     def guide_rows(self) -> list[int]:
@@ -330,6 +325,32 @@ class VehicleModel:
                 names[lay.tr + 7 * w + r] = f"track {w} {track[r]}"
             names[lay.npos + w] = f"wheelset {w} spin"
         return names
+
+
+def slider_groups(elem_i: np.ndarray, elem_f: np.ndarray, fric: int
+                  ) -> list[tuple[list[int], float]]:
+    """The sliders of every friction element of the tables, in state order: (their offsets
+    from the first slider state ``fric``, the pre-slip displacement [m; rad for a centre bowl's
+    yaw])."""
+    out = []
+    for r in np.argsort(elem_i[:, E_STATE]):
+        st = int(elem_i[r, E_STATE])
+        if st < 0:
+            continue
+        typ = int(elem_i[r, E_TYPE])
+        p = elem_f[r, 3:]
+        if typ == T_FRICTION_FACE:
+            out.append(([st - fric, st - fric + 1], float(p[3])))
+        elif typ == T_SIDE_BEARER:
+            out.append(([st - fric], float(p[6])))
+        else:
+            out.append(([st - fric], float(p[9] / (2.0 / 3.0 * p[6]))))
+    return out
+
+
+def layout_of(args: tuple) -> StateLayout:
+    """The :class:`StateLayout` of a model argument tuple (its layout array is ``args[1]``)."""
+    return StateLayout(*(int(v) for v in args[1]))
 
 
 # ---------------------------------------------------------------- value references
@@ -586,7 +607,7 @@ def assemble(vehicle: Any) -> VehicleModel:
                         px = bogie_x[ib] + xo
                         py = sg * yo if per == "bogie_side" else yo
                         ba, bb = 0, 1 + ib
-                    ri = [spec["code"], ba, bb, -1, -1, -1, -1, -1, direction]
+                    ri = [spec["code"], ba, bb, -1, -1, -1, -1, -1, direction, 0]
                     fl = [px, py, zv] + list(pv)
                     if typ in ("nested_spring", "spring_damper"):
                         key = (name, inst_no)
@@ -621,6 +642,28 @@ def assemble(vehicle: Any) -> VehicleModel:
         raise InputError(f"{vehicle.name}: parameter(s) {', '.join(unused)} are used by no "
                          "body or element of the [structure] (a misspelt key?)")
 
+    # evaluation order: grouped so that the elements acting between the same two bodies at the
+    # same point follow each other (E_SAME: the kernel reuses their kinematics and applies
+    # their summed force once); a group's own order (and so the slider and record order) stays
+    order = sorted(range(len(rows_i)), key=lambda r: (
+        min(q for q in range(len(rows_i)) if rows_i[q][1:3] == rows_i[r][1:3]
+            and rows_f[q][:3] == rows_f[r][:3]), r))
+    remap = {old: new for new, old in enumerate(order)}
+    rows_i = [rows_i[r] for r in order]
+    rows_f = [rows_f[r] for r in order]
+    for g in groups_tmp:
+        g["rows"] = [remap[r] for r in g["rows"]]
+    for r in range(1, len(rows_i)):
+        if rows_i[r][1:3] == rows_i[r - 1][1:3] and rows_f[r][:3] == rows_f[r - 1][:3]:
+            rows_i[r][E_SAME] = 1
+    # a load register must be complete before it is read: the springs of an instance come
+    # before the faces and guides that read them
+    for r, ri in enumerate(rows_i):
+        if ri[E_REG_IN] >= 0:
+            writers = [q for q, rq in enumerate(rows_i) if rq[E_REG_OUT] == ri[E_REG_IN]]
+            if max(writers) > r:
+                raise InputError(f"{where}: element order: a load_from group must be listed "
+                                 "before the groups that read it")
     elem_i = np.array(rows_i, dtype=np.int64)
     elem_f = np.array(rows_f, dtype=np.float64)
     lay = make_layout(nb, nw, nab, nstate, nfric_el, nguide, len(regs))

@@ -59,7 +59,7 @@ def table_stop_force(d, p):
     return -f if d > 0.0 else f
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def element_forces(typ, direction, d0, d1, d2, v0, v1, v2, a0, a1, a2, w0, w1, w2, p, s1, s2,
                    q, nexp):
     """Forces, moments on A, slider rates and the recorded quantity of one element (module

@@ -30,7 +30,7 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
-from railwear.conventions import G_ACCEL
+from railwear.conventions import BUNDLED_VEHICLES, G_ACCEL
 from railwear.errors import InputError
 
 __all__ = [
@@ -444,8 +444,6 @@ class TrackParameters:
 
 _TRACK_ZERO_OK = frozenset()
 
-#: the vehicles shipped with railwear (src/railwear/data/<name>.toml)
-BUNDLED_VEHICLES = ("sgnss_y25", "manchester_v1")
 
 
 def load_vehicle(name_or_path: str = "sgnss_y25") -> VehicleParameters:
