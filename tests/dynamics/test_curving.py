@@ -45,7 +45,8 @@ def test_straight_track_equilibrium_is_centred_and_stuck():
     # the spin perturbation that balances the rolling-radius offset of the taping point was
     # found: the starting state of the simulation is not in spin equilibrium, the solution is
     res = equilibrium_residual(r.state, r.args)
-    assert np.max(np.abs(res[m.NPOS:m.NVEL])) < 50.0
+    L = r.layout
+    assert np.max(np.abs(res[L.npos:L.nvel])) < 50.0
     d = r.to_dict()
     assert d["wheelsets"][0]["wheels"][0]["side"] == "outer"
     assert "provenance" in d and d["provenance"]["parameter_set"] == "sgnss_y25"
@@ -102,16 +103,17 @@ def test_steady_state_reproduces_the_settled_time_domain_run():
     times, recs, xf = m.integrate_rk4(b["x0"], b["dt"], b["n_steps"], b["rec_every"],
                                       *b["args"])
     nt = times.size
+    L = b["state"]
     last = slice(int(0.9 * nt), nt)  # the leading wheelset's last 10 % of the run: in the curve
-    ws = recs[last, m.REC_WS:m.REC_WS + 8].reshape(-1, 4, 2)
+    ws = recs[last, L.rec_ws:L.rec_ws + 8].reshape(-1, 4, 2)
     assert np.max(ws[:, :, 0].std(axis=0)) < 1e-5  # settled
-    Y = recs[last, m.REC_Y:m.REC_Y + 8].reshape(-1, 4, 2).mean(axis=0)
+    Y = recs[last, L.rec_y:L.rec_y + 8].reshape(-1, 4, 2).mean(axis=0)
     outer = 1 if b["layout"].outer_side == "right" else 0
     sign = -1.0 if outer == 1 else 1.0
-    td = [{"lateral_mm": 1e3 * xf[m.WS + 4 * w],
-           "attack_outward_mrad": 1e3 * sign * xf[m.WS + 4 * w + 3],
+    td = [{"lateral_mm": 1e3 * xf[L.ws + 4 * w],
+           "attack_outward_mrad": 1e3 * sign * xf[L.ws + 4 * w + 3],
            "Y_N": [GUIDE_SIGN[sd] * Y[w, sd] for sd in (outer, 1 - outer)]} for w in range(4)]
-    r = steady_curving(s, sliders=xf[m.FRIC:m.FRIC + 22])
+    r = steady_curving(s, sliders=xf[L.fric:L.nstate])
     assert r.residual_N < 50.0
     _compare(r, td, "memory of the run")
     assert "memory given" in r.to_dict()["provenance"]["method"]

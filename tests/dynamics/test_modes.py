@@ -45,12 +45,12 @@ def test_linearisation_predicts_a_free_decay_of_the_nonlinear_model(released):
     assert 1.0 < cb.frequency_hz < 4.0
     dt = 2e-4
     x = released.state.copy()
-    x[m.CB] += 1e-4
+    x[0] += 1e-4  # carbody y (state index 0)
     t, y = [], []
     for k in range(400):  # 4 s in 10 ms chunks
         _, _, x = m.integrate_rk4(x, dt, 50, 50, *released.args)
         t.append((k + 1) * 50 * dt)
-        y.append(x[m.CB] - released.state[m.CB])
+        y.append(x[0] - released.state[0])
     t, y = np.array(t), np.array(y)
     zc = np.where(np.diff(np.sign(y)) != 0)[0]
     f_td = 1.0 / (2.0 * np.mean(np.diff(t[zc])))
@@ -66,14 +66,14 @@ def test_linearisation_matches_finite_steps(released):
     agrees with f(x + dx) - f(x) of the compiled right-hand side within 1 % (the central-
     difference Jacobian is accurate; what is left is the curvature of the contact law)."""
     A, idx = linearise(released.state, released.args)
-    assert len(dof_names()) == m.NVEL
+    L = released.layout
+    assert len(dof_names(L)) == L.nvel
     rng = np.random.default_rng(3)
-    d = np.where(idx < m.NPOS, 1e-6, 1e-5) * rng.standard_normal(idx.size)
+    d = np.where(idx < L.npos, 1e-6, 1e-5) * rng.standard_normal(idx.size)
     x1 = released.state.copy()
     x1[idx] += d
-    out0, out1 = np.empty(m.NSTATE), np.empty(m.NSTATE)
-    rec, work = np.zeros(m.NREC), np.empty(m.NWORK)
-    cand = np.empty((m.NC, m.NCAND_COLS))
+    out0, rec, work, cand = m.scratch(L)
+    out1 = np.empty(L.nstate)
     m.rhs(0.0, released.state, out0, *released.args, rec, False, work, cand)
     m.rhs(0.0, x1, out1, *released.args, rec, False, work, cand)
     df = (out1 - out0)[idx]

@@ -80,16 +80,23 @@ def test_nested_springs_two_stage():
     assert ks == pytest.approx(0.16e6 + 0.28e6)
     # the laden static deflection of the parameter set balances half the axlebox load
     v = load_vehicle()
-    d = v.static_spring_set_deflection_m
-    f, _ = fe.nested_springs(d, ko, ki, c, 0.0 + 1e-12, 0.0, 0.0)
-    assert f == pytest.approx(0.5 * v.sprung_load_per_axlebox_N, rel=1e-6)
+    vm = v.model()
+    row = vm.group("primary_spring_set").rows[0]
+    d = vm.elem_f[row, 3 + 7]  # the assembly's static compression of the set
+    p = vm.elem_f[row, 3:]
+    f, _ = fe.nested_springs(d, p[0], p[1], p[2], p[3], 0.0, 0.0)
+    assert f == pytest.approx(0.5 * v.sprung_load_per_axlebox_N, rel=1e-9)
 
 
 def test_lenoir_slip_force():
     v = load_vehicle()
     f = fe.lenoir_slip_force(v.sprung_load_per_axlebox_N, v.lenoir_friction_coefficient_ratio,
                              v.lenoir_link_angle_rad, v.lenoir_load_share_ratio)
-    assert f == pytest.approx(v.lenoir_static_friction_force_N, rel=1e-12)
+    # the friction face's f_max per newton of its spring group's load (assembly) times the
+    # static load of the axlebox's two spring sets
+    vm = v.model()
+    coef = vm.elem_f[vm.group("lenoir").rows[0], 3 + 4]
+    assert f == pytest.approx(coef * v.sprung_load_per_axlebox_N, rel=1e-12)
     assert fe.lenoir_slip_force(-5e3, 0.3, 0.5, 1.0) == 0.0  # unloaded link: no friction
 
 

@@ -49,12 +49,14 @@ def test_static_axle_load_and_lateral_force_limit():
 
 def test_derived_suspension_quantities_in_plausible_ranges():
     v = load_vehicle()
+    vm = v.model()
+    d0 = vm.elem_f[vm.group("primary_spring_set").rows[0], 3 + 7]
     # laden static deflection 50-60 mm per Facts 2.3 ("about"): accept 40-70 mm
-    assert 0.040 < v.static_spring_set_deflection_m < 0.070
+    assert 0.040 < d0 < 0.070
     # Lenoir friction / axlebox load 0.05-0.15 (Facts 2.2)
-    assert 0.05 < v.lenoir_static_friction_force_N / v.sprung_load_per_axlebox_N < 0.15
+    assert 0.05 < vm.elem_f[vm.group("lenoir").rows[0], 3 + 4] < 0.15
     # the inner spring is engaged at the laden static load (two-stage law, laden wagon)
-    assert v.static_spring_set_deflection_m > v.primary_inner_clearance_m
+    assert d0 > v.primary_inner_clearance_m
     assert v.half_wheelbase_m == 0.9 and v.half_pivot_distance_m == 7.1
 
 
@@ -107,7 +109,7 @@ def _bundled_text() -> str:
         (lambda s: re.sub(r"^cog_height_m = .*\n", "", s, count=1, flags=re.M),
          r"missing parameter\(s\) carbody_cog_height_m"),
         (lambda s: s + '\n[extra]\nfoo_m = { value = 1.0, source = "x" }\n',
-         r"unknown parameter\(s\) extra_foo_m"),
+         r"parameter\(s\) extra_foo_m are used by no body or element"),
         (lambda s: s.replace("value = 152.0", 'value = "152"'), r"value '152' is not a finite"),
         # a parameter file of railwear before issue 8: the missing guide named with its
         # replacement (the old key is also unknown, reported once the file is complete)
@@ -115,7 +117,6 @@ def _bundled_text() -> str:
                           flags=re.S | re.M).replace(
             "[primary_stops]\n", '[primary_stops]\nlongitudinal_clearance_m = { value = 0.004, '
             'source = "old" }\n'),
-         r"missing parameter\(s\) axlebox_guide_clearance_m.*"
          r"primary_stops_longitudinal_clearance_m was replaced by the \[axlebox_guide\]"),
     ],
 )

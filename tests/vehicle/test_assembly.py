@@ -1,0 +1,137 @@
+"""The declarative vehicle: bodies, DOFs and element tables assembled from the vehicle files.
+
+Invariants checked on both bundled vehicles (Sgnss/Y25 and Manchester Vehicle 1): body count and
+positions, the generalised masses summing to the vehicle's mass, the static preloads balancing
+the weights they carry (exactly, rel 1e-12: they are computed from them), left-right mirror
+symmetry of the element points, and the validation of malformed structures.
+"""
+
+from __future__ import annotations
+
+import re
+
+import numpy as np
+import pytest
+
+from railwear.conventions import G_ACCEL
+from railwear.errors import InputError
+from railwear.vehicle.assembly import E_B, E_SAME, E_STATE
+from railwear.vehicle.parameters import load_vehicle
+
+VEHICLES = ("sgnss_y25", "manchester_v1")
+
+
+@pytest.fixture(scope="module", params=VEHICLES)
+def vehicle(request):
+    return load_vehicle(request.param)
+
+
+def test_bodies_and_positions(vehicle):
+    vm = vehicle.model()
+    kinds = [b.kind for b in vm.bodies]
+    assert kinds.count("carbody") == 1 and kinds.count("bogie_frame") == 2
+    assert kinds.count("wheelset") == 4
+    assert kinds.count("axlebox") == (8 if vehicle.has_axleboxes else 0)
+    a, p = vehicle.half_pivot_distance_m, vehicle.half_wheelbase_m
+    np.testing.assert_allclose(vm.wheelset_positions_m, [a + p, a - p, -a + p, -a - p],
+                               atol=1e-12)
+    # translational generalised masses: every body once in y (carbody, frames, wheelsets with
+    # their axleboxes)
+    y_dofs = {b.dofs[1] for b in vm.bodies}
+    assert sum(vm.mass[i] for i in y_dofs) == pytest.approx(vehicle.total_mass_kg, rel=1e-12)
+
+
+def test_static_preloads_balance_the_weights(vehicle):
+    vm = vehicle.model()
+    g = G_ACCEL
+    primary = sum(sum(gr.static_force_N) for gr in vm.groups if gr.per in
+                  ("axlebox", "wheelset_side"))
+    secondary = sum(sum(gr.static_force_N) for gr in vm.groups if gr.per in
+                    ("bogie", "bogie_side"))
+    sb = [gr for gr in vm.groups if gr.type == "side_bearer"]
+    preloads = sum(vm.elem_f[r, 3] for gr in sb for r in gr.rows)
+    assert primary == pytest.approx((vehicle.carbody_mass_kg + 2 * vehicle.bogie_frame_mass_kg)
+                                    * g, rel=1e-12)
+    assert secondary + preloads == pytest.approx(vehicle.carbody_mass_kg * g, rel=1e-12)
+
+
+def test_element_points_are_mirror_symmetric(vehicle):
+    vm = vehicle.model()
+    for gr in vm.groups:
+        pts = vm.elem_f[list(gr.rows), :3]
+        for p in pts * np.array([1.0, -1.0, 1.0]):
+            assert np.min(np.linalg.norm(pts - p, axis=1)) < 1e-12, gr.name
+
+
+def test_sgnss_element_counts_and_sliders():
+    vm = load_vehicle("sgnss_y25").model()
+    counts = {g.name: len(g.rows) for g in vm.groups}
+    assert counts == {"primary_spring_set": 16, "lenoir": 8, "axlebox_guide": 8,
+                      "primary_stop_lateral": 8, "primary_stop_vertical": 8,
+                      "side_bearer": 4, "centre_bowl": 2}
+    lay = vm.layout
+    # the pre-refactor state layout (71 positions, 75 velocities, 22 sliders)
+    assert (lay.npos, lay.nvel, lay.nfric_states, lay.nstate) == (71, 75, 22, 168)
+    states = sorted(int(s) for s in vm.elem_i[:, E_STATE] if s >= 0)
+    assert states[0] == lay.fric and len(states) == 14
+    # the Lenoir face, the guide and both stops of a box share its point: evaluated as a stack
+    assert int(vm.elem_i[:, E_SAME].sum()) == 24
+    # every friction face and guide acts on an axlebox body
+    for name in ("lenoir", "axlebox_guide"):
+        assert all(vm.bodies[int(vm.elem_i[r, E_B])].kind == "axlebox"
+                   for r in vm.group(name).rows)
+
+
+def test_manchester_has_no_friction_and_linear_elements():
+    v = load_vehicle("manchester_v1")
+    vm = v.model()
+    assert vm.layout.nfric_states == 0 and vm.layout.nab == 0
+    assert {g.type for g in vm.groups} == {"spring_damper", "rotational_spring", "table_stop"}
+    # static axle load (32 000 + 2 x 2 615 + 4 x 1 813) g / 4
+    assert v.static_axle_load_N == pytest.approx((32000 + 5230 + 7252) * G_ACCEL / 4, rel=1e-12)
+
+
+def _text(name="sgnss_y25"):
+    from importlib import resources
+
+    return (resources.files("railwear") / "data" / f"{name}.toml").read_text()
+
+
+@pytest.mark.parametrize(
+    "edit, message",
+    [
+        (lambda s: s.replace('type = "nested_spring"', 'type = "coil"', 1),
+         r"type 'coil' is not one of"),
+        (lambda s: s.replace('per = "axlebox"', 'per = "axle"', 1), r"per 'axle' is not one of"),
+        (lambda s: s.replace('k_outer = "primary.outer_vertical_stiffness_N_per_m"',
+                             'k_outer = "primary.outer_vertical_stifness_N_per_m"', 1),
+         r"'primary.outer_vertical_stifness_N_per_m' names no entry"),
+        (lambda s: s.replace('k_outer = "primary.outer_vertical_stiffness_N_per_m"\n', '', 1),
+         r"parameter 'k_outer' is missing"),
+        (lambda s: s.replace('k_outer = "primary.outer_vertical_stiffness_N_per_m"',
+                             'k_outer = 400000.0', 1), r"a plain number 400000.0 has no source"),
+        (lambda s: s.replace('load_from = "primary_spring_set"', 'load_from = "lenoir"', 1),
+         r"load_from 'lenoir' must name an earlier"),
+        (lambda s: s.replace("bogies = 2", "bogies = 3"), r"bogies = 3"),
+        (lambda s: s.replace('direction = "y"', 'direction = "w"'), r"direction 'w' is not one"),
+        (lambda s: s.replace('smoothing = "axlebox_guide.smoothing_m"\n',
+                             'smoothing = "axlebox_guide.smoothing_m"\nspeed = "x.y"\n'),
+         r"unknown parameter\(s\) speed"),
+        (lambda s: re.sub(r'\n\[\[element\]\]\nname = "centre_bowl".*', "\n", s, flags=re.S),
+         r"used by no body or element"),
+    ],
+)
+def test_malformed_structures_are_rejected(tmp_path, edit, message):
+    f = tmp_path / "veh.toml"
+    text = edit(_text())
+    assert text != _text()
+    f.write_text(text)
+    with pytest.raises(InputError, match=message):
+        load_vehicle(str(f))
+
+
+def test_table_stop_table_is_validated(tmp_path):
+    f = tmp_path / "mv1.toml"
+    f.write_text(_text("manchester_v1").replace("force_N = [0.0, 600.0", "force_N = [0.0, -600.0"))
+    with pytest.raises(InputError, match="force_N be >= 0"):
+        load_vehicle(str(f))
