@@ -36,11 +36,11 @@ from railwear.scenario import Scenario
 
 
 @njit(cache=True)
-def _rhs_loop(n, x, dxdt, P, mass, lx, lk, ls, lg, cs, ix0, idx, itab, tL, cL, tR, cR, tg, tp,
-              tm, s0, rec, work, cand):
+def _rhs_loop(n, x, dxdt, P, L, mass, bi, bf, oi, of, wi, ei, ef, lx, lk, ls, lg, cs, ix0, idx,
+              itab, tL, cL, tR, cR, tg, tp, s0, rec, work, cand):
     for _ in range(n):
-        m.rhs(0.0, x, dxdt, P, mass, lx, lk, ls, lg, cs, ix0, idx, itab, tL, cL, tR, cR, tg, tp,
-              tm, s0, rec, False, work, cand)
+        m.rhs(0.0, x, dxdt, P, L, mass, bi, bf, oi, of, wi, ei, ef, lx, lk, ls, lg, cs, ix0, idx,
+              itab, tL, cL, tR, cR, tg, tp, s0, rec, False, work, cand)
     return dxdt[0]
 
 
@@ -87,14 +87,12 @@ def main() -> None:
     base = steady_curving(Scenario(creep="fast"), friction="released")
     x = base.state.copy()
     a = base.args
-    dxdt = np.empty(m.NSTATE)
-    rec = np.zeros(m.NREC)
-    work = np.empty(m.NWORK)
-    cand = np.empty((m.NC, m.NCAND_COLS))
+    L = base.layout
+    dxdt, rec, work, cand = m.scratch(L)
     # the contact patches of the state (all wheels: record pass of the rhs, leading wheelset's
     # patch slots plus the wheel loads of the others)
     m.rhs(0.0, x, dxdt, *a, rec, True, work, cand)
-    patch = rec[m.REC_PATCH:m.REC_PATCH + 2 * m.NC * m.NPF].reshape(2 * m.NC, m.NPF)
+    patch = rec[L.rec_patch:L.rec_patch + 2 * m.NC * m.NPF].reshape(2 * m.NC, m.NPF)
     on = patch[:, m.PF_N] > 0.0
     n_patches_lead = int(np.count_nonzero(on))
     res["patches_leading_wheelset"] = n_patches_lead
@@ -112,17 +110,18 @@ def main() -> None:
     for w in range(4):
         for side in range(2):
             sg = 1.0 if side == 0 else -1.0
-            ys.append(sg * (x[m.WS + 4 * w] - x[m.TR + 7 * w + 2 * side]))
-            rolls.append(sg * x[m.WS + 4 * w + 2])
+            ys.append(sg * (x[L.ws + 4 * w] - x[L.tr + 7 * w + 2 * side]))
+            rolls.append(sg * x[L.ws + 4 * w + 2])
     from railwear.contact.tables import taping_point
 
     y_rel = []
-    geo = a[14]
+    geo = a[m.ARG_IRR_TAB + 5]
     for k in range(8):
         yr, _ = taping_point(ys[k], a[0][m.P_R0], rolls[k], a[0][m.P_YTAPE], a[0][m.P_R0])
         y_rel.append(yr)
     out = np.empty((m.NC, m.NCAND_COLS))
-    t_lookup = _time(_lookup_loop, a[10], a[11], geo[0, 0], geo[0, 1], geo[0, 2], geo[0, 3],
+    t_lookup = _time(_lookup_loop, a[m.ARG_IRR_TAB + 1], a[m.ARG_IRR_TAB + 2], geo[0, 0],
+                     geo[0, 1], geo[0, 2], geo[0, 3],
                      np.array(y_rel), np.array(rolls), out, m.DYN_FIELDS, reps=reps)
     res["lookups_per_rhs_us"] = round(t_lookup * 1e6, 2)
     # creep calls on the leading wheelset's patches, scaled to the vehicle's 8 wheels

@@ -273,7 +273,8 @@ def test_mirror_symmetry_of_the_outward_attack():
     The right-hand side itself is mirror-symmetric to round-off (test_declarative_vehicle);
     the runs differ by the order of floating-point sums, which the stick-slip friction
     amplifies: a 1e-13 m change of the start state moves the attack angle by 6e-4 and the wear
-    by 0.14 %, so the tolerances are 2e-3 (angle, displacement) and 5e-3 (wear)."""
+    by 0.14 %, so the tolerances are 0.01 mrad + 2e-3 (angle), 0.02 mm (displacement; the
+    trailing wheelsets' 1.7 mm move by 0.006 mm) and 5e-3 (wear)."""
     base = dict(creep="fast", irregularities="none", curve_length_m=60.0)
     left = simulate(Scenario(**base)).summary()
     right_r = simulate(Scenario(curve_direction="right", **base))
@@ -281,8 +282,8 @@ def test_mirror_symmetry_of_the_outward_attack():
     assert right_r.outer_side == "left"
     for a, b in zip(left["wheelsets"], right["wheelsets"], strict=True):
         assert b["mean_attack_outward_mrad"] == pytest.approx(a["mean_attack_outward_mrad"],
-                                                              rel=2e-3, abs=1e-3)
-        assert b["mean_lateral_mm"] == pytest.approx(-a["mean_lateral_mm"], rel=2e-3, abs=1e-3)
+                                                              rel=2e-3, abs=0.01)
+        assert b["mean_lateral_mm"] == pytest.approx(-a["mean_lateral_mm"], abs=0.02)
     assert left["leading_wheelset"]["mean_attack_outward_mrad"] > 2.0
     assert right["wear_number_N"]["total"] == pytest.approx(left["wear_number_N"]["total"],
                                                             rel=5e-3)

@@ -576,8 +576,9 @@ def assemble(vehicle: Any) -> VehicleModel:
                                  f"length 2..{(NEP - 2) // 2}")
             dtab = [float(x) for x in dtab]
             ftab = [float(x) for x in ftab]
-            if (dtab[0] < 0 or any(b <= a for a, b in zip(dtab[:-1], dtab[1:], strict=True))
-                    or any(f < 0 for f in ftab) or any(b < a for a, b in zip(ftab[:-1], ftab[1:], strict=True))):
+            rising = all(b > a for a, b in zip(dtab[:-1], dtab[1:], strict=True))
+            nondecreasing = all(b >= a for a, b in zip(ftab[:-1], ftab[1:], strict=True))
+            if dtab[0] < 0 or not rising or any(f < 0 for f in ftab) or not nondecreasing:
                 raise InputError(f"{w_el}: deflection_m must increase from >= 0 and force_N "
                                  "be >= 0 and non-decreasing (a symmetric stop)")
             pv = [float(len(dtab))] + dtab + ftab

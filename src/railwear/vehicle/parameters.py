@@ -57,7 +57,7 @@ class Entry:
     calibrated: str = ""
 
 
-def read_parameter_file(path: str | Path, skip: tuple[str, ...] = ()
+def read_parameter_file(path: str | Path, skip: tuple[str, ...] = ("structure", "element")
                         ) -> tuple[dict[str, str], dict[str, Entry]]:
     """Parse a parameter TOML into (meta, {section_key: Entry}) with format checks only;
     the top-level tables in ``skip`` (a vehicle's structure) are left out."""
