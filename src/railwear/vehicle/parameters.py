@@ -57,18 +57,22 @@ class Entry:
     calibrated: str = ""
 
 
+def _load_toml(p: Path) -> dict[str, Any]:
+    try:
+        with p.open("rb") as fh:
+            return tomllib.load(fh)
+    except FileNotFoundError:
+        raise InputError(f"parameter file: {str(p)!r} not found") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise InputError(f"parameter file {str(p)!r}: not valid TOML ({exc})") from None
+
+
 def read_parameter_file(path: str | Path, skip: tuple[str, ...] = ("structure", "element")
                         ) -> tuple[dict[str, str], dict[str, Entry]]:
     """Parse a parameter TOML into (meta, {section_key: Entry}) with format checks only;
     the top-level tables in ``skip`` (a vehicle's structure) are left out."""
     p = Path(path)
-    try:
-        with p.open("rb") as fh:
-            raw = tomllib.load(fh)
-    except FileNotFoundError:
-        raise InputError(f"parameter file: {str(p)!r} not found") from None
-    except tomllib.TOMLDecodeError as exc:
-        raise InputError(f"parameter file {str(p)!r}: not valid TOML ({exc})") from None
+    raw = _load_toml(p)
     meta = {k: str(v) for k, v in raw.pop("meta", {}).items()}
     for k in skip:
         raw.pop(k, None)
@@ -359,13 +363,7 @@ def _vehicle_from_file(path: Path) -> VehicleParameters:
 def _read_vehicle_file(path: Path):
     """(meta, entries, structure) of a vehicle file: the parameter entries as
     :func:`read_parameter_file`, ``[structure]`` and the ``[[element]]`` list apart."""
-    try:
-        with path.open("rb") as fh:
-            raw = tomllib.load(fh)
-    except FileNotFoundError:
-        raise InputError(f"parameter file: {str(path)!r} not found") from None
-    except tomllib.TOMLDecodeError as exc:
-        raise InputError(f"parameter file {str(path)!r}: not valid TOML ({exc})") from None
+    raw = _load_toml(path)
     structure = raw.get("structure", {})
     if not isinstance(structure, dict):
         raise InputError(f"{path.name}: [structure] must be a table")
