@@ -46,8 +46,11 @@ axes (t_x = track x, t_y = n x t_x, n the contact normal), divided by V; the cre
 from Polach, FASTSIM, FaStrip or Kalker's linear theory. The contact force acts on the wheelset
 at the contact point and, reversed, on the co-moving rail.
 
-A readable plain-NumPy version of these equations, written apart, is
-``railwear.dynamics.reference_rhs``; a test holds the two together on random states.
+The element laws have readable twins (``railwear.vehicle.elements.element_forces_reference``
+over ``force_elements``' references), held to the compiled kernels by a test. A readable
+NumPy version of the whole right-hand side, written apart, does not exist yet (issue 10,
+item 3); the right-hand side is checked against the pre-refactor kernel, exact mirror
+symmetry, linearisation and the steady solver.
 """
 
 from __future__ import annotations

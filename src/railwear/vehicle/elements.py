@@ -12,9 +12,9 @@ of the group it takes its normal force from, to
 the force [N] and moment [N m] on body A (the reaction acts on B), the slider rates and one
 recorded quantity (the guide's displacement off its face). The force laws are those of
 :mod:`railwear.vehicle.force_elements` (readable references there); this module only says which
-law acts in which direction. ``element_forces`` dispatches on the type code; the readable
-NumPy right-hand side (``railwear.dynamics.reference_rhs``) has its own plain-Python twin of
-this dispatch, so a wrong direction here fails the test that holds the two together.
+law acts in which direction. ``element_forces`` dispatches on the type code;
+``element_forces_reference`` is its plain-Python twin over the readable laws, and
+tests/vehicle/test_elements.py holds the two together on random inputs.
 """
 
 from __future__ import annotations
