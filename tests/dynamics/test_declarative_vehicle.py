@@ -130,3 +130,23 @@ def test_manchester_vehicle_runs(radius):
         lead = summ["wheelsets"][0]
         assert lead["mean_attack_outward_mrad"] > 0.0
         assert lead["mean_lateral_mm"] * (1 if r.outer_side == "left" else -1) > 0.0
+
+
+def test_three_axle_bogies_from_the_file_alone(tmp_path):
+    """A vehicle with three-axle bogies is only a file change: Manchester Vehicle 1 with
+    ``wheelsets_per_bogie = 3`` runs with 6 wheelsets whose mean loads sum to its weight
+    (0.5 %) on straight ideal track."""
+    from importlib import resources
+
+    text = (resources.files("railwear") / "data" / "manchester_v1.toml").read_text()
+    f = tmp_path / "six_axles.toml"
+    f.write_text(text.replace("wheelsets_per_bogie = 2", "wheelsets_per_bogie = 3"))
+    v = load_vehicle(str(f))
+    assert v.n_wheelsets == 6
+    r = simulate(Scenario(vehicle=str(f), creep="polach", irregularities="none",
+                          radius_m=math.inf, superelevation_m=0.0, curve_length_m=40.0,
+                          lead_in_m=20.0, transition_length_m=20.0))
+    assert r.Q_N.shape[1] == 6 and not r.derailed
+    ins = r._inside()
+    assert r.Q_N[ins].sum(axis=(1, 2)).mean() == pytest.approx(v.total_mass_kg * 9.80665,
+                                                               rel=5e-3)

@@ -51,3 +51,22 @@ def test_bad_inputs():
         quasi_static_loads(VEH, 10.0, -5.0, 0.0)
     with pytest.raises(InputError, match=r"superelevation_m: 2 m is outside \[0, 1.5\) m"):
         quasi_static_loads(VEH, 10.0, 300.0, 2.0)
+
+
+def test_quasi_static_loads_of_manchester_vehicle():
+    """The same balance for Manchester Vehicle 1 (no axlebox bodies): the wheel loads sum to
+    M a_n / 4 per wheelset and the transfer is sum(m h) a_q / (4 b0)."""
+    import math as _m
+
+    from railwear.conventions import G_ACCEL as g
+    from railwear.vehicle.parameters import load_vehicle as _lv
+
+    v = _lv("manchester_v1")
+    r = quasi_static_loads(v, radius_m=1500.0, speed_ms=80 / 3.6, superelevation_m=0.05)
+    phi = _m.asin(0.05 / 1.5)
+    ac = (80 / 3.6) ** 2 / 1500.0
+    a_q = ac * _m.cos(phi) - g * _m.sin(phi)
+    a_n = g * _m.cos(phi) + ac * _m.sin(phi)
+    assert r.q_outer_N + r.q_inner_N == pytest.approx(v.total_mass_kg * a_n / 4, rel=1e-12)
+    mh = 32000 * 1.8 + 2 * 2615 * 0.6 + 4 * 1813 * 0.46
+    assert r.delta_q_N == pytest.approx(mh * a_q / 0.75 / 4, rel=1e-12)

@@ -46,6 +46,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -403,7 +404,8 @@ def assemble(vehicle: Any) -> VehicleModel:
     from its entries and ``structure`` (module docstring); raises InputError on a malformed or
     inconsistent structure."""
     st = vehicle.structure
-    where = f"{vehicle.name or 'vehicle'} [structure]"
+    fname = Path(vehicle.path).name if vehicle.path else ""
+    where = f"{fname or vehicle.name or 'vehicle'} [structure]"
     nb = st.get("bogies", 2)
     wpb = st.get("wheelsets_per_bogie", 2)
     has_ab = st.get("axleboxes", False)
@@ -640,8 +642,8 @@ def assemble(vehicle: Any) -> VehicleModel:
         raise InputError(f"{where}: {len(rows_i)} elements; at most 400")
     unused = sorted(set(e) - refs.used)
     if unused:
-        raise InputError(f"{vehicle.name}: parameter(s) {', '.join(unused)} are used by no "
-                         "body or element of the [structure] (a misspelt key?)")
+        raise InputError(f"{fname or vehicle.name}: parameter(s) {', '.join(unused)} are used "
+                         "by no body or element of the [structure] (a misspelt key?)")
 
     # evaluation order: grouped so that the elements acting between the same two bodies at the
     # same point follow each other (E_SAME: the kernel reuses their kinematics and applies

@@ -60,17 +60,14 @@ def quasi_static_loads(vehicle: VehicleParameters, speed_ms: float, radius_m: fl
     a_q = ac * math.cos(phi) - G_ACCEL * math.sin(phi)
     a_n = G_ACCEL * math.cos(phi) + ac * math.sin(phi)
     v = vehicle
-    r0 = v.wheel_radius_m
-    mh = (v.carbody_mass_kg * v.carbody_cog_height_m
-          + 2 * v.bogie_frame_mass_kg * v.bogie_frame_cog_height_m
-          + 8 * v.axlebox_mass_kg * r0 + 4 * v.wheelset_mass_kg * r0)
-    n_ws = v.total_mass_kg * a_n / 4.0
-    dq = mh * a_q / contact_semibase_m / 4.0
+    nw = v.n_wheelsets
+    n_ws = v.total_mass_kg * a_n / nw
+    dq = v.mass_height_kgm * a_q / contact_semibase_m / nw
     return QuasiStaticLoads(
         q_outer_N=0.5 * n_ws + 0.5 * dq,
         q_inner_N=0.5 * n_ws - 0.5 * dq,
         delta_q_N=dq,
-        sum_y_per_wheelset_N=v.total_mass_kg * a_q / 4.0,
+        sum_y_per_wheelset_N=v.total_mass_kg * a_q / nw,
         a_q_ms2=a_q,
         a_n_ms2=a_n,
     )
