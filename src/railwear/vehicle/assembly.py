@@ -399,13 +399,60 @@ def _instances(per: str, nb: int, wpb: int) -> list[tuple[int, int, int]]:
     return [(i, -1, side) for i in range(nb) for side in range(2)]
 
 
-def assemble(vehicle: Any) -> VehicleModel:
-    """Build the :class:`VehicleModel` of a :class:`~railwear.vehicle.parameters.VehicleParameters`
-    from its entries and ``structure`` (module docstring); raises InputError on a malformed or
-    inconsistent structure."""
-    st = vehicle.structure
-    fname = Path(vehicle.path).name if vehicle.path else ""
-    where = f"{fname or vehicle.name or 'vehicle'} [structure]"
+# ---------------------------------------------------------------- assembly
+@dataclass(frozen=True)
+class _Geometry:
+    """Where the instances of a group sit: the bogie count, the wheelsets per bogie, the
+    longitudinal positions [m] of the bogie centres and of the wheelsets (vehicle frame) and
+    the body indices of the wheelsets and of the axleboxes (by (wheelset, side))."""
+
+    nb: int
+    wpb: int
+    bogie_x: tuple[float, ...]
+    ws_x: tuple[float, ...]
+    ws_body: list[int]
+    ab_body: dict[tuple[int, int], int]
+
+
+@dataclass(frozen=True)
+class _GroupSpec:
+    """One checked ``[[element]]`` entry: its name, type and :data:`ELEMENT_TYPES` spec, body
+    classes, ``per``, the resolved point offsets (the x and y lists, z) [m], the kernel
+    parameters in kernel order, the stop direction (-1: none) and the group whose load
+    registers it reads (``load_from``; None: none)."""
+
+    name: str
+    typ: str
+    spec: dict[str, Any]
+    between: list[str]
+    per: str
+    xv: list[float]
+    yv: list[float]
+    zv: float
+    pv: list[float]
+    direction: int
+    load_from: Any
+
+
+@dataclass
+class _ElementRows:
+    """The element table under construction: its integer and float rows, the groups read so
+    far (name, type, between, per, rows, slip), the slider states, friction elements and guides
+    handed out and the load registers, one per (group, instance) of a nested_spring or
+    spring_damper group."""
+
+    rows_i: list[list[int]] = field(default_factory=list)
+    rows_f: list[list[float]] = field(default_factory=list)
+    groups: list[dict] = field(default_factory=list)
+    nstate: int = 0
+    nfric_el: int = 0
+    nguide: int = 0
+    regs: dict[tuple[str, int], int] = field(default_factory=dict)
+
+
+def _structure_counts(st: dict, where: str) -> tuple[int, int, bool]:
+    """The bogies (2), wheelsets per bogie (1..3) and axlebox bodies (true/false) of
+    ``[structure]``."""
     nb = st.get("bogies", 2)
     wpb = st.get("wheelsets_per_bogie", 2)
     has_ab = st.get("axleboxes", False)
@@ -417,13 +464,13 @@ def assemble(vehicle: Any) -> VehicleModel:
                          "range 1..3")
     if not isinstance(has_ab, bool):
         raise InputError(f"{where}: axleboxes must be true or false")
-    nw = nb * wpb
-    nab = 2 * nw if has_ab else 0
-    e = vehicle.entries
-    r0 = vehicle.wheel_radius_m
-    refs = _Refs(e, r0, where)
-    a_star = vehicle.half_pivot_distance_m
-    a_plus = vehicle.half_wheelbase_m
+    return nb, wpb, has_ab
+
+
+def _reference_positions(a_star: float, a_plus: float, wpb: int
+                         ) -> tuple[tuple[float, float], tuple[float, ...]]:
+    """The longitudinal positions [m] of the bogie centres (+-a*) and of the wheelsets (at
+    +-a+ about their bogie centre; one wheelset at the centre, three at +a+, 0, -a+)."""
     bogie_x = (a_star, -a_star)
     if wpb == 1:
         offs = (0.0,)
@@ -432,21 +479,31 @@ def assemble(vehicle: Any) -> VehicleModel:
     else:
         offs = (a_plus, 0.0, -a_plus)
     ws_x = tuple(bx + o for bx in bogie_x for o in offs)
+    return bogie_x, ws_x
 
-    # ---------------- bodies and DOFs
+
+def _inertia(e: dict, section: str) -> tuple[float, float, float]:
+    """(roll, pitch, yaw) inertia [kg m^2] of the bodies of ``section``."""
+    return (e[f"{section}_roll_inertia_kgm2"].value, e[f"{section}_pitch_inertia_kgm2"].value,
+            e[f"{section}_yaw_inertia_kgm2"].value)
+
+
+def _build_bodies(e: dict, r0: float, nb: int, nw: int, nab: int, bogie_x: tuple[float, ...],
+                  ws_x: tuple[float, ...]
+                  ) -> tuple[list[Body], list[int], dict[tuple[int, int], int]]:
+    """The bodies and their DOFs (module docstring): carbody, bogie frames, wheelsets and, when
+    ``nab`` > 0, the axleboxes (sharing their wheelset's DOFs but the pitch); with the body
+    indices of the wheelsets and of the axleboxes (by (wheelset, side))."""
     lay0 = make_layout(nb, nw, nab, 0, 0, 0, 0)
     bodies: list[Body] = []
-
-    def inertia(section):
-        return (e[f"{section}_roll_inertia_kgm2"].value, e[f"{section}_pitch_inertia_kgm2"].value,
-                e[f"{section}_yaw_inertia_kgm2"].value)
-
-    bodies.append(Body("carbody", "carbody", 0, e["carbody_mass_kg"].value, inertia("carbody"),
-                       0.0, e["carbody_cog_height_m"].value, (-1, 0, 1, 2, 3, 4), 0))
+    bodies.append(Body("carbody", "carbody", 0, e["carbody_mass_kg"].value,
+                       _inertia(e, "carbody"), 0.0, e["carbody_cog_height_m"].value,
+                       (-1, 0, 1, 2, 3, 4), 0))
     for i in range(nb):
         i0 = 5 + 5 * i
         bodies.append(Body(f"bogie frame {i}", "bogie_frame", i, e["bogie_frame_mass_kg"].value,
-                           inertia("bogie_frame"), bogie_x[i], e["bogie_frame_cog_height_m"].value,
+                           _inertia(e, "bogie_frame"), bogie_x[i],
+                           e["bogie_frame_cog_height_m"].value,
                            (-1, i0, i0 + 1, i0 + 2, i0 + 3, i0 + 4), 1 + i))
     ws_spin = e["wheelset_spin_inertia_kgm2"].value
     for w in range(nw):
@@ -457,7 +514,7 @@ def assemble(vehicle: Any) -> VehicleModel:
                            (lay0.wsx + w, i0, i0 + 1, i0 + 2, -1, i0 + 3), 1 + nb + w))
     ws_body = [1 + nb + w for w in range(nw)]
     ab_body: dict[tuple[int, int], int] = {}
-    if has_ab:
+    if nab:
         for w in range(nw):
             hb = bodies[ws_body[w]]
             for side in range(2):
@@ -465,8 +522,14 @@ def assemble(vehicle: Any) -> VehicleModel:
                 d = hb.dofs
                 ab_body[(w, side)] = len(bodies)
                 bodies.append(Body(f"axlebox {w}{'LR'[side]}", "axlebox", 2 * w + side,
-                                   e["axlebox_mass_kg"].value, inertia("axlebox"), ws_x[w], r0,
-                                   (d[0], d[1], d[2], d[3], ia, d[5]), hb.slot, ws_body[w]))
+                                   e["axlebox_mass_kg"].value, _inertia(e, "axlebox"), ws_x[w],
+                                   r0, (d[0], d[1], d[2], d[3], ia, d[5]), hb.slot, ws_body[w]))
+    return bodies, ws_body, ab_body
+
+
+def _mark_body_entries_used(refs: _Refs, e: dict, has_ab: bool) -> None:
+    """Mark as used the entries the bodies read (masses, inertias, CoG heights, the wheel
+    geometry) and those read outside the assembly (pivot distance, wheelbase, contact)."""
     for k in ("carbody", "bogie_frame", "wheelset") + (("axlebox",) if has_ab else ()):
         for f in ("mass_kg", "roll_inertia_kgm2", "pitch_inertia_kgm2", "yaw_inertia_kgm2",
                   "cog_height_m", "spin_inertia_kgm2", "wheel_diameter_m",
@@ -477,219 +540,369 @@ def assemble(vehicle: Any) -> VehicleModel:
                       "contact_friction_coefficient_ratio", "contact_poisson_ratio",
                       "contact_damping_Ns_per_m"})
 
-    # lateral semi-spacing of the axleboxes (roll/yaw inertia of the boxes about the axle)
-    b_ab = refs.value(st.get("axlebox_y_m", 0.0), f"{where} axlebox_y_m", True) if has_ab \
+
+def _axlebox_semispacing(st: dict, refs: _Refs, where: str, has_ab: bool) -> float:
+    """The lateral semi-spacing of the axleboxes [m] (``axlebox_y_m``: the roll/yaw inertia of
+    the boxes about the axle); 0 without axlebox bodies."""
+    return refs.value(st.get("axlebox_y_m", 0.0), f"{where} axlebox_y_m", True) if has_ab \
         else 0.0
+
+
+def _check_structure_keys(st: dict, where: str) -> None:
+    """Refuse a key of ``[structure]`` that is not one of its settings."""
     extra_keys = set(st) - {"bogies", "wheelsets_per_bogie", "axleboxes", "axlebox_y_m",
                             "element"}
     if extra_keys:
         raise InputError(f"{where}: unknown key(s) {', '.join(sorted(extra_keys))}; valid: "
                          "bogies, wheelsets_per_bogie, axleboxes, axlebox_y_m, [[element]]")
 
-    # ---------------- elements
+
+# ---------------------------------------------------------------- element groups
+def _group_name(item: Any, k: int, where: str, names_seen: set[str]) -> tuple[str, str]:
+    """The name of the ``k``-th ``[[element]]`` entry (a table with a unique name and known
+    keys only) and the label of its error messages."""
+    w_el = f"{where} element {k + 1}"
+    if not isinstance(item, dict):
+        raise InputError(f"{w_el}: expected a table")
+    name = item.get("name")
+    if not isinstance(name, str) or not name:
+        raise InputError(f"{w_el}: every element group needs a name")
+    w_el = f"{where} element {name!r}"
+    if name in names_seen:
+        raise InputError(f"{w_el}: the name is used twice")
+    names_seen.add(name)
+    known = {"name", "type", "between", "per", "x_m", "y_m", "z_m", "parameters",
+             "direction", "load_from", "deflection_m", "force_N", "source"}
+    extra = set(item) - known
+    if extra:
+        raise InputError(f"{w_el}: unknown key(s) {', '.join(sorted(extra))}; valid: "
+                         f"{', '.join(sorted(known))}")
+    return name, w_el
+
+
+def _group_kind(item: dict, w_el: str, has_ab: bool) -> tuple[str, list[str], str]:
+    """The type, body classes (``between``) and ``per`` of a group, checked against each other
+    and the structure: per bogie / bogie_side between carbody and bogie_frame, per axlebox /
+    wheelset_side between bogie_frame and axlebox or wheelset (axlebox only with axlebox
+    bodies)."""
+    typ = item.get("type")
+    if typ not in ELEMENT_TYPES:
+        raise InputError(f"{w_el}: type {typ!r} is not one of {', '.join(ELEMENT_TYPES)}")
+    between = item.get("between")
+    if (not isinstance(between, list) or len(between) != 2
+            or any(b not in _BODY_CLASSES for b in between)):
+        raise InputError(f"{w_el}: between must be two of {', '.join(_BODY_CLASSES)}")
+    per = item.get("per")
+    if per not in _PER:
+        raise InputError(f"{w_el}: per {per!r} is not one of {', '.join(_PER)}")
+    if "axlebox" in between and not has_ab:
+        raise InputError(f"{w_el}: the vehicle has no axlebox bodies ([structure] "
+                         "axleboxes = false); connect the wheelset")
+    if per in ("bogie", "bogie_side") and between != ["carbody", "bogie_frame"]:
+        raise InputError(f"{w_el}: per {per!r} connects carbody and bogie_frame")
+    if per in ("axlebox", "wheelset_side") and (
+            between[0] != "bogie_frame" or between[1] not in ("axlebox", "wheelset")):
+        raise InputError(f"{w_el}: per {per!r} connects bogie_frame and axlebox/wheelset")
+    return typ, between, per
+
+
+def _group_points(item: dict, refs: _Refs, w_el: str
+                  ) -> tuple[list[float], list[float], float]:
+    """The point offsets of a group [m]: its x and y values (a list makes one element per
+    entry) and z (numbers allowed, ``"axle"``: r0)."""
+    xs = item.get("x_m", 0.0)
+    ys = item.get("y_m", 0.0)
+    xs = xs if isinstance(xs, list) else [xs]
+    ys = ys if isinstance(ys, list) else [ys]
+    xv = [refs.value(x, f"{w_el} x_m", True) for x in xs]
+    yv = [refs.value(y, f"{w_el} y_m", True) for y in ys]
+    zv = refs.value(item.get("z_m", 0.0), f"{w_el} z_m", True)
+    return xv, yv, zv
+
+
+def _group_parameters(item: dict, typ: str, spec: dict[str, Any], refs: _Refs, w_el: str
+                      ) -> list[float]:
+    """The force-law parameters of a group in kernel order (``spec["params"]``): each the
+    entry it names, the default when optional and absent; unknown or missing ones are
+    errors."""
+    prm = item.get("parameters", {})
+    if not isinstance(prm, dict):
+        raise InputError(f"{w_el}: parameters must be a table")
+    allowed = [p for p, _r, _d in spec["params"]]
+    unknown = set(prm) - set(allowed)
+    if unknown:
+        raise InputError(f"{w_el}: unknown parameter(s) {', '.join(sorted(unknown))} for "
+                         f"type {typ!r}; valid: {', '.join(allowed) or 'none'}")
+    pv = []
+    for p, req, default in spec["params"]:
+        if p in prm:
+            pv.append(refs.value(prm[p], f"{w_el} parameters.{p}"))
+        elif req:
+            raise InputError(f"{w_el}: parameter {p!r} is missing (type {typ!r} needs "
+                             f"{', '.join(q for q, r, _ in spec['params'] if r)})")
+        else:
+            pv.append(default)
+    return pv
+
+
+def _group_direction(item: dict, typ: str, w_el: str) -> int:
+    """The direction (0, 1, 2: x, y, z) of a bump_stop or table_stop; -1 for the other
+    types (which must not name one)."""
+    direction = -1
+    if typ in ("bump_stop", "table_stop"):
+        d = item.get("direction")
+        if d not in _DIRS:
+            raise InputError(f"{w_el}: direction {d!r} is not one of x, y, z")
+        direction = _DIRS[d]
+    elif "direction" in item:
+        raise InputError(f"{w_el}: direction applies to bump_stop and table_stop only")
+    return direction
+
+
+def _table_stop_parameters(item: dict, w_el: str) -> list[float]:
+    """The parameters of a table_stop: (n, deflections [m], forces [N]) of its cited,
+    symmetric table (deflections rising from >= 0, forces >= 0 and non-decreasing, 2 to
+    (NEP - 2) / 2 points)."""
+    dtab = item.get("deflection_m")
+    ftab = item.get("force_N")
+    src = item.get("source")
+    if not isinstance(src, str) or not src.strip():
+        raise InputError(f"{w_el}: a table_stop needs the source of its table")
+    if (not isinstance(dtab, list) or not isinstance(ftab, list)
+            or len(dtab) != len(ftab) or not 2 <= len(dtab) <= (NEP - 2) // 2):
+        raise InputError(f"{w_el}: deflection_m and force_N must be lists of equal "
+                         f"length 2..{(NEP - 2) // 2}")
+    dtab = [float(x) for x in dtab]
+    ftab = [float(x) for x in ftab]
+    rising = all(b > a for a, b in zip(dtab[:-1], dtab[1:], strict=True))
+    nondecreasing = all(b >= a for a, b in zip(ftab[:-1], ftab[1:], strict=True))
+    if dtab[0] < 0 or not rising or any(f < 0 for f in ftab) or not nondecreasing:
+        raise InputError(f"{w_el}: deflection_m must increase from >= 0 and force_N "
+                         "be >= 0 and non-decreasing (a symmetric stop)")
+    return [float(len(dtab))] + dtab + ftab
+
+
+def _group_load_from(item: dict, typ: str, per: str, groups_tmp: list[dict], w_el: str) -> Any:
+    """The group whose vertical load per instance gives a friction_face's or guide's normal
+    force (``load_from``: an earlier group with the same ``per``); None for the other types
+    (which must not name one)."""
+    load_from = item.get("load_from")
+    if typ in ("friction_face", "guide"):
+        if load_from not in [g["name"] for g in groups_tmp]:
+            raise InputError(f"{w_el}: load_from {load_from!r} must name an earlier "
+                             "nested_spring or spring_damper group (its vertical load per "
+                             "instance is the normal-force law)")
+        src_g = next(g for g in groups_tmp if g["name"] == load_from)
+        if src_g["per"] != per:
+            raise InputError(f"{w_el}: load_from {load_from!r} is per {src_g['per']}, "
+                             f"this group per {per}")
+    elif load_from is not None:
+        raise InputError(f"{w_el}: load_from applies to friction_face and guide only")
+    return load_from
+
+
+def _read_group(item: Any, k: int, where: str, names_seen: set[str], refs: _Refs,
+                has_ab: bool, groups_tmp: list[dict]) -> _GroupSpec:
+    """Read and check the ``k``-th ``[[element]]`` entry (module docstring): name, type,
+    bodies, ``per``, points, parameters, direction and ``load_from``."""
+    name, w_el = _group_name(item, k, where, names_seen)
+    typ, between, per = _group_kind(item, w_el, has_ab)
+    spec = ELEMENT_TYPES[typ]
+    xv, yv, zv = _group_points(item, refs, w_el)
+    pv = _group_parameters(item, typ, spec, refs, w_el)
+    direction = _group_direction(item, typ, w_el)
+    if typ == "table_stop":
+        pv = _table_stop_parameters(item, w_el)
+    load_from = _group_load_from(item, typ, per, groups_tmp, w_el)
+    return _GroupSpec(name, typ, spec, between, per, xv, yv, zv, pv, direction, load_from)
+
+
+def _element_point(g: _GroupSpec, geo: _Geometry, ib: int, w: int, side: int, xo: float,
+                   yo: float) -> tuple[float, float, int, int]:
+    """The point (x, y) [m] (vehicle frame) and bodies A, B of one element of a group at the
+    offsets ``xo``, ``yo``: ``per = "axlebox" | "wheelset_side"`` relative to the axle centre of
+    wheelset ``w``, y toward the side, between the frame of bogie ``ib`` and the axlebox or the
+    wheelset; ``per = "bogie" | "bogie_side"`` relative to the centre of bogie ``ib`` (y to the
+    left; ``"bogie_side"``: toward the side), between the carbody and the frame."""
+    sg = 1.0 if side != 1 else -1.0
+    if g.per in ("axlebox", "wheelset_side"):
+        px, py = geo.ws_x[w] + xo, (sg * yo)
+        ba = 1 + ib
+        bb = geo.ab_body[(w, side)] if g.between[1] == "axlebox" else geo.ws_body[w]
+    else:
+        px = geo.bogie_x[ib] + xo
+        py = sg * yo if g.per == "bogie_side" else yo
+        ba, bb = 0, 1 + ib
+    return px, py, ba, bb
+
+
+def _assign_slots(ri: list[int], g: _GroupSpec, inst_no: int, rows: _ElementRows) -> None:
+    """Fill the integer columns of an element row: the load register a nested_spring or
+    spring_damper writes (one per group instance), the one a friction_face or guide reads
+    (its ``load_from`` group's, same instance), the slider states and friction record of a
+    friction element and the record of a guide."""
+    if g.typ in ("nested_spring", "spring_damper"):
+        key = (g.name, inst_no)
+        if key not in rows.regs:
+            rows.regs[key] = len(rows.regs)
+        ri[E_REG_OUT] = rows.regs[key]
+    if g.typ in ("friction_face", "guide"):
+        ri[E_REG_IN] = rows.regs[(g.load_from, inst_no)]
+    if g.spec["states"]:
+        ri[E_STATE] = rows.nstate
+        rows.nstate += g.spec["states"]
+        ri[E_FRIC_REC] = rows.nfric_el
+        rows.nfric_el += 1
+    if g.typ == "guide":
+        ri[E_GUIDE_REC] = rows.nguide
+        rows.nguide += 1
+
+
+def _slip_displacement(typ: str, pv: list[float]) -> float:
+    """The pre-slip displacement of a group's sliders [m; rad for a centre bowl's yaw]; nan
+    for a group without friction."""
+    if typ == "friction_face":
+        return pv[3]
+    if typ == "side_bearer":
+        return pv[6]
+    if typ == "centre_bowl":
+        return pv[9] / (2.0 / 3.0 * pv[6])
+    return math.nan
+
+
+def _expand_group(g: _GroupSpec, geo: _Geometry, rows: _ElementRows) -> None:
+    """Append the elements of a group to the tables, one per instance of its ``per`` (every
+    axlebox or wheelset side, bogie or bogie side, :func:`_instances`) and per entry of its x
+    and y lists, and the group itself."""
+    idx = []
+    for inst_no, (ib, w, side) in enumerate(_instances(g.per, geo.nb, geo.wpb)):
+        for xo in g.xv:
+            for yo in g.yv:
+                px, py, ba, bb = _element_point(g, geo, ib, w, side, xo, yo)
+                ri = [g.spec["code"], ba, bb, -1, -1, -1, -1, -1, g.direction, 0]
+                fl = [px, py, g.zv] + list(g.pv)
+                _assign_slots(ri, g, inst_no, rows)
+                idx.append(len(rows.rows_i))
+                rows.rows_i.append(ri)
+                rows.rows_f.append(fl + [0.0] * (3 + NEP - len(fl)))
+    rows.groups.append({"name": g.name, "type": g.typ, "between": tuple(g.between),
+                        "per": g.per, "rows": idx, "slip": _slip_displacement(g.typ, g.pv)})
+
+
+def _read_element_groups(st: dict, refs: _Refs, where: str, has_ab: bool, geo: _Geometry
+                         ) -> _ElementRows:
+    """The element rows of the ``[[element]]`` groups in file order, each read, checked and
+    expanded into its instances (at most 400 elements)."""
     raw = st.get("element", [])
     if not isinstance(raw, list) or not raw:
         raise InputError(f"{where}: no [[element]] entries (a vehicle needs its suspension)")
-    rows_i: list[list[int]] = []
-    rows_f: list[list[float]] = []
-    groups_tmp: list[dict] = []
+    rows = _ElementRows()
     names_seen: set[str] = set()
-    nstate = 0
-    nfric_el = 0
-    nguide = 0
-    regs: dict[tuple[str, int], int] = {}
     for k, item in enumerate(raw):
-        w_el = f"{where} element {k + 1}"
-        if not isinstance(item, dict):
-            raise InputError(f"{w_el}: expected a table")
-        name = item.get("name")
-        if not isinstance(name, str) or not name:
-            raise InputError(f"{w_el}: every element group needs a name")
-        w_el = f"{where} element {name!r}"
-        if name in names_seen:
-            raise InputError(f"{w_el}: the name is used twice")
-        names_seen.add(name)
-        known = {"name", "type", "between", "per", "x_m", "y_m", "z_m", "parameters",
-                 "direction", "load_from", "deflection_m", "force_N", "source"}
-        extra = set(item) - known
-        if extra:
-            raise InputError(f"{w_el}: unknown key(s) {', '.join(sorted(extra))}; valid: "
-                             f"{', '.join(sorted(known))}")
-        typ = item.get("type")
-        if typ not in ELEMENT_TYPES:
-            raise InputError(f"{w_el}: type {typ!r} is not one of {', '.join(ELEMENT_TYPES)}")
-        spec = ELEMENT_TYPES[typ]
-        between = item.get("between")
-        if (not isinstance(between, list) or len(between) != 2
-                or any(b not in _BODY_CLASSES for b in between)):
-            raise InputError(f"{w_el}: between must be two of {', '.join(_BODY_CLASSES)}")
-        per = item.get("per")
-        if per not in _PER:
-            raise InputError(f"{w_el}: per {per!r} is not one of {', '.join(_PER)}")
-        if "axlebox" in between and not has_ab:
-            raise InputError(f"{w_el}: the vehicle has no axlebox bodies ([structure] "
-                             "axleboxes = false); connect the wheelset")
-        if per in ("bogie", "bogie_side") and between != ["carbody", "bogie_frame"]:
-            raise InputError(f"{w_el}: per {per!r} connects carbody and bogie_frame")
-        if per in ("axlebox", "wheelset_side") and (
-                between[0] != "bogie_frame" or between[1] not in ("axlebox", "wheelset")):
-            raise InputError(f"{w_el}: per {per!r} connects bogie_frame and axlebox/wheelset")
-        xs = item.get("x_m", 0.0)
-        ys = item.get("y_m", 0.0)
-        xs = xs if isinstance(xs, list) else [xs]
-        ys = ys if isinstance(ys, list) else [ys]
-        xv = [refs.value(x, f"{w_el} x_m", True) for x in xs]
-        yv = [refs.value(y, f"{w_el} y_m", True) for y in ys]
-        zv = refs.value(item.get("z_m", 0.0), f"{w_el} z_m", True)
-        prm = item.get("parameters", {})
-        if not isinstance(prm, dict):
-            raise InputError(f"{w_el}: parameters must be a table")
-        allowed = [p for p, _r, _d in spec["params"]]
-        unknown = set(prm) - set(allowed)
-        if unknown:
-            raise InputError(f"{w_el}: unknown parameter(s) {', '.join(sorted(unknown))} for "
-                             f"type {typ!r}; valid: {', '.join(allowed) or 'none'}")
-        pv = []
-        for p, req, default in spec["params"]:
-            if p in prm:
-                pv.append(refs.value(prm[p], f"{w_el} parameters.{p}"))
-            elif req:
-                raise InputError(f"{w_el}: parameter {p!r} is missing (type {typ!r} needs "
-                                 f"{', '.join(q for q, r, _ in spec['params'] if r)})")
-            else:
-                pv.append(default)
-        direction = -1
-        if typ in ("bump_stop", "table_stop"):
-            d = item.get("direction")
-            if d not in _DIRS:
-                raise InputError(f"{w_el}: direction {d!r} is not one of x, y, z")
-            direction = _DIRS[d]
-        elif "direction" in item:
-            raise InputError(f"{w_el}: direction applies to bump_stop and table_stop only")
-        if typ == "table_stop":
-            dtab = item.get("deflection_m")
-            ftab = item.get("force_N")
-            src = item.get("source")
-            if not isinstance(src, str) or not src.strip():
-                raise InputError(f"{w_el}: a table_stop needs the source of its table")
-            if (not isinstance(dtab, list) or not isinstance(ftab, list)
-                    or len(dtab) != len(ftab) or not 2 <= len(dtab) <= (NEP - 2) // 2):
-                raise InputError(f"{w_el}: deflection_m and force_N must be lists of equal "
-                                 f"length 2..{(NEP - 2) // 2}")
-            dtab = [float(x) for x in dtab]
-            ftab = [float(x) for x in ftab]
-            rising = all(b > a for a, b in zip(dtab[:-1], dtab[1:], strict=True))
-            nondecreasing = all(b >= a for a, b in zip(ftab[:-1], ftab[1:], strict=True))
-            if dtab[0] < 0 or not rising or any(f < 0 for f in ftab) or not nondecreasing:
-                raise InputError(f"{w_el}: deflection_m must increase from >= 0 and force_N "
-                                 "be >= 0 and non-decreasing (a symmetric stop)")
-            pv = [float(len(dtab))] + dtab + ftab
-        load_from = item.get("load_from")
-        if typ in ("friction_face", "guide"):
-            if load_from not in [g["name"] for g in groups_tmp]:
-                raise InputError(f"{w_el}: load_from {load_from!r} must name an earlier "
-                                 "nested_spring or spring_damper group (its vertical load per "
-                                 "instance is the normal-force law)")
-            src_g = next(g for g in groups_tmp if g["name"] == load_from)
-            if src_g["per"] != per:
-                raise InputError(f"{w_el}: load_from {load_from!r} is per {src_g['per']}, "
-                                 f"this group per {per}")
-        elif load_from is not None:
-            raise InputError(f"{w_el}: load_from applies to friction_face and guide only")
-        rows = []
-        slip = math.nan
-        for inst_no, (ib, w, side) in enumerate(_instances(per, nb, wpb)):
-            sg = 1.0 if side != 1 else -1.0
-            for xo in xv:
-                for yo in yv:
-                    if per in ("axlebox", "wheelset_side"):
-                        px, py = ws_x[w] + xo, (sg * yo)
-                        ba = 1 + ib
-                        bb = ab_body[(w, side)] if between[1] == "axlebox" else ws_body[w]
-                    else:
-                        px = bogie_x[ib] + xo
-                        py = sg * yo if per == "bogie_side" else yo
-                        ba, bb = 0, 1 + ib
-                    ri = [spec["code"], ba, bb, -1, -1, -1, -1, -1, direction, 0]
-                    fl = [px, py, zv] + list(pv)
-                    if typ in ("nested_spring", "spring_damper"):
-                        key = (name, inst_no)
-                        if key not in regs:
-                            regs[key] = len(regs)
-                        ri[E_REG_OUT] = regs[key]
-                    if typ in ("friction_face", "guide"):
-                        ri[E_REG_IN] = regs[(load_from, inst_no)]
-                    if spec["states"]:
-                        ri[E_STATE] = nstate
-                        nstate += spec["states"]
-                        ri[E_FRIC_REC] = nfric_el
-                        nfric_el += 1
-                    if typ == "guide":
-                        ri[E_GUIDE_REC] = nguide
-                        nguide += 1
-                    rows.append(len(rows_i))
-                    rows_i.append(ri)
-                    rows_f.append(fl + [0.0] * (3 + NEP - len(fl)))
-        if typ == "friction_face":
-            slip = pv[3]
-        elif typ == "side_bearer":
-            slip = pv[6]
-        elif typ == "centre_bowl":
-            slip = pv[9] / (2.0 / 3.0 * pv[6])
-        groups_tmp.append({"name": name, "type": typ, "between": tuple(between), "per": per,
-                           "rows": rows, "slip": slip})
-    if len(rows_i) > 400:
-        raise InputError(f"{where}: {len(rows_i)} elements; at most 400")
+        g = _read_group(item, k, where, names_seen, refs, has_ab, rows.groups)
+        _expand_group(g, geo, rows)
+    if len(rows.rows_i) > 400:
+        raise InputError(f"{where}: {len(rows.rows_i)} elements; at most 400")
+    return rows
+
+
+def _check_unused_entries(refs: _Refs, e: dict, label: str) -> None:
+    """Refuse an entry of the file that no body or element uses (a misspelt key)."""
     unused = sorted(set(e) - refs.used)
     if unused:
-        raise InputError(f"{fname or vehicle.name}: parameter(s) {', '.join(unused)} are used "
+        raise InputError(f"{label}: parameter(s) {', '.join(unused)} are used "
                          "by no body or element of the [structure] (a misspelt key?)")
 
-    # evaluation order: grouped so that the elements acting between the same two bodies at the
-    # same point follow each other (E_SAME: the kernel reuses their kinematics and applies
-    # their summed force once); a group's own order (and so the slider and record order) stays
+
+# ---------------------------------------------------------------- element table
+def _evaluation_order(rows: _ElementRows) -> None:
+    """Reorder the element rows for evaluation: grouped so that the elements acting between
+    the same two bodies at the same point follow each other (E_SAME: the kernel reuses their
+    kinematics and applies their summed force once); a group's own order (and so the slider
+    and record order) stays. The groups' rows are renumbered."""
+    rows_i, rows_f = rows.rows_i, rows.rows_f
     order = sorted(range(len(rows_i)), key=lambda r: (
         min(q for q in range(len(rows_i)) if rows_i[q][1:3] == rows_i[r][1:3]
             and rows_f[q][:3] == rows_f[r][:3]), r))
     remap = {old: new for new, old in enumerate(order)}
     rows_i = [rows_i[r] for r in order]
     rows_f = [rows_f[r] for r in order]
-    for g in groups_tmp:
+    for g in rows.groups:
         g["rows"] = [remap[r] for r in g["rows"]]
     for r in range(1, len(rows_i)):
         if rows_i[r][1:3] == rows_i[r - 1][1:3] and rows_f[r][:3] == rows_f[r - 1][:3]:
             rows_i[r][E_SAME] = 1
-    # a load register must be complete before it is read: the springs of an instance come
-    # before the faces and guides that read them
+    rows.rows_i, rows.rows_f = rows_i, rows_f
+
+
+def _check_register_order(rows_i: list[list[int]], where: str) -> None:
+    """A load register must be complete before it is read: the springs of an instance come
+    before the faces and guides that read them."""
     for r, ri in enumerate(rows_i):
         if ri[E_REG_IN] >= 0:
             writers = [q for q, rq in enumerate(rows_i) if rq[E_REG_OUT] == ri[E_REG_IN]]
             if max(writers) > r:
                 raise InputError(f"{where}: element order: a load_from group must be listed "
                                  "before the groups that read it")
-    elem_i = np.array(rows_i, dtype=np.int64)
-    elem_f = np.array(rows_f, dtype=np.float64)
-    lay = make_layout(nb, nw, nab, nstate, nfric_el, nguide, len(regs))
+
+
+def _element_arrays(rows: _ElementRows, fric: int) -> tuple[np.ndarray, np.ndarray]:
+    """The element tables ``elem_i``, ``elem_f`` of the rows, the slider states offset to the
+    first slider state ``fric`` of the state vector."""
+    elem_i = np.array(rows.rows_i, dtype=np.int64)
+    elem_f = np.array(rows.rows_f, dtype=np.float64)
     for r in range(elem_i.shape[0]):
         if elem_i[r, E_STATE] >= 0:
-            elem_i[r, E_STATE] += lay.fric
+            elem_i[r, E_STATE] += fric
+    return elem_i, elem_f
 
-    # ---------------- static loads: secondary carries the carbody, primary carbody + frames
-    m_c = e["carbody_mass_kg"].value
-    m_b = e["bogie_frame_mass_kg"].value
+
+# ---------------------------------------------------------------- static loads
+def _level_carriers(groups_tmp: list[dict], elem_f: np.ndarray, level: str
+                    ) -> tuple[float, list[int]]:
+    """The fixed preload [N] (side bearers) and the load-carrying rows (nested springs, centre
+    bowls, spring-dampers with k_z) of the secondary (per bogie / bogie_side) or primary
+    level."""
+    fixed = 0.0
+    carriers = []
+    for g in groups_tmp:
+        is_sec = g["per"] in ("bogie", "bogie_side")
+        if is_sec != (level == "secondary"):
+            continue
+        if g["type"] == "side_bearer":
+            fixed += sum(elem_f[r, 3] for r in g["rows"])
+        elif g["type"] in ("nested_spring", "centre_bowl") or (
+                g["type"] == "spring_damper" and elem_f[g["rows"][0], 3 + 2] > 0.0):
+            carriers.extend(g["rows"])
+    return fixed, carriers
+
+
+def _set_preloads(elem_i: np.ndarray, elem_f: np.ndarray, carriers: list[int], each: float,
+                  static: dict[str, list[float]]) -> None:
+    """Give each carrier its static load ``each`` [N]: a nested spring its static deflection,
+    a centre bowl and a spring-damper their preload; recorded in ``static`` by row."""
+    for r in carriers:
+        typ = elem_i[r, E_TYPE]
+        if typ == T_NESTED_SPRING:
+            p = elem_f[r, 3:]
+            d0 = brentq(lambda d, p=p, f=each: nested_springs(d, p[0], p[1], p[2], p[3], 0.0,
+                                                         0.0)[0] - f, 0.0, 1.0)
+            elem_f[r, 3 + 7] = d0
+        elif typ == T_CENTRE_BOWL:
+            elem_f[r, 3 + 10] = each
+        else:
+            elem_f[r, 3 + 6] = each
+        static[str(r)] = [each]
+
+
+def _static_preloads(groups_tmp: list[dict], elem_i: np.ndarray, elem_f: np.ndarray,
+                     m_c: float, m_b: float, nb: int, where: str) -> dict[str, list[float]]:
+    """The static loads (module docstring): the secondary elements carry the carbody weight,
+    the primary ones the carbody and the frames; the fixed preloads are subtracted and the rest
+    shared equally by the level's carriers. Returns the static load [N] of each carrier row."""
     static: dict[str, list[float]] = {}
     for level, weight in (("secondary", m_c * G_ACCEL), ("primary", (m_c + nb * m_b) * G_ACCEL)):
-        fixed = 0.0
-        carriers = []
-        for g in groups_tmp:
-            is_sec = g["per"] in ("bogie", "bogie_side")
-            if is_sec != (level == "secondary"):
-                continue
-            if g["type"] == "side_bearer":
-                fixed += sum(elem_f[r, 3] for r in g["rows"])
-            elif g["type"] in ("nested_spring", "centre_bowl") or (
-                    g["type"] == "spring_damper" and elem_f[g["rows"][0], 3 + 2] > 0.0):
-                carriers.extend(g["rows"])
+        fixed, carriers = _level_carriers(groups_tmp, elem_f, level)
         if not carriers:
             raise InputError(f"{where}: no {level} element carries the vertical load (a "
                              "nested_spring, centre_bowl or spring_damper with k_z)")
@@ -697,19 +910,15 @@ def assemble(vehicle: Any) -> VehicleModel:
         if each <= 0.0:
             raise InputError(f"{where}: the {level} preloads ({fixed:.0f} N) exceed the weight "
                              f"they carry ({weight:.0f} N)")
-        for r in carriers:
-            typ = elem_i[r, E_TYPE]
-            if typ == T_NESTED_SPRING:
-                p = elem_f[r, 3:]
-                d0 = brentq(lambda d, p=p, f=each: nested_springs(d, p[0], p[1], p[2], p[3], 0.0,
-                                                             0.0)[0] - f, 0.0, 1.0)
-                elem_f[r, 3 + 7] = d0
-            elif typ == T_CENTRE_BOWL:
-                elem_f[r, 3 + 10] = each
-            else:
-                elem_f[r, 3 + 6] = each
-            static[str(r)] = [each]
-    # friction faces and guides: their load register's static load -> coefficients
+        _set_preloads(elem_i, elem_f, carriers, each, static)
+    return static
+
+
+def _normal_force_laws(elem_i: np.ndarray, elem_f: np.ndarray, bodies: list[Body],
+                       static: dict[str, list[float]], nw: int) -> np.ndarray:
+    """Friction faces and guides: their load register's static load -> coefficients (a face's
+    f_max = mu share tan(alpha) Q; a guide's pusher N = share tan(alpha) Q and its direction).
+    Returns the initial longitudinal offsets of the wheelsets [m] (held on their guides)."""
     wheelset_x0 = np.zeros(nw)
     for r in range(elem_i.shape[0]):
         typ = elem_i[r, E_TYPE]
@@ -736,11 +945,13 @@ def assemble(vehicle: Any) -> VehicleModel:
                 wb = bodies[elem_i[r, E_B]]
                 w = wb.index if wb.kind == "wheelset" else wb.index // 2
                 wheelset_x0[w] = -e_p * p0
-    groups = tuple(ElementGroup(g["name"], g["type"], g["between"], g["per"], tuple(g["rows"]),
-                                tuple(static.get(str(r), [0.0])[0] for r in g["rows"]),
-                                g["slip"]) for g in groups_tmp)
+    return wheelset_x0
 
-    # ---------------- tables for the kernel
+
+# ---------------------------------------------------------------- tables for the kernel
+def _body_tables(bodies: list[Body]) -> tuple[np.ndarray, np.ndarray]:
+    """The body tables: ``body_i`` (DOF indices, track slot, hosted flag; B_* columns) and
+    ``body_f`` (reference x, z [m])."""
     body_i = np.full((len(bodies), NBI), -1, dtype=np.int64)
     body_f = np.zeros((len(bodies), 2))
     for bi, b in enumerate(bodies):
@@ -748,7 +959,14 @@ def assemble(vehicle: Any) -> VehicleModel:
         body_i[bi, B_SLOT] = b.slot
         body_i[bi, B_HOSTED] = 1 if b.host >= 0 else 0
         body_f[bi] = (b.x_m, b.z_m)
-    # inertial loads per track slot (owner body + the bodies sharing its DOFs)
+    return body_i, body_f
+
+
+def _inertia_tables(bodies: list[Body], lay: StateLayout, b_ab: float
+                    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The inertial loads per track slot (owner body + the bodies sharing its DOFs): ``own_i``
+    (y, z, yaw, pitch DOFs, wheelset index), ``own_f`` (x [m], mass [kg], yaw inertia about the
+    owner's axis, spin inertia [kg m^2]); and the generalised masses of the vehicle DOFs."""
     own_i = np.full((lay.nslot, 5), -1, dtype=np.int64)
     own_f = np.zeros((lay.nslot, 4))
     mass = np.zeros(lay.nvel)
@@ -780,11 +998,69 @@ def assemble(vehicle: Any) -> VehicleModel:
                 mass[i] += b.inertia_kgm2[axis - 3] + b.mass_kg * dy * dy
         if b.kind == "wheelset":
             mass[lay.npos + b.index] = b.inertia_kgm2[1]
+    return own_i, own_f, mass
+
+
+def _wheelset_table(bodies: list[Body], ws_body: list[int], nw: int, lay: StateLayout
+                    ) -> np.ndarray:
+    """``ws_i``: per wheelset its y, z, roll, yaw and x DOFs and its first track DOF."""
     ws_i = np.zeros((nw, 6), dtype=np.int64)
     for w in range(nw):
         d = bodies[ws_body[w]].dofs
         ws_i[w] = (d[1], d[2], d[3], d[5], d[0], lay.tr + 7 * w)
+    return ws_i
+
+
+def assemble(vehicle: Any) -> VehicleModel:
+    """Build the :class:`VehicleModel` of a :class:`~railwear.vehicle.parameters.VehicleParameters`
+    from its entries and ``structure`` (module docstring); raises InputError on a malformed or
+    inconsistent structure.
+
+    The steps: the counts of ``[structure]`` and the bodies with their DOFs; every
+    ``[[element]]`` group read, checked and expanded into one element per instance of its
+    ``per`` (and per entry of its x and y lists); every entry of the file used; the evaluation
+    order of the element table; the static preloads of the load-carrying elements and the
+    normal-force laws of the friction faces and guides; the body, inertia and wheelset tables
+    of the kernel."""
+    st = vehicle.structure
+    fname = Path(vehicle.path).name if vehicle.path else ""
+    where = f"{fname or vehicle.name or 'vehicle'} [structure]"
+    nb, wpb, has_ab = _structure_counts(st, where)
+    nw = nb * wpb
+    nab = 2 * nw if has_ab else 0
+    e = vehicle.entries
+    r0 = vehicle.wheel_radius_m
+    refs = _Refs(e, r0, where)
+    bogie_x, ws_x = _reference_positions(vehicle.half_pivot_distance_m,
+                                         vehicle.half_wheelbase_m, wpb)
+
+    # ---------------- bodies and DOFs
+    bodies, ws_body, ab_body = _build_bodies(e, r0, nb, nw, nab, bogie_x, ws_x)
+    _mark_body_entries_used(refs, e, has_ab)
+    b_ab = _axlebox_semispacing(st, refs, where, has_ab)
+    _check_structure_keys(st, where)
+
+    # ---------------- elements
+    geo = _Geometry(nb, wpb, bogie_x, ws_x, ws_body, ab_body)
+    rows = _read_element_groups(st, refs, where, has_ab, geo)
+    _check_unused_entries(refs, e, fname or vehicle.name)
+    _evaluation_order(rows)
+    _check_register_order(rows.rows_i, where)
+    lay = make_layout(nb, nw, nab, rows.nstate, rows.nfric_el, rows.nguide, len(rows.regs))
+    elem_i, elem_f = _element_arrays(rows, lay.fric)
+
+    # ---------------- static loads: secondary carries the carbody, primary carbody + frames
+    static = _static_preloads(rows.groups, elem_i, elem_f, e["carbody_mass_kg"].value,
+                              e["bogie_frame_mass_kg"].value, nb, where)
+    wheelset_x0 = _normal_force_laws(elem_i, elem_f, bodies, static, nw)
+    groups = tuple(ElementGroup(g["name"], g["type"], g["between"], g["per"], tuple(g["rows"]),
+                                tuple(static.get(str(r), [0.0])[0] for r in g["rows"]),
+                                g["slip"]) for g in rows.groups)
+
+    # ---------------- tables for the kernel
+    body_i, body_f = _body_tables(bodies)
+    own_i, own_f, mass = _inertia_tables(bodies, lay, b_ab)
+    ws_i = _wheelset_table(bodies, ws_body, nw, lay)
     return VehicleModel(tuple(bodies), groups, lay, body_i, body_f, own_i, own_f, ws_i, elem_i,
                         elem_f, mass, wheelset_x0, ws_x, bogie_x,
                         {"wheelset_bodies": ws_body, "axlebox_bodies": ab_body})
-
