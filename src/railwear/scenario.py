@@ -165,9 +165,31 @@ class Scenario:
 
     # ------------------------------------------------------------------ validation
     def __post_init__(self) -> None:
-        def put(name: str, value: Any) -> None:
-            object.__setattr__(self, name, value)
+        """Validate every field (module docstring) and store the normalised values: radius,
+        speed and cant, gauges, rail inclination, lengths, friction, seed, model choices, names
+        and files, irregularity band, cant ramps, in this order (the first bad field is the
+        one reported)."""
+        self._check_radius()
+        self._check_speed_and_cant()
+        self._check_gauges()
+        parse_rail_inclination(self.rail_inclination)
+        self._check_lengths()
+        self._put("friction_coefficient", require_range(
+            "friction_coefficient", self.friction_coefficient, 0.0, 1.0, "", lo_open=True))
+        self._check_seed()
+        self._check_choices()
+        self._check_names_and_files()
+        self._check_wavelength_band()
+        self._check_ramp("transition_length_m", self.transition_length_m)
+        if self.exit_transition_m > 0.0 or self.lead_out_m > 0.0:
+            self._check_ramp("exit_transition_m", self.exit_transition_m)
 
+    def _put(self, name: str, value: Any) -> None:
+        """Store a validated (normalised) value in the frozen dataclass."""
+        object.__setattr__(self, name, value)
+
+    def _check_radius(self) -> None:
+        """radius_m: a number (or "inf"/"infinity"/"straight") in [50, 1e5] m, or inf."""
         r = self.radius_m
         if isinstance(r, str) and r.strip().lower() in ("inf", "infinity", "straight"):
             r = math.inf
@@ -183,45 +205,64 @@ class Scenario:
         if not math.isinf(r):
             r = require_range("radius_m", r, 50.0, 1.0e5, "m",
                               hint="below 50 m no main-line vehicle can negotiate it")
-        put("radius_m", r)
-        put("speed_kmh", require_range("speed_kmh", self.speed_kmh, 0.0, 200.0, "km/h",
-                                       lo_open=True))
-        put("superelevation_m", require_range(
+        self._put("radius_m", r)
+
+    def _check_speed_and_cant(self) -> None:
+        """speed_kmh in (0, 200] km/h, superelevation_m in [0, 0.200] m."""
+        self._put("speed_kmh", require_range("speed_kmh", self.speed_kmh, 0.0, 200.0, "km/h",
+                                             lo_open=True))
+        self._put("superelevation_m", require_range(
             "superelevation_m", self.superelevation_m, 0.0, 0.200, "m",
             hint="superelevation is in metres: 80 mm is 0.080"))
-        put("gauge_m", require_range("gauge_m", self.gauge_m, 1.000, 1.700, "m",
-                                     hint="gauge is in metres: 1440 mm is 1.440"))
+
+    def _check_gauges(self) -> None:
+        """gauge_m and straight_gauge_m in [1.000, 1.700] m, at most
+        :data:`MAX_GAUGE_WIDENING_M` apart (straight_gauge_m None: gauge_m)."""
+        self._put("gauge_m", require_range("gauge_m", self.gauge_m, 1.000, 1.700, "m",
+                                           hint="gauge is in metres: 1440 mm is 1.440"))
         if self.straight_gauge_m is None:
-            put("straight_gauge_m", self.gauge_m)
-        else:
-            g0 = require_range("straight_gauge_m", self.straight_gauge_m, 1.000, 1.700, "m")
-            if abs(self.gauge_m - g0) > MAX_GAUGE_WIDENING_M + 1e-12:
-                raise InputError(
-                    f"straight_gauge_m: {g0:g} m differs from gauge_m = {self.gauge_m:g} m by "
-                    f"more than {MAX_GAUGE_WIDENING_M * 1e3:g} mm (a curve widening, not a "
-                    "different track gauge)"
-                )
-            put("straight_gauge_m", g0)
-        parse_rail_inclination(self.rail_inclination)
-        put("curve_length_m", require_range(
+            self._put("straight_gauge_m", self.gauge_m)
+            return
+        g0 = require_range("straight_gauge_m", self.straight_gauge_m, 1.000, 1.700, "m")
+        if abs(self.gauge_m - g0) > MAX_GAUGE_WIDENING_M + 1e-12:
+            raise InputError(
+                f"straight_gauge_m: {g0:g} m differs from gauge_m = {self.gauge_m:g} m by "
+                f"more than {MAX_GAUGE_WIDENING_M * 1e3:g} mm (a curve widening, not a "
+                "different track gauge)"
+            )
+        self._put("straight_gauge_m", g0)
+
+    def _check_lengths(self) -> None:
+        """curve_length_m in [:data:`MIN_CURVE_LENGTH_M`, 1e5] m; transition_length_m,
+        lead_in_m, exit_transition_m, lead_out_m in [0, 1e5] m."""
+        self._put("curve_length_m", require_range(
             "curve_length_m", self.curve_length_m, MIN_CURVE_LENGTH_M, 1.0e5, "m",
             hint="a curve shorter than a vehicle has no steady part to measure wear on"))
         for name in ("transition_length_m", "lead_in_m", "exit_transition_m", "lead_out_m"):
-            put(name, require_range(name, getattr(self, name), 0.0, 1.0e5, "m"))
-        put("friction_coefficient", require_range(
-            "friction_coefficient", self.friction_coefficient, 0.0, 1.0, "", lo_open=True))
+            self._put(name, require_range(name, getattr(self, name), 0.0, 1.0e5, "m"))
+
+    def _check_seed(self) -> None:
+        """seed: an integer (or an integral float, stored as int) in [0, 2^63)."""
         if isinstance(self.seed, bool) or not isinstance(self.seed, int):
             if isinstance(self.seed, float) and self.seed.is_integer():
-                put("seed", int(self.seed))
+                self._put("seed", int(self.seed))
             else:
                 raise InputError(f"seed: expected a non-negative integer, got {self.seed!r}")
         if self.seed < 0 or self.seed >= 2**63:
             raise InputError(f"seed: {self.seed} is outside the allowed range [0, 2^63)")
-        put("creep", canonical_creep_model(self.creep))
+
+    def _check_choices(self) -> None:
+        """creep (stored by its canonical name), profile_unit, profile_outliers,
+        curve_direction, measured_zone: one of their keywords."""
+        self._put("creep", canonical_creep_model(self.creep))
         require_choice("profile_unit", self.profile_unit, ("", "mm", "m"))
         require_choice("profile_outliers", self.profile_outliers, ("refuse", "smooth", "accept"))
         require_choice("curve_direction", self.curve_direction, CURVE_DIRECTIONS)
         require_choice("measured_zone", self.measured_zone, MEASURED_ZONES)
+
+    def _check_names_and_files(self) -> None:
+        """wheel, rail, vehicle, irregularities, track: non-empty strings; irregularities,
+        vehicle and track a keyword or bundled set, or an existing file."""
         for name in ("wheel", "rail", "vehicle", "irregularities", "track"):
             v = getattr(self, name)
             if not isinstance(v, str) or not v.strip():
@@ -243,6 +284,9 @@ class Scenario:
                 f"track: {self.track!r} is neither a bundled track set "
                 f"({', '.join(map(repr, BUNDLED_TRACKS))}) nor an existing TOML file"
             )
+
+    def _check_wavelength_band(self) -> None:
+        """irregularity_min/max_wavelength_m in [0.1, 1000] m, max > min."""
         lo = require_range("irregularity_min_wavelength_m", self.irregularity_min_wavelength_m,
                            0.1, 1000.0, "m")
         hi = require_range("irregularity_max_wavelength_m", self.irregularity_max_wavelength_m,
@@ -252,11 +296,8 @@ class Scenario:
                 f"irregularity_max_wavelength_m: {hi:g} m must exceed "
                 f"irregularity_min_wavelength_m = {lo:g} m"
             )
-        put("irregularity_min_wavelength_m", lo)
-        put("irregularity_max_wavelength_m", hi)
-        self._check_ramp("transition_length_m", self.transition_length_m)
-        if self.exit_transition_m > 0.0 or self.lead_out_m > 0.0:
-            self._check_ramp("exit_transition_m", self.exit_transition_m)
+        self._put("irregularity_min_wavelength_m", lo)
+        self._put("irregularity_max_wavelength_m", hi)
 
     def _check_ramp(self, name: str, length_m: float) -> None:
         """Reject a cant ramp steeper than the gradient or rate limits (module docstring)."""

@@ -38,6 +38,8 @@ clipped at >= 0, trailing-edge exit step), scaled per strip to the strip's dissi
 from __future__ import annotations
 
 import math
+from collections.abc import Iterator
+from typing import NamedTuple
 
 import numpy as np
 from numba import njit
@@ -518,6 +520,151 @@ def fastrip_forces_many(
     return fx, fy, mz
 
 
+class _ReferencePatch(NamedTuple):
+    """Inputs and step 1-3 quantities of :func:`fastrip_reference` (its units)."""
+
+    a: float
+    b: float
+    nu: float
+    mu: float
+    xi: float
+    eta: float
+    phi: float
+    l1: float
+    l2: float
+    l3: float
+    lw: float
+    pmod: float
+    mp0: float
+    xs: float
+    es: float
+    ps: float
+
+
+def _reference_patch(
+    a: float, b: float, fn: float, g_mod: float, nu: float, mu: float,
+    xi: float, eta: float, phi: float,
+) -> _ReferencePatch:
+    """FaStrip steps 1-3 in plain Python (module docstring): flexibilities L1-L3 and the
+    weighted L, the compensated parabolic bound 2 Fn_mod/(pi a b) with Fn_mod =
+    (1 + (1 - a/b)^4) Fn for a/b < 1, mu p0 with p0 = 1.5 Fn/(pi a b), and the strip-theory
+    creepages xi*, eta*, phi*."""
+    pi = math.pi
+    c11, c22, c23, _ = kalker_coefficients.py_func(a / b, nu)
+    l1, l2, l3 = flexibilities.py_func(a, b, g_mod, nu)
+    lw = weighted_flexibility.py_func(l1, l2, l3, a, b, xi, eta, phi)
+    p0 = 1.5 * fn / (pi * a * b)
+    aob = a / b
+    fn_mod = (1.0 + (1.0 - aob) ** 4) * fn if aob < 1.0 else fn
+    pmod = 2.0 * fn_mod / (pi * a * b)
+    mp0 = mu * p0
+    xs = -g_mod * 4 * (1 - nu) * c11 * xi / (2 * mp0 * pi**2)
+    es = -g_mod * 4 * (1 - nu) * c22 * eta / (2 * mp0 * pi**2)
+    ps = -g_mod * 3 * math.sqrt(a * b) * c23 * phi / (2 * mp0 * pi)
+    return _ReferencePatch(a, b, nu, mu, xi, eta, phi, l1, l2, l3, lw, pmod, mp0, xs, es, ps)
+
+
+def _reference_march(
+    pt: _ReferencePatch, xc: np.ndarray, y: float, aj: float, f1: float, f2: float, f3: float,
+) -> tuple[np.ndarray, np.ndarray]:
+    """FASTSIM march along the strip y (half-length aj) over the cell points ``xc``, with the
+    flexibilities f1, f2, f3 and the parabolic bound mu pmod (1 - y^2/b^2 - x^2/a^2): (unit
+    traction directions (nx, 2), zero where the traction is zero; per-cell slip flags)."""
+    nx = xc.size
+    px = py = 0.0
+    x_prev = aj
+    dirs = np.zeros((nx, 2))
+    slips = np.zeros(nx, bool)
+    for i, x in enumerate(xc):
+        dq, xm = x_prev - x, 0.5 * (x_prev + x)
+        t = np.array([px - dq * (pt.xi / f1 - y * pt.phi / f3),
+                      py - dq * (pt.eta / f2 + xm * pt.phi / f3)])
+        bound = pt.mu * pt.pmod * max(0.0, 1 - (y / pt.b) ** 2 - (x / pt.a) ** 2)
+        n = np.hypot(*t)
+        slips[i] = n > bound
+        p = t * bound / n if slips[i] else t
+        px, py = p
+        npn = np.hypot(px, py)
+        dirs[i] = p / npn if npn > 0 else 0.0
+        x_prev = x
+    return dirs, slips
+
+
+def _reference_directions(pt: _ReferencePatch, nx: int, y: float, aj: float) -> np.ndarray:
+    """Step 4: FASTSIM directions on the strip's ``nx`` coarse cells (vector march) with
+    L1-L3, repeated with the weighted L if the first cell already slips."""
+    u = 1.0 - (2.0 * np.arange(nx) + 1.0) / nx
+    xc = aj * u
+    dirs, slips = _reference_march(pt, xc, y, aj, pt.l1, pt.l2, pt.l3)
+    if slips[0]:
+        dirs, _ = _reference_march(pt, xc, y, aj, pt.lw, pt.lw, pt.lw)
+    return dirs
+
+
+def _reference_adhesion(
+    pt: _ReferencePatch, y: float, aj: float,
+) -> tuple[bool, float, float, float, float, float]:
+    """Steps 5 and 6 of the strip y: (full sliding, d_j, x0 the start of the adhesion area
+    x0 < x <= aj, kappa, lambda, lambda')."""
+    a, nu, es, ps = pt.a, pt.nu, pt.es, pt.ps
+    xe = pt.xs - ps * y / a
+    full, d = True, 0.0
+    if 1 - ps**2 != 0 and es**2 + (1 - ps**2) * xe**2 >= 0:
+        d = (math.sqrt(es**2 + (1 - ps**2) * xe**2) + es * ps) / (1 - ps**2) * a / (1 - nu)
+        full = d < 0 or d >= aj
+    x0 = aj if full else 2 * d - aj
+    kap = lam = lamp = 0.0
+    if not full:
+        nn = math.hypot(xe, es + ps * d / a)
+        if nn > 0:
+            kap, lam = xe / nn, (es + ps * d / a) / nn
+            lamp = lam - ps
+    return full, d, x0, kap, lam, lamp
+
+
+def _reference_strip_forces(
+    pt: _ReferencePatch, nx: int, y: float, aj: float, dy: float, dirs: np.ndarray,
+    full: bool, d: float, x0: float, kap: float, lam: float, lamp: float,
+) -> Iterator[tuple[float, float, float]]:
+    """Step 6 on the strip y of width dy: the contributions (dFx, dFy, dMz) of the adhesion
+    area [x0, aj] and then of the slip part of each cell (mu p_n in the cell's FASTSIM
+    direction, or (kappa, lambda) where it has none), in the order they are summed, each
+    integrated by adaptive quadrature."""
+    k = pt.mp0 / pt.a
+
+    def big(x):
+        return math.sqrt(max(0.0, aj * aj - x * x))
+
+    def small(x):
+        return math.sqrt(max(0.0, (aj - d) ** 2 - (x - d) ** 2))
+
+    def adh_px(x):
+        return k * kap * (big(x) - small(x))
+
+    def adh_py(x):
+        return k * (lam * big(x) - lamp * small(x))
+
+    def slip_p(x):
+        return k * big(x)
+
+    tol = dict(epsabs=1e-13 * k * aj * aj, epsrel=1e-12, limit=200)
+    if not full:  # adhesion area [x0, aj], integrated by adaptive quadrature
+        fx_s = quad(adh_px, x0, aj, **tol)[0]
+        fy_s = quad(adh_py, x0, aj, **tol)[0]
+        mx_s = quad(lambda x: x * adh_py(x), x0, aj, **tol)[0]
+        yield fx_s * dy, fy_s * dy, (mx_s - y * fx_s) * dy
+    for i in range(nx):  # slip part of each cell, FASTSIM direction of the cell
+        xr = aj * (1 - 2 * i / nx)
+        xl = aj * (1 - 2 * (i + 1) / nx)
+        hi = min(xr, x0)
+        if hi <= xl:
+            continue
+        ux, uy = dirs[i] if np.any(dirs[i] != 0.0) else (kap, lam)
+        f_c = quad(slip_p, xl, hi, **tol)[0]
+        m_c = quad(lambda x: x * slip_p(x), xl, hi, **tol)[0]
+        yield f_c * ux * dy, f_c * uy * dy, (m_c * uy - y * f_c * ux) * dy
+
+
 def fastrip_reference(
     a: float, b: float, fn: float, g_mod: float, nu: float, mu: float,
     xi: float, eta: float, phi: float, nx: int, ny: int,
@@ -531,98 +678,18 @@ def fastrip_reference(
     """
     if fn <= 0.0:
         return 0.0, 0.0, 0.0
-    pi = math.pi
-    c11, c22, c23, _ = kalker_coefficients.py_func(a / b, nu)
-    l1, l2, l3 = flexibilities.py_func(a, b, g_mod, nu)
-    lw = weighted_flexibility.py_func(l1, l2, l3, a, b, xi, eta, phi)
-    p0 = 1.5 * fn / (pi * a * b)
-    aob = a / b
-    fn_mod = (1.0 + (1.0 - aob) ** 4) * fn if aob < 1.0 else fn
-    pmod = 2.0 * fn_mod / (pi * a * b)
-    mp0 = mu * p0
-    xs = -g_mod * 4 * (1 - nu) * c11 * xi / (2 * mp0 * pi**2)
-    es = -g_mod * 4 * (1 - nu) * c22 * eta / (2 * mp0 * pi**2)
-    ps = -g_mod * 3 * math.sqrt(a * b) * c23 * phi / (2 * mp0 * pi)
+    pt = _reference_patch(a, b, fn, g_mod, nu, mu, xi, eta, phi)
     dy = 2 * b / ny
     fx = fy = mz = 0.0
     for j in range(ny):
         y = -b + (j + 0.5) * dy
         aj = a * math.sqrt(1 - (y / b) ** 2)
-        # FASTSIM directions on the coarse cells (vector march)
-        u = 1.0 - (2.0 * np.arange(nx) + 1.0) / nx
-        xc = aj * u
-
-        def march(f1, f2, f3, xc=xc, y=y, aj=aj):
-            px = py = 0.0
-            x_prev = aj
-            dirs = np.zeros((nx, 2))
-            slips = np.zeros(nx, bool)
-            for i, x in enumerate(xc):
-                dq, xm = x_prev - x, 0.5 * (x_prev + x)
-                t = np.array([px - dq * (xi / f1 - y * phi / f3),
-                              py - dq * (eta / f2 + xm * phi / f3)])
-                bound = mu * pmod * max(0.0, 1 - (y / b) ** 2 - (x / a) ** 2)
-                n = np.hypot(*t)
-                slips[i] = n > bound
-                p = t * bound / n if slips[i] else t
-                px, py = p
-                npn = np.hypot(px, py)
-                dirs[i] = p / npn if npn > 0 else 0.0
-                x_prev = x
-            return dirs, slips
-
-        dirs, slips = march(l1, l2, l3)
-        if slips[0]:
-            dirs, _ = march(lw, lw, lw)
-        xe = xs - ps * y / a
-        full, d = True, 0.0
-        if 1 - ps**2 != 0 and es**2 + (1 - ps**2) * xe**2 >= 0:
-            d = (math.sqrt(es**2 + (1 - ps**2) * xe**2) + es * ps) / (1 - ps**2) * a / (1 - nu)
-            full = d < 0 or d >= aj
-        x0 = aj if full else 2 * d - aj
-        kap = lam = lamp = 0.0
-        if not full:
-            nn = math.hypot(xe, es + ps * d / a)
-            if nn > 0:
-                kap, lam = xe / nn, (es + ps * d / a) / nn
-                lamp = lam - ps
-        k = mp0 / a
-
-        def big(x, aj=aj):
-            return math.sqrt(max(0.0, aj * aj - x * x))
-
-        def small(x, aj=aj, d=d):
-            return math.sqrt(max(0.0, (aj - d) ** 2 - (x - d) ** 2))
-
-        def adh_px(x, kap=kap, k=k):
-            return k * kap * (big(x) - small(x))
-
-        def adh_py(x, lam=lam, lamp=lamp, k=k):
-            return k * (lam * big(x) - lamp * small(x))
-
-        def slip_p(x, k=k):
-            return k * big(x)
-
-        tol = dict(epsabs=1e-13 * k * aj * aj, epsrel=1e-12, limit=200)
-        if not full:  # adhesion area [x0, aj], integrated by adaptive quadrature
-            fx_s = quad(adh_px, x0, aj, **tol)[0]
-            fy_s = quad(adh_py, x0, aj, **tol)[0]
-            mx_s = quad(lambda x: x * adh_py(x), x0, aj, **tol)[0]
-            fx += fx_s * dy
-            fy += fy_s * dy
-            mz += (mx_s - y * fx_s) * dy
-        for i in range(nx):  # slip part of each cell, FASTSIM direction of the cell
-            xr = aj * (1 - 2 * i / nx)
-            xl = aj * (1 - 2 * (i + 1) / nx)
-            hi = min(xr, x0)
-            if hi <= xl:
-                continue
-            ux, uy = dirs[i] if np.any(dirs[i] != 0.0) else (kap, lam)
-            f_c = quad(slip_p, xl, hi, **tol)[0]
-            m_c = quad(lambda x: x * slip_p(x), xl, hi, **tol)[0]
-            fx += f_c * ux * dy
-            fy += f_c * uy * dy
-            mz += (m_c * uy - y * f_c * ux) * dy
+        dirs = _reference_directions(pt, nx, y, aj)
+        adhesion = _reference_adhesion(pt, y, aj)
+        for dfx, dfy, dmz in _reference_strip_forces(pt, nx, y, aj, dy, dirs, *adhesion):
+            fx += dfx
+            fy += dfy
+            mz += dmz
     return fx, fy, mz
 
 

@@ -370,6 +370,72 @@ PATHS = ("transition", "uniform")
 FRICTION_MODES = ("memory", "released")
 
 
+def _transition_path(args_full: tuple, s: Scenario, reach: float):
+    """The ``"transition"`` loading path: (default number of increments, one per metre;
+    ``args_at(lambda)``, the model arguments with the carbody centre moved, as lambda goes from
+    0 to 1, from the earlier of its start position and ``reach`` + 1 m before the entry
+    transition to ``reach`` + 5 m past its end: the rear wheelset 5 m into the curve)."""
+    x_tr = s.lead_in_m  # start of the entry transition
+    s_a = min(float(args_full[-1]), x_tr - reach - 1.0)
+    s_b = x_tr + s.transition_length_m + reach + 5.0
+    n_default = max(int(math.ceil(s_b - s_a)), 1)
+
+    def args_at(lam: float) -> tuple:
+        a = list(args_full)
+        a[-1] = s_a + lam * (s_b - s_a)
+        return tuple(a)
+
+    return n_default, args_at
+
+
+def _uniform_path(args_full: tuple, k_full: float, s: Scenario, cant_sign: float):
+    """The ``"uniform"`` loading path: ``args_at(lambda)``, the model arguments on a constant
+    curve of curvature lambda k and cant lambda S (the scenario's gauge) for lambda in [0, 1]."""
+    def args_at(lam: float) -> tuple:
+        return _constant_curve_args(args_full, lam * k_full, lam * s.superelevation_m,
+                                    s.gauge_m, cant_sign)
+
+    return args_at
+
+
+def _checked_sliders(sliders, n_s: int) -> np.ndarray:
+    """The given friction memory as a float array of the vehicle's ``n_s`` slider values."""
+    sliders = np.asarray(sliders, dtype=float)
+    if sliders.shape != (n_s,) or not np.all(np.isfinite(sliders)):
+        raise InputError(f"sliders: expected {n_s} finite values (the vehicle's friction "
+                         f"sliders), got shape {sliders.shape}")
+    return sliders
+
+
+def _checked_residual(mod: _Model, x: np.ndarray, L: StateLayout, tol_N: float) -> float:
+    """Largest generalised force [N, N m] of the state ``x`` on the constant curve of ``mod``
+    (its outputs recorded in ``mod.rec``): not converged if beyond ``tol_N``, not finite, or
+    with a NaN power record."""
+    f = mod.forces(x, record=True)
+    res_max = float(np.max(np.abs(f[mod.eq_idx])))
+    if not math.isfinite(res_max) or res_max > tol_N or math.isnan(mod.rec[L.rec_power]):
+        raise SolverError(f"steady curving: the solver did not converge (largest residual "
+                         f"{res_max:.3g} N against the tolerance {tol_N:g} N)")
+    return res_max
+
+
+def _friction_state(vm, at_limit: list[bool]) -> dict[str, list[str]]:
+    """{"stuck": names, "sliding_at_limit": names} of the vehicle's friction elements."""
+    names = friction_element_names(vm)
+    return {"stuck": [n for n, a in zip(names, at_limit, strict=True) if not a],
+            "sliding_at_limit": [n for n, a in zip(names, at_limit, strict=True) if a]}
+
+
+def _curving_method(released: bool, fixed_memory: bool, path: str, steps: int) -> str:
+    """The result's method string: friction treatment and loading path."""
+    if released:
+        return "steady curving, friction released (dither limit)"
+    if fixed_memory:
+        return "steady curving, friction memory given (sliders), return-mapped"
+    return (f"steady curving, quasi-static {path} entry path in {steps} increments, "
+            "return-mapped stick/slip friction")
+
+
 def steady_curving(scenario: Scenario | dict, *, path: str = "transition",
                    friction: str = "memory", sliders: np.ndarray | None = None,
                    steps: int | None = None, tol_N: float = 50.0, min_increment: float = 1e-4,
@@ -411,38 +477,18 @@ def steady_curving(scenario: Scenario | dict, *, path: str = "transition",
     # carbody centre to the leading (and trailing) wheelset
     reach = max(abs(xw) for xw in vm.wheelset_positions_m)
     if path == "transition" and math.isfinite(s.radius_m):
-        x_tr = s.lead_in_m  # start of the entry transition
-        s_a = min(float(args_full[-1]), x_tr - reach - 1.0)
-        s_b = x_tr + s.transition_length_m + reach + 5.0
-        n_default = max(int(math.ceil(s_b - s_a)), 1)
-
-        def args_at(lam: float) -> tuple:
-            a = list(args_full)
-            a[-1] = s_a + lam * (s_b - s_a)
-            return tuple(a)
+        n_default, args_at = _transition_path(args_full, s, reach)
     else:
-        n_default = 20
-
-        def args_at(lam: float) -> tuple:
-            return _constant_curve_args(args_full, lam * k_full, lam * s.superelevation_m,
-                                        s.gauge_m, cant_sign)
+        n_default, args_at = 20, _uniform_path(args_full, k_full, s, cant_sign)
     if friction not in FRICTION_MODES:
         raise InputError(f"friction: {friction!r} is not one of {', '.join(FRICTION_MODES)}")
     released = friction == "released"
     fixed_memory = sliders is not None
     if released or fixed_memory:
         path = "uniform"
-        n_default = 20
-
-        def args_at(lam: float) -> tuple:
-            return _constant_curve_args(args_full, lam * k_full, lam * s.superelevation_m,
-                                        s.gauge_m, cant_sign)
+        n_default, args_at = 20, _uniform_path(args_full, k_full, s, cant_sign)
     if fixed_memory:
-        sliders = np.asarray(sliders, dtype=float)
-        n_s = L.nfric_states
-        if sliders.shape != (n_s,) or not np.all(np.isfinite(sliders)):
-            raise InputError(f"sliders: expected {n_s} finite values (the vehicle's friction "
-                             f"sliders), got shape {sliders.shape}")
+        sliders = _checked_sliders(sliders, L.nfric_states)
     steps = n_default if steps is None else int(steps)
     if steps < 1:
         raise InputError(f"steps: {steps} must be >= 1")
@@ -462,20 +508,8 @@ def steady_curving(scenario: Scenario | dict, *, path: str = "transition",
     # now, so this changes nothing but the layout's reference)
     mod = _Model(x, _constant_curve_args(args_full, k_full, s.superelevation_m, s.gauge_m,
                                          cant_sign), s_old, released)
-    f = mod.forces(x, record=True)
-    res_max = float(np.max(np.abs(f[mod.eq_idx])))
-    if not math.isfinite(res_max) or res_max > tol_N or math.isnan(mod.rec[L.rec_power]):
-        raise SolverError(f"steady curving: the solver did not converge (largest residual "
-                         f"{res_max:.3g} N against the tolerance {tol_N:g} N)")
-    names = friction_element_names(vm)
-    state = {"stuck": [n for n, a in zip(names, at_limit, strict=True) if not a],
-             "sliding_at_limit": [n for n, a in zip(names, at_limit, strict=True) if a]}
-    if released:
-        method = "steady curving, friction released (dither limit)"
-    elif fixed_memory:
-        method = "steady curving, friction memory given (sliders), return-mapped"
-    else:
-        method = (f"steady curving, quasi-static {path} entry path in {steps} increments, "
-                  "return-mapped stick/slip friction")
+    res_max = _checked_residual(mod, x, L, tol_N)
+    state = _friction_state(vm, at_limit)
+    method = _curving_method(released, fixed_memory, path, steps)
     return CurvingResult(s, x, mod.rec.copy(), lay.outer_side, state, res_max, iterations,
                          mod.args, method)

@@ -257,7 +257,69 @@ def _make_profile(
 # SIMPACK .prw / .prr
 
 
+_BLOCK_BEGINS = ("header.begin", "spline.begin", "point.begin")
+_BLOCK_ENDS = ("header.end", "spline.end", "point.end")
+
+
+def _simpack_block_change(path: Path, lineno: int, low: str, block: str) -> str | None:
+    """The block after a ``header/spline/point.begin`` or ``.end`` line (lower case ``low``)
+    read inside ``block`` ("" outside any block), None for any other line. A point block
+    opens inside a spline block only, and every ``.end`` closes the block it names."""
+    if low in _BLOCK_BEGINS:
+        if low == "point.begin" and block != "spline":
+            raise InputError(f"{path}, line {lineno}: point.begin outside a spline block")
+        return low.split(".")[0]
+    if low in _BLOCK_ENDS:
+        want = low.split(".")[0]
+        if block != want:
+            raise InputError(f"{path}, line {lineno}: {low} without a matching {want}.begin")
+        return "spline" if want == "point" else ""
+    return None
+
+
+def _simpack_point(path: Path, lineno: int, line: str, raw: str) -> tuple[float, float]:
+    """(y, z) of a "y z [weight]" line of the point block (the weight is not used)."""
+    vals = _numbers(line.split())
+    if vals is None or len(vals) not in (2, 3):
+        raise InputError(
+            f"{path}, line {lineno}: expected 'y z [weight]' numbers in the point block, "
+            f"got {raw.strip()!r}"
+        )
+    if not (math.isfinite(vals[0]) and math.isfinite(vals[1])):
+        raise InputError(f"{path}, line {lineno}: non-finite coordinate {raw.strip()!r}")
+    return vals[0], vals[1]
+
+
+def _simpack_key_value(path: Path, lineno: int, line: str, raw: str,
+                       block: str) -> tuple[str, str]:
+    """(key in lower case, value without its quotes) of a "key = value" line of the header or
+    spline block."""
+    if "=" not in line:
+        raise InputError(
+            f"{path}, line {lineno}: expected 'key = value' in the {block} block, "
+            f"got {raw.strip()!r}"
+        )
+    key, value = (s.strip() for s in line.split("=", 1))
+    return key.lower(), value.strip("'\"")
+
+
+def _check_simpack_complete(path: Path, block: str, seen_points: bool,
+                            points: list[tuple[float, float]]) -> None:
+    """Every block closed, and a point block with at least one point."""
+    if block:
+        raise InputError(f"{path}: the file ends inside a {block} block ({block}.end missing)")
+    if not seen_points:
+        raise InputError(
+            f"{path}: no point block (point.begin ... point.end inside spline.begin ... "
+            "spline.end): not a SIMPACK profile file?"
+        )
+    if not points:
+        raise InputError(f"{path}: the point block is empty")
+
+
 def _parse_simpack(path: Path, text: str) -> tuple[dict[str, str], dict[str, str], np.ndarray]:
+    """(header keys, spline keys, the point block's (y, z) as an (n, 2) array) of a SIMPACK
+    profile file, ``!`` comments dropped; a malformed line is an error naming its number."""
     header: dict[str, str] = {}
     spline: dict[str, str] = {}
     points: list[tuple[float, float]] = []
@@ -268,46 +330,17 @@ def _parse_simpack(path: Path, text: str) -> tuple[dict[str, str], dict[str, str
         if not line:
             continue
         low = line.lower()
-        if low in ("header.begin", "spline.begin", "point.begin"):
-            if low == "point.begin":
-                if block != "spline":
-                    raise InputError(f"{path}, line {lineno}: point.begin outside a spline block")
-                seen_points = True
-            block = low.split(".")[0]
-            continue
-        if low in ("header.end", "spline.end", "point.end"):
-            want = low.split(".")[0]
-            if block != want:
-                raise InputError(f"{path}, line {lineno}: {low} without a matching {want}.begin")
-            block = "spline" if want == "point" else ""
+        new_block = _simpack_block_change(path, lineno, low, block)
+        if new_block is not None:
+            seen_points = seen_points or low == "point.begin"
+            block = new_block
             continue
         if block == "point":
-            vals = _numbers(line.split())
-            if vals is None or len(vals) not in (2, 3):
-                raise InputError(
-                    f"{path}, line {lineno}: expected 'y z [weight]' numbers in the point block, "
-                    f"got {raw.strip()!r}"
-                )
-            if not (math.isfinite(vals[0]) and math.isfinite(vals[1])):
-                raise InputError(f"{path}, line {lineno}: non-finite coordinate {raw.strip()!r}")
-            points.append((vals[0], vals[1]))
+            points.append(_simpack_point(path, lineno, line, raw))
         elif block in ("header", "spline"):
-            if "=" not in line:
-                raise InputError(
-                    f"{path}, line {lineno}: expected 'key = value' in the {block} block, "
-                    f"got {raw.strip()!r}"
-                )
-            key, value = (s.strip() for s in line.split("=", 1))
-            (header if block == "header" else spline)[key.lower()] = value.strip("'\"")
-    if block:
-        raise InputError(f"{path}: the file ends inside a {block} block ({block}.end missing)")
-    if not seen_points:
-        raise InputError(
-            f"{path}: no point block (point.begin ... point.end inside spline.begin ... "
-            "spline.end): not a SIMPACK profile file?"
-        )
-    if not points:
-        raise InputError(f"{path}: the point block is empty")
+            key, value = _simpack_key_value(path, lineno, line, raw, block)
+            (header if block == "header" else spline)[key] = value
+    _check_simpack_complete(path, block, seen_points, points)
     return header, spline, np.array(points, dtype=float)
 
 
@@ -330,6 +363,101 @@ def _key_flag(path: Path, table: dict[str, str], key: str) -> bool:
     return v == 1.0
 
 
+def _simpack_kind(p: Path, header: dict[str, str], kind: str | None) -> str:
+    """'wheel' or 'rail': ``kind`` if given (an error if it contradicts the header's ``type``),
+    else the header's ``type`` (1 wheel, 0 rail), else the suffix (.prw wheel, .prr rail)."""
+    file_kind: str | None = None
+    if "type" in header:
+        t = header["type"].strip()
+        if t not in ("0", "1"):
+            raise InputError(f"{p}: header type = {t!r}; expected 0 (rail) or 1 (wheel)")
+        file_kind = "wheel" if t == "1" else "rail"
+    if kind is not None:
+        require_choice("kind", kind, _KINDS)
+        if file_kind is not None and kind != file_kind:
+            raise InputError(
+                f"{p}: the header says type = {header['type']} ({file_kind} profile), but a "
+                f"{kind} profile was asked for"
+            )
+        return kind
+    kind = file_kind or {".prw": "wheel", ".prr": "rail"}.get(p.suffix.lower())
+    if kind is None:
+        raise InputError(
+            f"{p}: no header type and no .prw/.prr suffix: give kind='wheel' or 'rail'"
+        )
+    return kind
+
+
+def _simpack_unit_factors(p: Path, spl: dict[str, str]) -> tuple[float, float]:
+    """(units.len.f, units.ang.f): file length unit per metre, file angle unit per radian."""
+    len_f = _key_float(p, spl, "units.len.f", 1.0)
+    ang_f = _key_float(p, spl, "units.ang.f", 1.0)
+    if len_f <= 0.0 or ang_f <= 0.0:
+        raise InputError(f"{p}: units.len.f = {len_f:g}, units.ang.f = {ang_f:g}; must be > 0")
+    return len_f, ang_f
+
+
+def _thin_points(y: np.ndarray, z: np.ndarray, dmin: float) -> tuple[np.ndarray, np.ndarray]:
+    """SIMPACK step 1, ``point.dist.min``: drop every point closer than ``dmin`` to the last
+    point kept (the first point is always kept); ``dmin`` <= 0 keeps them all."""
+    if dmin > 0.0:
+        keep = [0]
+        for i in range(1, y.size):
+            if math.hypot(y[i] - y[keep[-1]], z[i] - z[keep[-1]]) >= dmin:
+                keep.append(i)
+        y, z = y[keep], z[keep]
+    return y, z
+
+
+def _rotate_about_x(y: np.ndarray, z: np.ndarray, rot: float) -> tuple[np.ndarray, np.ndarray]:
+    """SIMPACK step 3, ``rotate`` (``rot`` [rad]): y' = y cos a - z sin a, z' = y sin a +
+    z cos a (assumed sense, module docstring)."""
+    if rot != 0.0:
+        c, s = math.cos(rot), math.sin(rot)
+        y, z = y * c - z * s, y * s + z * c
+    return y, z
+
+
+def _apply_bounds(p: Path, spl: dict[str, str], y: np.ndarray,
+                  z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """SIMPACK step 4, ``bound.y.min/max`` then ``bound.z.min/max``: keep the points with the
+    coordinate in [min, max], for each axis whose min < max (otherwise inactive)."""
+    for axis, arr in (("y", y), ("z", z)):
+        lo = _key_float(p, spl, f"bound.{axis}.min", 1.0)
+        hi = _key_float(p, spl, f"bound.{axis}.max", 0.0)
+        if lo < hi:
+            m = (arr >= lo) & (arr <= hi)
+            y, z = y[m], z[m]
+    return y, z
+
+
+def _mirror_and_invert(p: Path, spl: dict[str, str], y: np.ndarray,
+                       z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """SIMPACK steps 5 and 6: ``mirror.y`` (y -> -y), ``mirror.z`` (z -> -z), ``inversion``
+    (the point order reversed)."""
+    if _key_flag(p, spl, "mirror.y"):
+        y = -y
+    if _key_flag(p, spl, "mirror.z"):
+        z = -z
+    if _key_flag(p, spl, "inversion"):
+        y, z = y[::-1], z[::-1]
+    return y, z
+
+
+def _simpack_processing(p: Path, spl: dict[str, str], pts: np.ndarray,
+                        ang_f: float) -> tuple[np.ndarray, np.ndarray]:
+    """SIMPACK's processing steps 1-6 on the points (y, z), in the file's length unit and in
+    SIMPACK's order (module docstring): minimum point distance, shift, rotation, bounds,
+    mirror, inversion."""
+    y, z = pts[:, 0].copy(), pts[:, 1].copy()
+    y, z = _thin_points(y, z, _key_float(p, spl, "point.dist.min", 0.0))
+    y += _key_float(p, spl, "shift.y", 0.0)
+    z += _key_float(p, spl, "shift.z", 0.0)
+    y, z = _rotate_about_x(y, z, _key_float(p, spl, "rotate", 0.0) / ang_f)
+    y, z = _apply_bounds(p, spl, y, z)
+    return _mirror_and_invert(p, spl, y, z)
+
+
 def load_simpack(
     path: str | Path, kind: str | None = None, *, rail_inclination: float | None = None,
     rail_axis: str = "symmetry", outliers: str = "refuse",
@@ -344,56 +472,9 @@ def load_simpack(
     p = Path(path)
     text = _read_text(p)
     header, spl, pts = _parse_simpack(p, text)
-    file_kind: str | None = None
-    if "type" in header:
-        t = header["type"].strip()
-        if t not in ("0", "1"):
-            raise InputError(f"{p}: header type = {t!r}; expected 0 (rail) or 1 (wheel)")
-        file_kind = "wheel" if t == "1" else "rail"
-    if kind is not None:
-        require_choice("kind", kind, _KINDS)
-        if file_kind is not None and kind != file_kind:
-            raise InputError(
-                f"{p}: the header says type = {header['type']} ({file_kind} profile), but a "
-                f"{kind} profile was asked for"
-            )
-    else:
-        kind = file_kind or {".prw": "wheel", ".prr": "rail"}.get(p.suffix.lower())
-        if kind is None:
-            raise InputError(
-                f"{p}: no header type and no .prw/.prr suffix: give kind='wheel' or 'rail'"
-            )
-
-    len_f = _key_float(p, spl, "units.len.f", 1.0)
-    ang_f = _key_float(p, spl, "units.ang.f", 1.0)
-    if len_f <= 0.0 or ang_f <= 0.0:
-        raise InputError(f"{p}: units.len.f = {len_f:g}, units.ang.f = {ang_f:g}; must be > 0")
-    y, z = pts[:, 0].copy(), pts[:, 1].copy()
-    dmin = _key_float(p, spl, "point.dist.min", 0.0)
-    if dmin > 0.0:
-        keep = [0]
-        for i in range(1, y.size):
-            if math.hypot(y[i] - y[keep[-1]], z[i] - z[keep[-1]]) >= dmin:
-                keep.append(i)
-        y, z = y[keep], z[keep]
-    y += _key_float(p, spl, "shift.y", 0.0)
-    z += _key_float(p, spl, "shift.z", 0.0)
-    rot = _key_float(p, spl, "rotate", 0.0) / ang_f
-    if rot != 0.0:
-        c, s = math.cos(rot), math.sin(rot)
-        y, z = y * c - z * s, y * s + z * c
-    for axis, arr in (("y", y), ("z", z)):
-        lo = _key_float(p, spl, f"bound.{axis}.min", 1.0)
-        hi = _key_float(p, spl, f"bound.{axis}.max", 0.0)
-        if lo < hi:
-            m = (arr >= lo) & (arr <= hi)
-            y, z = y[m], z[m]
-    if _key_flag(p, spl, "mirror.y"):
-        y = -y
-    if _key_flag(p, spl, "mirror.z"):
-        z = -z
-    if _key_flag(p, spl, "inversion"):
-        y, z = y[::-1], z[::-1]
+    kind = _simpack_kind(p, header, kind)
+    len_f, ang_f = _simpack_unit_factors(p, spl)
+    y, z = _simpack_processing(p, spl, pts, ang_f)
     y, z = y / len_f, z / len_f
     if y.size > 1 and np.all(np.diff(y) < 0.0):
         y, z = y[::-1], z[::-1]  # the point order only orients the curve in SIMPACK

@@ -304,6 +304,114 @@ _ALIASES = {"level": "vertical", "vertical_level": "vertical", "vertical": "vert
 MAX_PLAUSIBLE_M = 0.100
 
 
+def _measured_lines(p: Path) -> list[str]:
+    """The non-empty, non-comment lines of a measured irregularity file, stripped."""
+    if not p.is_file():
+        raise InputError(f"irregularity file: {str(p)!r} not found")
+    lines = [ln.strip() for ln in p.read_text().splitlines()]
+    lines = [ln for ln in lines if ln and not ln.startswith("#")]
+    if not lines:
+        raise InputError(f"irregularity file {str(p)!r}: empty")
+    return lines
+
+
+def _measured_header(p: Path, line: str) -> list[str]:
+    """The five column names (lower case) of the header line."""
+    header = [h.strip().lower() for h in line.replace(",", " ").replace(";", " ").split()]
+    if len(header) != 5:
+        raise InputError(
+            f"irregularity file {str(p)!r}: header has {len(header)} columns, expected 5 "
+            "(distance_m, level_mm, alignment_mm, cross_level_mm, gauge_mm)"
+        )
+    return header
+
+
+def _column_units(p: Path, h: str) -> tuple[str, str, dict[str, float]]:
+    """(channel key, unit, the channel's {unit: factor to SI}) of the header column ``h``
+    ("name_unit", the name one of distance or the :data:`_ALIASES`)."""
+    name, _, unit = h.rpartition("_")
+    if not name:
+        raise InputError(
+            f"irregularity file {str(p)!r}: column {h!r} has no unit suffix "
+            "(for example level_mm)"
+        )
+    if name == "distance":
+        return "distance", unit, {"m": 1.0, "km": 1000.0}
+    if name in _ALIASES:
+        key = _ALIASES[name]
+        return key, unit, _CHANNEL_UNITS[key]
+    raise InputError(
+        f"irregularity file {str(p)!r}: unknown column {h!r}; expected distance, "
+        "level, alignment, cross_level, gauge with a unit suffix"
+    )
+
+
+def _column_scales(p: Path, header: list[str]) -> dict[str, tuple[int, float]]:
+    """{channel key: (column index, factor to SI)} from the header: every column a known name
+    with a known unit, no channel twice."""
+    scale: dict[str, tuple[int, float]] = {}
+    for j, h in enumerate(header):
+        key, unit, units = _column_units(p, h)
+        if unit not in units:
+            raise InputError(
+                f"irregularity file {str(p)!r}: column {h!r} has unit {unit!r}, expected one "
+                f"of {', '.join(units)}"
+            )
+        if key in scale:
+            raise InputError(f"irregularity file {str(p)!r}: column {key!r} given twice")
+        scale[key] = (j, units[unit])
+    return scale
+
+
+def _measured_data(p: Path, lines: list[str]) -> np.ndarray:
+    """The data rows (file units) as an (n, 5) array: at least 2 rows, all finite."""
+    try:
+        data = np.array([[float(v) for v in ln.replace(",", " ").replace(";", " ").split()]
+                         for ln in lines], dtype=np.float64)
+    except ValueError as exc:
+        raise InputError(f"irregularity file {str(p)!r}: non-numeric value ({exc})") from None
+    if data.ndim != 2 or data.shape[0] < 2 or data.shape[1] != 5:
+        raise InputError(
+            f"irregularity file {str(p)!r}: expected at least 2 rows of 5 numbers"
+        )
+    if not np.all(np.isfinite(data)):
+        raise InputError(f"irregularity file {str(p)!r}: contains non-finite values")
+    return data
+
+
+def _measured_distance(p: Path, data: np.ndarray,
+                       scale: dict[str, tuple[int, float]]) -> np.ndarray:
+    """Distance x [m], strictly increasing."""
+    x = data[:, scale["distance"][0]] * scale["distance"][1]
+    if np.any(np.diff(x) <= 0.0):
+        i = int(np.argmax(np.diff(x) <= 0.0))
+        raise InputError(
+            f"irregularity file {str(p)!r}: distance must increase strictly "
+            f"(data row {i + 2}: {x[i + 1]:g} m after {x[i]:g} m)"
+        )
+    return x
+
+
+def _measured_channels(p: Path, data: np.ndarray, scale: dict[str, tuple[int, float]],
+                       header: list[str]) -> dict[str, np.ndarray]:
+    """{channel: values in SI (m, cross level in rad)} for :data:`CHANNELS`; a channel beyond
+    :data:`MAX_PLAUSIBLE_M` (cross level as the height 2b phi) is an error (a unit mistake)."""
+    ch = {}
+    for key in CHANNELS:
+        j, f = scale[key]
+        v = data[:, j] * f
+        as_height = v * (2 * HALF_BASE_M) if key == "cross_level" else v
+        worst = float(np.max(np.abs(as_height)))
+        if worst > MAX_PLAUSIBLE_M:
+            raise InputError(
+                f"irregularity file {str(p)!r}: column {header[j]!r} reaches "
+                f"{worst * 1e3:g} mm, more than the plausible {MAX_PLAUSIBLE_M * 1e3:g} mm "
+                "(is the unit in the header right?)"
+            )
+        ch[key] = v
+    return ch
+
+
 def read_measured(path: str | Path) -> Irregularities:
     """Read a measured irregularity file: distance + four channels, units in the header.
 
@@ -321,76 +429,12 @@ def read_measured(path: str | Path) -> Irregularities:
     come in any order.
     """
     p = Path(path)
-    if not p.is_file():
-        raise InputError(f"irregularity file: {str(p)!r} not found")
-    lines = [ln.strip() for ln in p.read_text().splitlines()]
-    lines = [ln for ln in lines if ln and not ln.startswith("#")]
-    if not lines:
-        raise InputError(f"irregularity file {str(p)!r}: empty")
-    header = [h.strip().lower() for h in lines[0].replace(",", " ").replace(";", " ").split()]
-    if len(header) != 5:
-        raise InputError(
-            f"irregularity file {str(p)!r}: header has {len(header)} columns, expected 5 "
-            "(distance_m, level_mm, alignment_mm, cross_level_mm, gauge_mm)"
-        )
-    scale: dict[str, tuple[int, float]] = {}
-    for j, h in enumerate(header):
-        name, _, unit = h.rpartition("_")
-        if not name:
-            raise InputError(
-                f"irregularity file {str(p)!r}: column {h!r} has no unit suffix "
-                "(for example level_mm)"
-            )
-        if name == "distance":
-            units = {"m": 1.0, "km": 1000.0}
-            key = "distance"
-        elif name in _ALIASES:
-            key = _ALIASES[name]
-            units = _CHANNEL_UNITS[key]
-        else:
-            raise InputError(
-                f"irregularity file {str(p)!r}: unknown column {h!r}; expected distance, "
-                "level, alignment, cross_level, gauge with a unit suffix"
-            )
-        if unit not in units:
-            raise InputError(
-                f"irregularity file {str(p)!r}: column {h!r} has unit {unit!r}, expected one "
-                f"of {', '.join(units)}"
-            )
-        if key in scale:
-            raise InputError(f"irregularity file {str(p)!r}: column {key!r} given twice")
-        scale[key] = (j, units[unit])
-    try:
-        data = np.array([[float(v) for v in ln.replace(",", " ").replace(";", " ").split()]
-                         for ln in lines[1:]], dtype=np.float64)
-    except ValueError as exc:
-        raise InputError(f"irregularity file {str(p)!r}: non-numeric value ({exc})") from None
-    if data.ndim != 2 or data.shape[0] < 2 or data.shape[1] != 5:
-        raise InputError(
-            f"irregularity file {str(p)!r}: expected at least 2 rows of 5 numbers"
-        )
-    if not np.all(np.isfinite(data)):
-        raise InputError(f"irregularity file {str(p)!r}: contains non-finite values")
-    x = data[:, scale["distance"][0]] * scale["distance"][1]
-    if np.any(np.diff(x) <= 0.0):
-        i = int(np.argmax(np.diff(x) <= 0.0))
-        raise InputError(
-            f"irregularity file {str(p)!r}: distance must increase strictly "
-            f"(data row {i + 2}: {x[i + 1]:g} m after {x[i]:g} m)"
-        )
-    ch = {}
-    for key in CHANNELS:
-        j, f = scale[key]
-        v = data[:, j] * f
-        as_height = v * (2 * HALF_BASE_M) if key == "cross_level" else v
-        worst = float(np.max(np.abs(as_height)))
-        if worst > MAX_PLAUSIBLE_M:
-            raise InputError(
-                f"irregularity file {str(p)!r}: column {header[j]!r} reaches "
-                f"{worst * 1e3:g} mm, more than the plausible {MAX_PLAUSIBLE_M * 1e3:g} mm "
-                "(is the unit in the header right?)"
-            )
-        ch[key] = v
+    lines = _measured_lines(p)
+    header = _measured_header(p, lines[0])
+    scale = _column_scales(p, header)
+    data = _measured_data(p, lines[1:])
+    x = _measured_distance(p, data, scale)
+    ch = _measured_channels(p, data, scale, header)
     return Irregularities(x, ch["vertical"], ch["alignment"], ch["cross_level"], ch["gauge"],
                           f"measured file {p.name}")
 
