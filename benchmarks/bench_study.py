@@ -42,7 +42,7 @@ def paper_runs() -> int:
     from railwear.study.pipeline import build_plan
     from railwear.study.studyfile import load_study
 
-    return len({e["key"] for e in build_plan(load_study(EXAMPLES / "paper_375m.toml"))}) + 2
+    return len({e.key for e in build_plan(load_study(EXAMPLES / "paper_375m.toml"))}) + 2
 
 
 def bench_sweep(n: int, runner_name: str) -> tuple[float, float]:

@@ -64,9 +64,9 @@ def main() -> None:
         w = csv.DictWriter(fh, ["cant_m", "gauge_m", "Tgamma_N"])
         w.writeheader()
         for e in plan:
-            sv, gv = e["values"]["superelevation_m"], e["values"]["gauge_m"]
+            sv, gv = e.values["superelevation_m"], e.values["gauge_m"]
             w.writerow({"cant_m": repr(sv), "gauge_m": repr(gv),
-                        "Tgamma_N": repr(other(e["case"])["wear_number_N"])})
+                        "Tgamma_N": repr(other(e.case)["wear_number_N"])})
     # 2. the study on those results
     (out / "csv_study.toml").write_text(STUDY.format(evaluator="csv",
                                                      evaluator_section=CSV_EVALUATOR, n=n))

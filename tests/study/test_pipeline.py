@@ -50,7 +50,7 @@ def test_summary_has_the_interface_keys(branin_run):
     assert set(s["surrogate"]["wear_number_N"]) >= {"loo_rmse", "validation_max_rel_error"}
     assert set(s["optimal_line"][0]) >= {"gauge_m", "superelevation_m", "wear_number_N",
                                          "feasible"}
-    n_keys = len({e["key"] for e in build_plan(spec)}) + 2  # + the two re-simulated optima
+    n_keys = len({e.key for e in build_plan(spec)}) + 2  # + the two re-simulated optima
     assert s["n_cases"] == n_keys and s["n_failed"] == 0 and s["n_pending"] == 0
     assert status_counts(out)["total"] == {"done": n_keys, "failed": 0, "pending": 0}
 
@@ -194,8 +194,8 @@ def test_csv_import_feeds_the_surrogate(tmp_path):
     text = MINIMAL.replace("levels = 3", "levels = 5")
     rows = []
     for e in build_plan(loads_study(text)):  # the layouts the other simulator ran
-        sv, gv = e["values"]["superelevation_m"], e["values"]["gauge_m"]
-        rows.append({"S": repr(sv), "G": repr(gv), "Tgamma": repr(ev(e["case"])["wear_number_N"])})
+        sv, gv = e.values["superelevation_m"], e.values["gauge_m"]
+        rows.append({"S": repr(sv), "G": repr(gv), "Tgamma": repr(ev(e.case)["wear_number_N"])})
     path = tmp_path / "simpack.csv"
     with open(path, "w", newline="") as fh:
         w = csv.DictWriter(fh, ["S", "G", "Tgamma"])
@@ -228,10 +228,10 @@ def test_store_rows_are_complete_and_keyed(branin_run):
         rows = store.rows()
     plan = build_plan(spec)
     for e in plan[:5]:
-        r = rows[e["key"]]
+        r = rows[e.key]
         assert r["status"] == "done" and r["railwear_version"]
         assert r["responses"]["wear_number_N"] == pytest.approx(
-            spec.evaluator(e["case"])["wear_number_N"], rel=1e-15)
+            spec.evaluator(e.case)["wear_number_N"], rel=1e-15)
 
 
 def test_quick_paper_study_with_the_simulator(tmp_path):
@@ -289,5 +289,5 @@ def test_other_sampling_plans_run_the_chain(sampling, tmp_path):
     n = 3 if "list" in sampling else 25
     assert s["surrogate"]["wear_number_N"]["by_level"]["all"]["n_points"] == n
     assert s["n_failed"] == 0 and s["optimum"]["feasible"]
-    sv = {e["values"]["superelevation_m"] for e in build_plan(spec)}
+    sv = {e.values["superelevation_m"] for e in build_plan(spec)}
     assert len(sv) == n

@@ -38,12 +38,12 @@ def test_paper_study_sizes_match_the_study():
     """21 x 21 for both inclinations + the 8 Table 2 points + the 2 Table 3 cases."""
     spec = load_study(EXAMPLES / "paper_375m.toml")
     plan = build_plan(spec)
-    roles = [e["role"] for e in plan]
+    roles = [e.role for e in plan]
     assert roles.count("sample") == 2 * 21 * 21
     assert roles.count("validation") == 8
     assert roles.count("comparison") == 2
-    s = [e["values"]["superelevation_m"] for e in plan if e["role"] == "sample"]
-    g = [e["values"]["gauge_m"] for e in plan if e["role"] == "sample"]
+    s = [e.values["superelevation_m"] for e in plan if e.role == "sample"]
+    g = [e.values["gauge_m"] for e in plan if e.role == "sample"]
     # exact bounds of the study's design space, 4 mm and 1 mm steps
     assert min(s) == 0.040 and max(s) == 0.120
     assert min(g) == 1.440 and max(g) == 1.460
@@ -57,9 +57,9 @@ def test_paper_study_sizes_match_the_study():
 def test_paper_quick_is_5x5_on_a_200m_curve():
     spec = load_study(EXAMPLES / "paper_375m.toml", quick=True)
     plan = build_plan(spec)
-    assert [e["role"] for e in plan].count("sample") == 2 * 5 * 5
+    assert [e.role for e in plan].count("sample") == 2 * 5 * 5
     assert spec.scenario["curve_length_m"] == 200.0
-    assert all(e["case"]["curve_length_m"] == 200.0 for e in plan)
+    assert all(e.case["curve_length_m"] == 200.0 for e in plan)
 
 
 def test_builtin_studies_equal_the_examples():
@@ -73,12 +73,12 @@ def test_builtin_studies_equal_the_examples():
 def test_case_keys_depend_on_scenario_and_evaluator():
     a = build_plan(loads_study(MINIMAL))
     b = build_plan(loads_study(MINIMAL.replace("[study]", "[scenario]\nspeed_kmh = 40.0\n[study]")))
-    assert len({e["key"] for e in a}) == 9
-    assert not {e["key"] for e in a} & {e["key"] for e in b}
+    assert len({e.key for e in a}) == 9
+    assert not {e.key for e in a} & {e.key for e in b}
     c = build_plan(loads_study(MINIMAL + "[evaluator]\nfactor_offset_N = { x = 1.0 }\n"))
-    assert not {e["key"] for e in a} & {e["key"] for e in c}
+    assert not {e.key for e in a} & {e.key for e in c}
     # same study twice: same keys (deterministic)
-    assert [e["key"] for e in a] == [e["key"] for e in build_plan(loads_study(MINIMAL))]
+    assert [e.key for e in a] == [e.key for e in build_plan(loads_study(MINIMAL))]
 
 
 @pytest.mark.parametrize("edit, message", [

@@ -164,25 +164,24 @@ def cmd_calibrate(args: argparse.Namespace) -> int:
 
 def status_counts(folder: str | Path) -> dict[str, Any]:
     """``{"done", "failed", "pending"}`` of a study folder, plus per-role detail."""
-    from railwear.study.store import STORE_NAME, CaseStore, read_plan
+    from railwear.study.pipeline import read_planned_cases, stale_entries
+    from railwear.study.store import STORE_NAME, CaseStore
 
-    plan = read_plan(folder)
+    plan = read_planned_cases(folder)
     if not (Path(folder) / STORE_NAME).is_file():
         raise InputError(f"study folder {str(folder)!r}: no {STORE_NAME}")
     with CaseStore(folder, readonly=True) as store:
-        keys = list(dict.fromkeys(e["key"] for e in plan))
+        keys = list(dict.fromkeys(e.key for e in plan))
         total = store.status_of(keys)
         roles: dict[str, dict[str, int]] = {}
-        for role in dict.fromkeys(e["role"] for e in plan):
-            roles[role] = store.status_of(e["key"] for e in plan if e["role"] == role)
-        rows = store.rows(keys)
-    failed = [(k, r["error"]) for k, r in rows.items() if r["status"] == "failed"]
-    from railwear.study.pipeline import stale_entries
-
+        for role in dict.fromkeys(e.role for e in plan):
+            roles[role] = store.status_of(e.key for e in plan if e.role == role)
+        rows = store.finished(keys)
+    failed = [(k, r.error) for k, r in rows.items() if r.status == "failed"]
     stale = stale_entries(plan)
     changed = sorted({c for _, cs in stale for c in cs})
     return {"total": total, "roles": roles, "failed": failed,
-            "stale": {"cases": len({e["key"] for e, _ in stale}), "inputs": changed}}
+            "stale": {"cases": len({e.key for e, _ in stale}), "inputs": changed}}
 
 
 def cmd_status(args: argparse.Namespace) -> int:

@@ -33,27 +33,43 @@ from railwear.provenance import provenance
 from railwear.study import optimise as opt
 from railwear.study.history import HISTORY_SUFFIX
 from railwear.study.progress import Progress
+from railwear.study.records import (
+    FinishedCase,
+    LevelFit,
+    LevelOptimum,
+    PlannedCase,
+    StudySummary,
+    TrainingPoint,
+    rounded,
+)
 from railwear.study.runners import make_runner
 from railwear.study.sampling import design_points
-from railwear.study.store import CaseStore, atomic_write_bytes, atomic_write_text, case_key
-from railwear.study.store import write_plan as _write_plan
+from railwear.study.store import (
+    CaseStore,
+    atomic_write_bytes,
+    atomic_write_text,
+    case_key,
+    read_plan,
+    write_plan,
+)
 from railwear.study.studyfile import StudySpec, full_case, level_label
 from railwear.study.surrogate import KrigingModel, grid_axes
 
 SUMMARY_NAME = "summary.json"
 STUDY_NAME = "study.json"
-HISTORY_ROLES = ("comparison", "optimum")
+#: Seed of SMT's Kriging hyperparameter optimisation (recorded in the provenance).
+KRIGING_SEED = 41
 
 
 # --------------------------------------------------------------------------- planning
 def _entry(spec: StudySpec, role: str, level: dict[str, Any], values: dict[str, Any],
-           name: str = "") -> dict[str, Any]:
+           name: str = "") -> PlannedCase:
     case = full_case({**spec.scenario, **level, **values})
     inputs = case_inputs(case)
-    return {"key": case_key(case, spec.evaluator.identity(), inputs), "role": role,
-            "level": level_label(level), "factor": dict(level),
-            "values": {k: values[k] for k in spec.variable_names if k in values},
-            "name": name, "case": case, "inputs": inputs}
+    return PlannedCase(key=case_key(case, spec.evaluator.identity(), inputs), role=role,
+                       level=level_label(level), factor=dict(level),
+                       values={k: values[k] for k in spec.variable_names if k in values},
+                       name=name, case=case, inputs=inputs)
 
 
 def case_inputs(case: dict[str, Any]) -> dict[str, dict[str, str]]:
@@ -63,7 +79,7 @@ def case_inputs(case: dict[str, Any]) -> dict[str, dict[str, str]]:
     return Scenario.from_dict(case).input_hashes()
 
 
-def stale_entries(plan: list[dict[str, Any]]) -> list[tuple[dict[str, Any], list[str]]]:
+def stale_entries(plan: list[PlannedCase]) -> list[tuple[PlannedCase, list[str]]]:
     """Planned cases whose input files changed (or vanished) since they were planned: each
     with the changed fields ("vehicle (path)", ...). Their stored results belong to the old
     inputs; the next run computes them anew."""
@@ -73,7 +89,7 @@ def stale_entries(plan: list[dict[str, Any]]) -> list[tuple[dict[str, Any], list
     out = []
     for e in plan:
         changed = []
-        for field_, ref in (e.get("inputs") or {}).items():
+        for field_, ref in e.inputs.items():
             path = ref["path"]
             if path not in seen:
                 try:
@@ -87,7 +103,7 @@ def stale_entries(plan: list[dict[str, Any]]) -> list[tuple[dict[str, Any], list
     return out
 
 
-def build_plan(spec: StudySpec) -> list[dict[str, Any]]:
+def build_plan(spec: StudySpec) -> list[PlannedCase]:
     """Every case of the study: the sampling plan for each factor level, then the validation
     and comparison cases. Deterministic order."""
     vn = spec.variable_names
@@ -99,7 +115,7 @@ def build_plan(spec: StudySpec) -> list[dict[str, Any]]:
         pts = [[p[k] for k in vn] for p in s["points"]]
     x = design_points(s["plan"], lo=lo, hi=hi, levels=[v.levels for v in spec.variables],
                       n=s.get("n"), seed=s["seed"], points=pts)
-    plan: list[dict[str, Any]] = []
+    plan: list[PlannedCase] = []
     for level in spec.factor_levels():
         for row in x:
             plan.append(_entry(spec, "sample", level, dict(zip(vn, map(float, row), strict=True))))
@@ -111,16 +127,25 @@ def build_plan(spec: StudySpec) -> list[dict[str, Any]]:
     return plan
 
 
+def read_planned_cases(folder: str | Path) -> list[PlannedCase]:
+    """The planned cases of a study folder (its ``plan.json``)."""
+    return [PlannedCase.from_dict(e) for e in read_plan(folder)]
+
+
+def _write_plan(out: Path, plan: list[PlannedCase]) -> None:
+    write_plan(out, [e.to_dict() for e in plan])
+
+
 # --------------------------------------------------------------------------- sweep
-def sweep(store: CaseStore, entries: list[dict[str, Any]], runner: Any, run_id: str,
+def sweep(store: CaseStore, entries: list[PlannedCase], runner: Any, run_id: str,
           out: Path, *, progress: bool = True, retry_failed: bool = False) -> dict[str, Any]:
     """Run every planned case that is not in the store; each result is stored as it finishes."""
     cases: dict[str, dict[str, Any]] = {}
     want: dict[str, bool] = {}
     for e in entries:
-        cases.setdefault(e["key"], e["case"])
-        want[e["key"]] = want.get(e["key"], False) or e["role"] in HISTORY_ROLES
-    stored = {k: r["status"] for k, r in store.rows(cases).items()}
+        cases.setdefault(e.key, e.case)
+        want[e.key] = want.get(e.key, False) or e.wants_history
+    stored = {k: r.status for k, r in store.finished(cases).items()}
     todo = [(k, cases[k], want[k]) for k in cases
             if k not in stored or (retry_failed and stored[k] == "failed")]
     bar = Progress(len(cases), len(cases) - len(todo), enabled=progress)
@@ -144,44 +169,6 @@ def sweep(store: CaseStore, entries: list[dict[str, Any]], runner: Any, run_id: 
     return {"n_planned": len(cases), "n_computed": len(todo), "wall_s": time.perf_counter() - t0}
 
 
-# --------------------------------------------------------------------------- analysis helpers
-def _fit_level(spec: StudySpec, rows: list[dict[str, Any]], lo: np.ndarray, hi: np.ndarray
-               ) -> tuple[dict[str, KrigingModel], dict[str, float]]:
-    vn = spec.variable_names
-    models: dict[str, KrigingModel] = {}
-    times: dict[str, float] = {}
-    for r in spec.responses:
-        good = [row for row in rows if r in row["responses"]]
-        x = np.array([[row["values"][k] for k in vn] for row in good], float)
-        y = np.array([row["responses"][r] for row in good], float)
-        m = KrigingModel.fit(r, x, y, lo, hi, hyper_opt=spec.surrogate["hyper_opt"],
-                             n_start=spec.surrogate["n_start"], seed=41,
-                             eval_noise=spec.surrogate["eval_noise"])
-        models[r] = m
-        times[r] = m.fit_s
-    return models, times
-
-
-def _problem(spec: StudySpec, models: dict[str, KrigingModel], lo: np.ndarray,
-             hi: np.ndarray) -> opt.SurrogateProblem:
-    cons = []
-    for c in spec.constraints:
-        limit: float | KrigingModel = c.max if c.max is not None else models[c.max_from]
-        if isinstance(limit, KrigingModel) and limit.constant is not None:
-            limit = limit.constant
-        cons.append((c.label or c.describe(), models[c.response], limit))
-    return opt.SurrogateProblem(models[spec.objective], cons, lo, hi)
-
-
-def _values(spec: StudySpec, x: Any) -> dict[str, float]:
-    return {k: float(v) for k, v in zip(spec.variable_names, x, strict=True)}
-
-
-def _r(x: float | None, nd: int = 12) -> float | None:
-    """Round for the summary (stable text, no spurious last-digit noise)."""
-    return None if x is None else float(f"{x:.{nd}g}")
-
-
 # --------------------------------------------------------------------------- main entry
 def run_study(spec: StudySpec, out: str | Path, *, workers: int | None = None,
               scheduler: str | None = None, runner: Any = None, progress: bool = True,
@@ -203,10 +190,9 @@ def run_study(spec: StudySpec, out: str | Path, *, workers: int | None = None,
                            command)
 
 
-def _run_locked(spec: StudySpec, out: Path, plan: list[dict[str, Any]], runner: Any,
-                store: CaseStore, t_all: float, progress: bool, retry_failed: bool,
-                command: str) -> dict[str, Any]:
-    ev = spec.evaluator
+def _write_study_file(spec: StudySpec, out: Path) -> None:
+    """``study.json``, with a note when the folder held another study (its finished cases
+    that are identical to this study's are reused by key, the others stay unused)."""
     prev = out / STUDY_NAME
     if prev.is_file():
         try:
@@ -219,8 +205,15 @@ def _run_locked(spec: StudySpec, out: Path, plan: list[dict[str, Any]], runner: 
                   "reused, the others stay in the store unused", file=sys.stderr)
     atomic_write_text(out / STUDY_NAME, json.dumps(
         {"name": spec.name, "study_hash": spec.study_hash(), "quick": spec.quick,
-         "base_dir": spec.base_dir, "evaluator": ev.identity(), "study": spec.raw},
+         "base_dir": spec.base_dir, "evaluator": spec.evaluator.identity(), "study": spec.raw},
         indent=1, default=str))
+
+
+def _run_locked(spec: StudySpec, out: Path, plan: list[PlannedCase], runner: Any,
+                store: CaseStore, t_all: float, progress: bool, retry_failed: bool,
+                command: str) -> dict[str, Any]:
+    ev = spec.evaluator
+    _write_study_file(spec, out)
     _write_plan(out, plan)
     timings: dict[str, Any] = {}
     # the store is open (and locked) for the whole run
@@ -229,308 +222,388 @@ def _run_locked(spec: StudySpec, out: Path, plan: list[dict[str, Any]], runner: 
                retry_failed=retry_failed)
     timings["sweep"] = sw["wall_s"]
     timings["cases_computed"] = sw["n_computed"]
-    summary, extra = analyse(spec, plan, store, out, timings)
+    summary, optima = analyse(spec, plan, store, out, timings)
     # re-simulate the optimum of every factor level
     t0 = time.perf_counter()
-    if extra["optima"] and getattr(ev, "name", "") != "csv":
-        opt_entries = [_entry(spec, "optimum", lv, vals, f"optimum {level_label(lv)}")
-                       for lv, vals in extra["optima"]]
+    if optima and getattr(ev, "name", "") != "csv":
+        opt_entries = [_entry(spec, "optimum", o.level, o.values, f"optimum {o.label}")
+                       for o in optima]
         plan = plan + opt_entries
         _write_plan(out, plan)
         sw2 = sweep(store, opt_entries, runner, run_id, out, progress=False,
                     retry_failed=retry_failed)
         timings["cases_computed"] += sw2["n_computed"]
-        _fill_resimulation(spec, summary, store, opt_entries)
-    elif extra["optima"]:
-        summary["optimum"]["simulated_note"] = ("not re-simulated: the responses were "
-                                                "imported from a CSV file")
+        resimulate(spec, optima, store, opt_entries)
+    summary.optimum = optimum_table(optima)
+    if optima and getattr(ev, "name", "") == "csv":
+        summary.optimum["simulated_note"] = ("not re-simulated: the responses were "
+                                             "imported from a CSV file")
     timings["resimulation"] = time.perf_counter() - t0
-    keys = list(dict.fromkeys(e["key"] for e in plan))
+    keys = list(dict.fromkeys(e.key for e in plan))
     st = store.status_of(keys)
-    summary["n_cases"] = len(keys)
-    summary["n_failed"] = st["failed"]
-    summary["n_done"] = st["done"]
-    summary["n_pending"] = st["pending"]
+    summary.n_cases = len(keys)
+    summary.n_failed = st["failed"]
+    summary.n_done = st["done"]
+    summary.n_pending = st["pending"]
     timings["total"] = time.perf_counter() - t_all
-    summary["timings_s"] = timings
-    summary["runner"] = runner.describe()
-    ordered = {k: summary[k] for k in ("n_cases", "n_failed", "n_done", "n_pending",
-                                       "surrogate", "optimal_line", "optimum")}
-    ordered.update({k: v for k, v in summary.items() if k not in ordered})
-    atomic_write_text(out / SUMMARY_NAME, json.dumps(ordered, indent=1, default=str))
-    return ordered
+    summary.timings_s = timings
+    summary.runner = runner.describe()
+    doc = summary.to_dict()
+    atomic_write_text(out / SUMMARY_NAME, json.dumps(doc, indent=1, default=str))
+    return doc
 
 
-def analyse(spec: StudySpec, plan: list[dict[str, Any]], store: CaseStore, out: Path,
-            timings: dict[str, Any]) -> tuple[dict[str, Any], dict[str, Any]]:
-    """Fit, validate, optimise from the finished cases; write the maps; build the summary."""
-    vn = spec.variable_names
-    lo = np.array([v.lo for v in spec.variables])
-    hi = np.array([v.hi for v in spec.variables])
-    rows = store.rows(e["key"] for e in plan)
-    o = spec.optimisation
-    line_var, opt_var = o["line_variable"], o["variable"]
-    two_d = len(vn) == 2 and line_var is not None
-    surrogate: dict[str, Any] = {r: {"loo_rmse": None, "validation_max_rel_error": None,
-                                     "by_level": {}} for r in spec.responses}
-    optimal_line: list[dict[str, Any]] = []
-    optimum_by_level: dict[str, Any] = {}
-    regions: dict[str, Any] = {}
+# --------------------------------------------------------------------------- analysis
+def analyse(spec: StudySpec, plan: list[PlannedCase], store: CaseStore, out: Path,
+            timings: dict[str, Any]) -> tuple[StudySummary, list[LevelOptimum]]:
+    """From the finished cases: fit the surrogates of every factor level, validate them at the
+    held-out layouts, set the comparison cases beside them, optimise, and write the maps. The
+    summary's optimum is filled after the re-simulation (:func:`optimum_table`)."""
+    rows = store.finished(e.key for e in plan)
     checks: dict[str, Any] = {"agreement_rel": opt.AGREEMENT_REL, "optimal_line": {},
                               "optimum": {}}
-    validation_out: list[dict[str, Any]] = []
-    comparison_out: list[dict[str, Any]] = []
-    maps_index: list[dict[str, Any]] = []
-    failed = [{"key": e["key"], "role": e["role"], "level": e["level"], "values": e["values"],
-               "error": rows[e["key"]]["error"]}
-              for e in plan if e["key"] in rows and rows[e["key"]]["status"] == "failed"]
-    limits_seen: dict[str, list[float]] = {}
-    optima: list[tuple[dict[str, Any], dict[str, float]]] = []
-    fit_t: dict[str, dict[str, float]] = {}
-    t_line = t_opt = t_maps = 0.0
-    models_by_level: dict[str, dict[str, KrigingModel]] = {}
+    fits, limits_seen = fit(spec, plan, rows, checks, timings)
+    surrogate = surrogate_table(spec, fits)
+    validation = validate(spec, plan, rows, fits, surrogate)
+    comparison = compare(spec, plan, rows, fits)
+    optimal_line, optima = optimise(spec, fits, checks, timings)
+    maps_index, regions = write_maps(spec, fits, optima, optimal_line, out, timings)
+    for q in surrogate.values():  # the worst level of each response
+        loos = [v["loo_rmse"] for v in q["by_level"].values() if v["loo_rmse"] is not None]
+        vals = [v["validation_max_rel_error"] for v in q["by_level"].values()
+                if v["validation_max_rel_error"] is not None]
+        q["loo_rmse"] = max(loos) if loos else None
+        q["validation_max_rel_error"] = max(vals) if vals else None
+    failed = [{"key": e.key, "role": e.role, "level": e.level, "values": e.values,
+               "error": rows[e.key].error}
+              for e in plan if e.key in rows and rows[e.key].status == "failed"]
+    summary = StudySummary(
+        study=spec.name, quick=spec.quick, objective=spec.objective,
+        variables=[{"name": v.name, "min": v.lo, "max": v.hi, "levels": v.levels}
+                   for v in spec.variables],
+        factors=spec.factors, responses=spec.responses,
+        sampling={k: v for k, v in spec.sampling.items() if k != "points"},
+        constraints=_constraints_table(spec, limits_seen), surrogate=surrogate,
+        optimal_line=optimal_line, optimum=optimum_table(optima), optimal_region=regions,
+        validation=validation, comparison=comparison, failed_cases=failed, checks=checks,
+        maps=maps_index, optimisation=dict(spec.optimisation), provenance=_provenance(spec))
+    return summary, optima
 
+
+def _bounds(spec: StudySpec) -> tuple[np.ndarray, np.ndarray]:
+    return (np.array([v.lo for v in spec.variables]), np.array([v.hi for v in spec.variables]))
+
+
+def fit(spec: StudySpec, plan: list[PlannedCase], rows: dict[str, FinishedCase],
+        checks: dict[str, Any], timings: dict[str, Any]
+        ) -> tuple[list[LevelFit], dict[str, list[float]]]:
+    """One Kriging model per response and factor level, on the level's finished sample cases
+    (a level with fewer than two is skipped with a note in ``checks``). Also returns, per
+    ``max_from`` response, the limits the finished cases carried."""
+    lo, hi = _bounds(spec)
+    vn = spec.variable_names
+    fits: list[LevelFit] = []
+    limits_seen: dict[str, list[float]] = {}
     for li, level in enumerate(spec.factor_levels()):
         label = level_label(level)
-        train = []
-        for e in plan:
-            if e["role"] == "sample" and e["level"] == label:
-                r = rows.get(e["key"])
-                if r is not None and r["status"] == "done":
-                    train.append({"values": e["values"], "responses": r["responses"]})
+        train = [TrainingPoint(e.values, rows[e.key].responses or {}) for e in plan
+                 if e.role == "sample" and e.level == label and e.key in rows
+                 and rows[e.key].done]
         for c in spec.constraints:
             if c.max_from:
                 limits_seen.setdefault(c.max_from, []).extend(
-                    t["responses"][c.max_from] for t in train if c.max_from in t["responses"])
+                    t.responses[c.max_from] for t in train if c.max_from in t.responses)
         if len(train) < 2:
-            surrogate_note = f"level {label}: only {len(train)} finished sample cases"
-            checks.setdefault("notes", []).append(surrogate_note)
+            checks.setdefault("notes", []).append(
+                f"level {label}: only {len(train)} finished sample cases")
             continue
-        models, ft = _fit_level(spec, train, lo, hi)
-        models_by_level[label] = models
-        fit_t[label] = ft
-        for r, m in models.items():
-            rng = float(np.ptp(m.y))
-            surrogate[r]["by_level"][label] = {
-                "n_points": int(len(m.y)), "loo_rmse": _r(m.loo_rmse()),
-                "loo_nrmse": _r(m.loo_rmse() / rng) if rng > 0 else 0.0,
-                "theta": None if m.theta is None else [_r(t) for t in m.theta],
-                "noise": _r(m.noise),
-                "constant": _r(m.constant), "validation_max_rel_error": None}
-        # validation table (study Table 2)
+        models: dict[str, KrigingModel] = {}
+        fit_s: dict[str, float] = {}
+        for r in spec.responses:
+            good = [t for t in train if r in t.responses]
+            x = np.array([[t.values[k] for k in vn] for t in good], float)
+            y = np.array([t.responses[r] for t in good], float)
+            m = KrigingModel.fit(r, x, y, lo, hi, hyper_opt=spec.surrogate["hyper_opt"],
+                                 n_start=spec.surrogate["n_start"], seed=KRIGING_SEED,
+                                 eval_noise=spec.surrogate["eval_noise"])
+            models[r] = m
+            fit_s[r] = m.fit_s
+        fits.append(LevelFit(li, label, dict(level), train, models, fit_s))
+    timings["fit"] = {f.label: f.fit_s for f in fits}
+    timings["fit_max_per_response"] = max((t for f in fits for t in f.fit_s.values()),
+                                          default=0.0)
+    return fits, limits_seen
+
+
+def surrogate_table(spec: StudySpec, fits: list[LevelFit]) -> dict[str, Any]:
+    """``summary.json["surrogate"]``: per response, each level's fit statistics
+    (:meth:`LevelFit.statistics`); the worst level's figures are set after validation."""
+    return {r: {"loo_rmse": None, "validation_max_rel_error": None,
+                "by_level": {f.label: f.statistics(r) for f in fits}} for r in spec.responses}
+
+
+def validate(spec: StudySpec, plan: list[PlannedCase], rows: dict[str, FinishedCase],
+             fits: list[LevelFit], surrogate: dict[str, Any]) -> list[dict[str, Any]]:
+    """The study's Table 2: the surrogate at each held-out validation layout beside its
+    simulation, rel. error = (surrogate - simulated) / |simulated|; each level's largest
+    |rel. error| goes into ``surrogate``."""
+    vn = spec.variable_names
+    out: list[dict[str, Any]] = []
+    for lf in fits:
         for e in plan:
-            if e["role"] != "validation" or e["level"] != label:
+            if e.role != "validation" or e.level != lf.label:
                 continue
-            x = np.array([[e["values"][k] for k in vn]])
-            row = rows.get(e["key"])
-            item = next(v for v in spec.validation if _same_case(v["case"], e, spec))
-            entry: dict[str, Any] = {"level": label, **dict(level), **e["values"],
-                                     "key": e["key"],
-                                     "status": row["status"] if row else "pending",
+            row = rows.get(e.key)
+            item = next(v for v in spec.validation if _same_case(v["case"], e))
+            entry: dict[str, Any] = {"level": lf.label, **lf.level, **e.values, "key": e.key,
+                                     "status": row.status if row else "pending",
                                      "source": item["source"], "responses": {}}
-            for r, m in models.items():
-                pred = float(m.predict(x)[0])
-                sim = row["responses"].get(r) if row and row["responses"] else None
+            for r in lf.models:
+                pred, rmse = lf.predict(r, e.values, vn)
+                sim = row.response(r) if row else None
                 rel = None if sim is None or sim == 0 else (pred - sim) / abs(sim)
                 entry["responses"][r] = {
-                    "surrogate": _r(pred), "simulated": _r(sim), "rel_error": _r(rel),
-                    "rmse": _r(float(np.sqrt(m.mse(x)[0]))),
+                    "surrogate": rounded(pred), "simulated": rounded(sim),
+                    "rel_error": rounded(rel), "rmse": rounded(rmse),
                     "reference": item["reference"].get(r),
                     "surrogate_reference": item["surrogate_reference"].get(r)}
                 if rel is not None:
-                    bl = surrogate[r]["by_level"][label]
+                    bl = surrogate[r]["by_level"][lf.label]
                     prev = bl["validation_max_rel_error"]
-                    bl["validation_max_rel_error"] = _r(max(abs(rel), prev or 0.0))
-            validation_out.append(entry)
-        # comparison table (study Table 3): surrogate predictions beside the simulation
+                    bl["validation_max_rel_error"] = rounded(max(abs(rel), prev or 0.0))
+            out.append(entry)
+    return out
+
+
+def compare(spec: StudySpec, plan: list[PlannedCase], rows: dict[str, FinishedCase],
+            fits: list[LevelFit]) -> list[dict[str, Any]]:
+    """The study's Table 3: each named comparison layout simulated, with the surrogate's
+    prediction and the study's value beside it."""
+    vn = spec.variable_names
+    out: list[dict[str, Any]] = []
+    for lf in fits:
         for e in plan:
-            if e["role"] != "comparison" or e["level"] != label:
+            if e.role != "comparison" or e.level != lf.label:
                 continue
-            row = rows.get(e["key"])
-            item = next(c for c in spec.comparison if c["name"] == e["name"])
-            x = np.array([[e["values"][k] for k in vn]])
-            comparison_out.append({
-                "name": e["name"], "level": label, **dict(level), **e["values"],
-                "key": e["key"], "status": row["status"] if row else "pending",
-                "history_file": row["history_file"] if row else None,
-                "source": item["source"],
-                "responses": {r: {"simulated": _r((row["responses"] or {}).get(r))
-                                  if row else None,
-                                  "surrogate": _r(float(models[r].predict(x)[0])),
+            row = rows.get(e.key)
+            item = next(c for c in spec.comparison if c["name"] == e.name)
+            out.append({
+                "name": e.name, "level": lf.label, **lf.level, **e.values, "key": e.key,
+                "status": row.status if row else "pending",
+                "history_file": row.history_file if row else None, "source": item["source"],
+                "responses": {r: {"simulated": rounded(row.response(r)) if row else None,
+                                  "surrogate": rounded(lf.predict(r, e.values, vn)[0]),
                                   "reference": item["reference"].get(r)}
                               for r in spec.responses}})
-        problem = _problem(spec, models, lo, hi)
-        seed = o["seed"]
-        lvl_opt: dict[str, Any] = {}
-        if two_d:
-            il, iv = vn.index(line_var), vn.index(opt_var)
-            line_vals = np.linspace(lo[il], hi[il], o["line_points"])
-            t0 = time.perf_counter()
-            line = opt.optimal_line(problem, il, iv, line_vals, pop_size=o["pop_size"],
-                                    n_gen=o["n_gen"], seed=seed,
-                                    bruteforce_points=o["bruteforce_points"])
-            t_line += time.perf_counter() - t0
-            worst = 0.0
-            for a in line:
-                b = a["bruteforce"]
-                if a["rel_diff"] is not None:
-                    worst = max(worst, abs(a["rel_diff"]))
-                elif a["feasible"] != b["feasible"]:
-                    worst = float("inf")
-                optimal_line.append({
-                    line_var: _r(a["line"]), opt_var: _r(a["x"]), spec.objective: _r(a["f"]),
-                    "feasible": bool(a["feasible"]), "level": label, **dict(level),
-                    "bruteforce": {opt_var: _r(b["x"]), spec.objective: _r(b["f"]),
-                                   "feasible": bool(b["feasible"])},
-                    "pso_restarted": bool(a["restarted"])})
-            checks["optimal_line"][label] = {
-                "max_rel_diff_vs_bruteforce": _r(worst) if np.isfinite(worst) else "inf",
-                "agree": bool(all(a["agree"] for a in line)),
-                "n_restarted": int(sum(a["restarted"] for a in line))}
-        t0 = time.perf_counter()
-        po = opt.optimum(problem, pop_size=o["pop_size_2d"], n_gen=o["n_gen_2d"], seed=seed,
-                         swarms=o["swarms"], bruteforce_points=o["bruteforce_points_2d"])
-        t_opt += time.perf_counter() - t0
-        bo = po["bruteforce"] or {"x": None, "f": None, "feasible": None}
-        x_opt = np.array([po["x"]])
-        lvl_opt = {
-            "level": label, **dict(level), **{k: _r(v) for k, v in _values(spec, po["x"]).items()},
-            spec.objective: _r(po["f"]), "feasible": bool(po["feasible"]),
-            "surrogate": {r: _r(float(m.predict(x_opt)[0])) for r, m in models.items()},
-            "surrogate_rmse": {r: _r(float(np.sqrt(m.mse(x_opt)[0])))
-                               for r, m in models.items()},
-            "bruteforce": {**({k: _r(v) for k, v in _values(spec, bo["x"]).items()}
-                              if bo["x"] is not None else {}),
-                           spec.objective: _r(bo["f"]), "feasible": bo["feasible"]},
-            "simulated": None}
-        checks["optimum"][label] = {
-            "rel_diff_vs_bruteforce": _r(po["rel_diff"]), "agree": po["agree"],
-            "pso_first_pass": _r(po["first_pass_f"]), "pso_restarted": po["restarted"]}
-        optimum_by_level[label] = lvl_opt
-        optima.append((level, _values(spec, po["x"])))
-        # maps, region
-        if two_d:
-            t0 = time.perf_counter()
-            n = spec.surrogate["map_points"]
-            axes = grid_axes(lo, hi, n)
-            a0, a1 = np.meshgrid(axes[0], axes[1])
-            pts = np.column_stack([a0.ravel(), a1.ravel()])
-            arrays: dict[str, np.ndarray] = {"axis0": axes[0], "axis1": axes[1],
-                                             "train": np.array([[t["values"][k] for k in vn]
-                                                                for t in train])}
-            for r, m in models.items():
-                arrays[f"mean__{r}"] = m.predict(pts).reshape(a0.shape)
-                arrays[f"rmse__{r}"] = np.sqrt(m.mse(pts)).reshape(a0.shape)
-            reg = opt.optimal_region(problem, po["f"],
-                                     margin=o["region_margin"],
-                                     constraint_margin=o["constraint_margin"], n=n)
-            arrays["region"] = reg["mask"]
-            g = problem.g(pts)
-            arrays["feasible"] = (np.all(g <= 0, axis=1) if g.shape[1]
-                                  else np.ones(len(pts), bool)).reshape(a0.shape)
-            lv_line = [p for p in optimal_line if p["level"] == label]
-            arrays["line"] = np.array([[p[vn[0]], p[vn[1]]] for p in lv_line], float)
-            arrays["line_feasible"] = np.array([p["feasible"] for p in lv_line], bool)
-            arrays["optimum"] = np.array(po["x"], float)
-            fname = f"maps_{li}.npz"
-            buf = _npz_bytes(arrays)
-            atomic_write_bytes(out / fname, buf)
-            maps_index.append({"level": label, "file": fname, "variables": vn})
-            regions[label] = {
-                "fraction_of_design_space": _r(reg["fraction"]),
-                "box": None if reg["box"] is None else
-                {vn[j]: [_r(reg["box"][j][0]), _r(reg["box"][j][1])] for j in range(2)},
-                "objective_margin": reg["margin"], "constraint_margin": reg["constraint_margin"],
-                "definition": f"{spec.objective} <= optimum + {reg['margin']:g} |optimum| and "
-                              f"every constrained response <= (1 - {reg['constraint_margin']:g})"
-                              " x its limit"}
-            t_maps += time.perf_counter() - t0
+    return out
 
-    for r in spec.responses:
-        bl = surrogate[r]["by_level"]
-        loos = [v["loo_rmse"] for v in bl.values() if v["loo_rmse"] is not None]
-        vals = [v["validation_max_rel_error"] for v in bl.values()
-                if v["validation_max_rel_error"] is not None]
-        surrogate[r]["loo_rmse"] = max(loos) if loos else None
-        surrogate[r]["validation_max_rel_error"] = max(vals) if vals else None
 
-    best = None
-    for v in optimum_by_level.values():
-        key = (not v["feasible"], v[spec.objective])
-        if best is None or key < best[0]:
-            best = (key, v)
-    optimum = dict(best[1]) if best else {}
-    optimum["by_level"] = optimum_by_level
-    timings["fit"] = fit_t
-    timings["fit_max_per_response"] = max((t for d in fit_t.values() for t in d.values()),
-                                          default=0.0)
-    timings["optimal_line"] = t_line
-    timings["optimum_pso"] = t_opt
-    timings["maps"] = t_maps
-
-    constraints_out = []
+def _problem(spec: StudySpec, lf: LevelFit) -> opt.SurrogateProblem:
+    """The constrained problem of a level on its surrogates: minimise the objective subject to
+    every constraint (a ``max_from`` limit is its own response's surrogate, or its constant)."""
+    lo, hi = _bounds(spec)
+    models = lf.models
+    cons = []
     for c in spec.constraints:
-        item = {"response": c.response, "label": c.label, "max": c.max, "max_from": c.max_from}
+        limit: float | KrigingModel = c.max if c.max is not None else models[c.max_from]
+        if isinstance(limit, KrigingModel) and limit.constant is not None:
+            limit = limit.constant
+        cons.append((c.label or c.describe(), models[c.response], limit))
+    return opt.SurrogateProblem(models[spec.objective], cons, lo, hi)
+
+
+def optimise(spec: StudySpec, fits: list[LevelFit], checks: dict[str, Any],
+             timings: dict[str, Any]) -> tuple[list[dict[str, Any]], list[LevelOptimum]]:
+    """Per level: the optimal line (PSO of ``variable`` at each value of ``line_variable``,
+    two design variables only) and the 2-D optimum (several swarms), both checked against a
+    brute-force grid (``checks``)."""
+    optimal_line: list[dict[str, Any]] = []
+    optima: list[LevelOptimum] = []
+    timings["optimal_line"] = 0.0
+    timings["optimum_pso"] = 0.0
+    for lf in fits:
+        problem = _problem(spec, lf)
+        if _two_d(spec):
+            t0 = time.perf_counter()
+            line, check = _optimal_line(spec, lf, problem)
+            timings["optimal_line"] += time.perf_counter() - t0
+            optimal_line += line
+            checks["optimal_line"][lf.label] = check
+        t0 = time.perf_counter()
+        o = spec.optimisation
+        po = opt.optimum(problem, pop_size=o["pop_size_2d"], n_gen=o["n_gen_2d"], seed=o["seed"],
+                         swarms=o["swarms"], bruteforce_points=o["bruteforce_points_2d"])
+        timings["optimum_pso"] += time.perf_counter() - t0
+        optima.append(_level_optimum(spec, lf, po))
+        checks["optimum"][lf.label] = {
+            "rel_diff_vs_bruteforce": rounded(po["rel_diff"]), "agree": po["agree"],
+            "pso_first_pass": rounded(po["first_pass_f"]), "pso_restarted": po["restarted"]}
+    return optimal_line, optima
+
+
+def _two_d(spec: StudySpec) -> bool:
+    return len(spec.variable_names) == 2 and spec.optimisation["line_variable"] is not None
+
+
+def _optimal_line(spec: StudySpec, lf: LevelFit, problem: opt.SurrogateProblem
+                  ) -> tuple[list[dict[str, Any]], dict[str, Any]]:
+    o = spec.optimisation
+    vn = spec.variable_names
+    lo, hi = _bounds(spec)
+    line_var, opt_var = o["line_variable"], o["variable"]
+    il, iv = vn.index(line_var), vn.index(opt_var)
+    line_vals = np.linspace(lo[il], hi[il], o["line_points"])
+    line = opt.optimal_line(problem, il, iv, line_vals, pop_size=o["pop_size"],
+                            n_gen=o["n_gen"], seed=o["seed"],
+                            bruteforce_points=o["bruteforce_points"])
+    worst = 0.0
+    points = []
+    for a in line:
+        b = a["bruteforce"]
+        if a["rel_diff"] is not None:
+            worst = max(worst, abs(a["rel_diff"]))
+        elif a["feasible"] != b["feasible"]:
+            worst = float("inf")
+        points.append({
+            line_var: rounded(a["line"]), opt_var: rounded(a["x"]),
+            spec.objective: rounded(a["f"]), "feasible": bool(a["feasible"]),
+            "level": lf.label, **lf.level,
+            "bruteforce": {opt_var: rounded(b["x"]), spec.objective: rounded(b["f"]),
+                           "feasible": bool(b["feasible"])},
+            "pso_restarted": bool(a["restarted"])})
+    check = {"max_rel_diff_vs_bruteforce": rounded(worst) if np.isfinite(worst) else "inf",
+             "agree": bool(all(a["agree"] for a in line)),
+             "n_restarted": int(sum(a["restarted"] for a in line))}
+    return points, check
+
+
+def _level_optimum(spec: StudySpec, lf: LevelFit, po: dict[str, Any]) -> LevelOptimum:
+    vn = spec.variable_names
+    values = {k: float(v) for k, v in zip(vn, po["x"], strict=True)}
+    bo = po["bruteforce"] or {"x": None, "f": None, "feasible": None}
+    brute = ({k: rounded(float(v)) for k, v in zip(vn, bo["x"], strict=True)}
+             if bo["x"] is not None else {})
+    pred = {r: lf.predict(r, values, vn) for r in lf.models}
+    return LevelOptimum(
+        label=lf.label, level=dict(lf.level), values=values, objective=spec.objective,
+        f=po["f"], feasible=bool(po["feasible"]),
+        surrogate={r: rounded(p[0]) for r, p in pred.items()},
+        surrogate_rmse={r: rounded(p[1]) for r, p in pred.items()},
+        bruteforce={**brute, spec.objective: rounded(bo["f"]), "feasible": bo["feasible"]})
+
+
+def write_maps(spec: StudySpec, fits: list[LevelFit], optima: list[LevelOptimum],
+               optimal_line: list[dict[str, Any]], out: Path, timings: dict[str, Any]
+               ) -> tuple[list[dict[str, Any]], dict[str, Any]]:
+    """For two design variables: ``maps_<level>.npz`` (every response's surrogate mean and
+    RMSE on a grid, the feasible set, the optimal line, region and optimum) and the optimal
+    region of each level (objective within ``region_margin`` of the optimum, every
+    constrained response within ``constraint_margin`` of its limit)."""
+    maps_index: list[dict[str, Any]] = []
+    regions: dict[str, Any] = {}
+    timings["maps"] = 0.0
+    if not _two_d(spec):
+        return maps_index, regions
+    vn = spec.variable_names
+    lo, hi = _bounds(spec)
+    o = spec.optimisation
+    n = spec.surrogate["map_points"]
+    for lf, lo_opt in zip(fits, optima, strict=True):
+        t0 = time.perf_counter()
+        problem = _problem(spec, lf)
+        axes = grid_axes(lo, hi, n)
+        a0, a1 = np.meshgrid(axes[0], axes[1])
+        pts = np.column_stack([a0.ravel(), a1.ravel()])
+        arrays: dict[str, np.ndarray] = {
+            "axis0": axes[0], "axis1": axes[1],
+            "train": np.array([[t.values[k] for k in vn] for t in lf.train])}
+        for r, m in lf.models.items():
+            arrays[f"mean__{r}"] = m.predict(pts).reshape(a0.shape)
+            arrays[f"rmse__{r}"] = np.sqrt(m.mse(pts)).reshape(a0.shape)
+        reg = opt.optimal_region(problem, lo_opt.f, margin=o["region_margin"],
+                                 constraint_margin=o["constraint_margin"], n=n)
+        arrays["region"] = reg["mask"]
+        g = problem.g(pts)
+        arrays["feasible"] = (np.all(g <= 0, axis=1) if g.shape[1]
+                              else np.ones(len(pts), bool)).reshape(a0.shape)
+        lv_line = [p for p in optimal_line if p["level"] == lf.label]
+        arrays["line"] = np.array([[p[vn[0]], p[vn[1]]] for p in lv_line], float)
+        arrays["line_feasible"] = np.array([p["feasible"] for p in lv_line], bool)
+        arrays["optimum"] = np.array([lo_opt.values[k] for k in vn], float)
+        fname = f"maps_{lf.index}.npz"
+        atomic_write_bytes(out / fname, _npz_bytes(arrays))
+        maps_index.append({"level": lf.label, "file": fname, "variables": vn})
+        regions[lf.label] = {
+            "fraction_of_design_space": rounded(reg["fraction"]),
+            "box": None if reg["box"] is None else
+            {vn[j]: [rounded(reg["box"][j][0]), rounded(reg["box"][j][1])] for j in range(2)},
+            "objective_margin": reg["margin"], "constraint_margin": reg["constraint_margin"],
+            "definition": f"{spec.objective} <= optimum + {reg['margin']:g} |optimum| and "
+                          f"every constrained response <= (1 - {reg['constraint_margin']:g})"
+                          " x its limit"}
+        timings["maps"] += time.perf_counter() - t0
+    return maps_index, regions
+
+
+def _constraints_table(spec: StudySpec, limits_seen: dict[str, list[float]]
+                       ) -> list[dict[str, Any]]:
+    out = []
+    for c in spec.constraints:
+        item: dict[str, Any] = {"response": c.response, "label": c.label, "max": c.max,
+                                "max_from": c.max_from}
         if c.max_from:
             seen = limits_seen.get(c.max_from, [])
-            item["limit_from_cases"] = ({"min": _r(min(seen)), "max": _r(max(seen))}
+            item["limit_from_cases"] = ({"min": rounded(min(seen)), "max": rounded(max(seen))}
                                         if seen else None)
-        constraints_out.append(item)
-
-    summary: dict[str, Any] = {
-        "study": spec.name, "quick": spec.quick, "objective": spec.objective,
-        "variables": [{"name": v.name, "min": v.lo, "max": v.hi, "levels": v.levels}
-                      for v in spec.variables],
-        "factors": spec.factors, "responses": spec.responses,
-        "sampling": {k: v for k, v in spec.sampling.items() if k != "points"},
-        "constraints": constraints_out,
-        "surrogate": surrogate, "optimal_line": optimal_line, "optimum": optimum,
-        "optimal_region": regions, "validation": validation_out,
-        "comparison": comparison_out, "failed_cases": failed, "checks": checks,
-        "maps": maps_index,
-        "optimisation": {k: v for k, v in o.items()},
-        "provenance": _provenance(spec),
-    }
-    return summary, {"optima": optima, "models": models_by_level}
+        out.append(item)
+    return out
 
 
-def _same_case(item_case: dict[str, Any], e: dict[str, Any], spec: StudySpec) -> bool:
+def optimum_table(optima: list[LevelOptimum]) -> dict[str, Any]:
+    """``summary.json["optimum"]``: the best level's optimum (feasible first, then the lowest
+    objective), ``by_level`` every level's, then the best one's re-simulation keys."""
+    if not optima:
+        return {"by_level": {}}
+    best = min(optima, key=LevelOptimum.sort_key)
+    top = {k: v for k, v in best.to_dict().items() if k not in best.extra}
+    top["by_level"] = {o.label: o.to_dict() for o in optima}
+    top.update(best.extra)
+    return top
+
+
+def _same_case(item_case: dict[str, Any], e: PlannedCase) -> bool:
     for k, v in item_case.items():
-        if k in e["values"]:
-            if abs(float(v) - e["values"][k]) > 1e-12:
+        if k in e.values:
+            if abs(float(v) - e.values[k]) > 1e-12:
                 return False
-        elif k in e["factor"]:
-            if v != e["factor"][k]:
+        elif k in e.factor:
+            if v != e.factor[k]:
                 return False
     return True
 
 
-def _fill_resimulation(spec: StudySpec, summary: dict[str, Any], store: CaseStore,
-                       entries: list[dict[str, Any]]) -> None:
-    rows = store.rows(e["key"] for e in entries)
-    byl = summary["optimum"]["by_level"]
+def resimulate(spec: StudySpec, optima: list[LevelOptimum], store: CaseStore,
+               entries: list[PlannedCase]) -> None:
+    """Fill each level's optimum with its re-simulated responses (or the reason there are
+    none) and the surrogate's relative error against them."""
+    rows = store.finished(e.key for e in entries)
+    by_label = {o.label: o for o in optima}
     for e in entries:
-        lv = byl.get(e["level"])
-        row = rows.get(e["key"])
-        if lv is None:
+        lo_opt = by_label.get(e.level)
+        if lo_opt is None:
             continue
-        lv["key"] = e["key"]
-        lv["history_file"] = row["history_file"] if row else None
-        if row is None or row["status"] != "done":
-            lv["simulated"] = None
-            lv["simulated_error"] = row["error"] if row else "not run"
+        row = rows.get(e.key)
+        lo_opt.extra["key"] = e.key
+        lo_opt.extra["history_file"] = row.history_file if row else None
+        if row is None or not row.done:
+            lo_opt.simulated = None
+            lo_opt.extra["simulated_error"] = row.error if row else "not run"
             continue
-        sim = {r: _r(row["responses"].get(r)) for r in spec.responses}
-        lv["simulated"] = sim
-        lv["surrogate_vs_simulated_rel"] = {
-            r: _r((lv["surrogate"][r] - sim[r]) / abs(sim[r]))
+        sim = {r: rounded(row.response(r)) for r in spec.responses}
+        lo_opt.simulated = sim
+        lo_opt.extra["surrogate_vs_simulated_rel"] = {
+            r: rounded((lo_opt.surrogate[r] - sim[r]) / abs(sim[r]))
             if sim.get(r) not in (None, 0) else None for r in spec.responses}
-    level = summary["optimum"].get("level")
-    if level in byl:
-        for k in ("key", "history_file", "simulated", "simulated_error",
-                  "surrogate_vs_simulated_rel"):
-            if k in byl[level]:
-                summary["optimum"][k] = byl[level][k]
 
 
 def _npz_bytes(arrays: dict[str, np.ndarray]) -> bytes:
@@ -552,7 +625,7 @@ def _provenance(spec: StudySpec) -> dict[str, Any]:
         **base, "railwear_version": __version__, "python": platform.python_version(),
         "study_hash": spec.study_hash(), "evaluator": spec.evaluator.identity(),
         "seeds": {"study": spec.seed, "sampling": spec.sampling["seed"],
-                  "optimisation": spec.optimisation["seed"], "smt_krg": 41},
+                  "optimisation": spec.optimisation["seed"], "smt_krg": KRIGING_SEED},
         "libraries": {"smt": smt.__version__, "pymoo": pymoo.__version__,
                       "scipy": scipy.__version__, "numpy": np.__version__},
         "cases": "every case is keyed in cases.sqlite by the hash of its full scenario, the "
@@ -561,8 +634,14 @@ def _provenance(spec: StudySpec) -> dict[str, Any]:
 
 
 def read_summary(folder: str | Path) -> dict[str, Any]:
+    """``summary.json`` of a study folder as its JSON document (keys: docs/study.md)."""
     p = Path(folder) / SUMMARY_NAME
     if not p.is_file():
         raise InputError(f"study folder {str(folder)!r}: no {SUMMARY_NAME}; run "
                          "'railwear study run STUDY.toml --out DIR' first")
     return json.loads(p.read_text())
+
+
+def load_summary(folder: str | Path) -> StudySummary:
+    """``summary.json`` of a study folder as a :class:`StudySummary`."""
+    return StudySummary.from_dict(read_summary(folder))

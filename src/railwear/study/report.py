@@ -25,7 +25,8 @@ import numpy as np
 
 from railwear.errors import InputError
 from railwear.study.history import read_history
-from railwear.study.pipeline import read_summary
+from railwear.study.pipeline import load_summary
+from railwear.study.records import StudySummary
 from railwear.study.store import STORE_NAME, CaseStore
 from railwear.study.wear_profiles import wear_profiles
 
@@ -279,163 +280,199 @@ def _runner_text(runner: Any) -> str:
 def write_report(folder: str | Path) -> Path:
     """Write ``DIR/report/index.html`` (figures embedded) and the PNGs beside it."""
     folder = Path(folder)
-    s = read_summary(folder)
+    s = load_summary(folder)
     out = folder / "report"
     out.mkdir(exist_ok=True)
-    variables = [v["name"] for v in s["variables"]]
-    obj = s["objective"]
-    parts: list[str] = []
-    title = f"railwear layout study: {s['study']}" + (" (quick)" if s.get("quick") else "")
-    parts.append(f"<h1>{html.escape(title)}</h1>")
-    prov = s["provenance"]
-    parts.append(
-        f"<p>{s['n_cases']} cases ({s['n_done']} done, {s['n_failed']} failed, "
-        f"{s['n_pending']} pending); evaluator <b>{html.escape(prov['evaluator']['evaluator'])}"
-        f"</b>; objective {html.escape(_label(obj))}; constraints: "
-        + (", ".join(html.escape(c["label"] or f"{c['response']} <= "
-                                 f"{c['max'] if c['max'] is not None else c['max_from']}")
-                     for c in s["constraints"]) or "none")
-        + f". Sampling: {html.escape(_sampling_text(s['sampling']))}.</p>")
-    if prov["evaluator"]["evaluator"] != "simulation":
-        parts.append("<p class='note'>These numbers are not from the vehicle simulation: the "
-                     f"evaluator is {html.escape(prov['evaluator']['evaluator'])!s}.</p>")
+    title = f"railwear layout study: {s.study}" + (" (quick)" if s.quick else "")
+    parts = [f"<h1>{html.escape(title)}</h1>", *_overview(s), *_surrogate_section(s)]
+    for m in s.maps:
+        parts += _level_section(s, m, folder, out)
+    parts += _optimum_section(s)
+    parts += _validation_section(s)
+    parts += _comparison_section(s)
+    parts += _wear_distribution_section(s, folder, out)
+    parts += _failures_section(s)
+    parts += _provenance_section(s, folder)
+    page = (f"<!doctype html><html><head><meta charset='utf-8'><title>{html.escape(title)}"
+            f"</title><style>{_CSS}</style></head><body>{''.join(parts)}</body></html>")
+    index = out / "index.html"
+    index.write_text(page)
+    return index
 
-    # surrogate quality
+
+def _overview(s: StudySummary) -> list[str]:
+    """Case counts, evaluator, objective, constraints, sampling (and a warning when the
+    numbers are not from the vehicle simulation)."""
+    evaluator = s.provenance["evaluator"]["evaluator"]
+    constraints = ", ".join(
+        html.escape(c["label"] or f"{c['response']} <= "
+                    f"{c['max'] if c['max'] is not None else c['max_from']}")
+        for c in s.constraints) or "none"
+    parts = [f"<p>{s.n_cases} cases ({s.n_done} done, {s.n_failed} failed, "
+             f"{s.n_pending} pending); evaluator <b>{html.escape(evaluator)}</b>; objective "
+             f"{html.escape(_label(s.objective))}; constraints: {constraints}. Sampling: "
+             f"{html.escape(_sampling_text(s.sampling))}.</p>"]
+    if evaluator != "simulation":
+        parts.append("<p class='note'>These numbers are not from the vehicle simulation: the "
+                     f"evaluator is {html.escape(evaluator)!s}.</p>")
+    return parts
+
+
+def _surrogate_section(s: StudySummary) -> list[str]:
     rows = []
-    for r, q in s["surrogate"].items():
+    for r, q in s.surrogate.items():
         for lv, b in q["by_level"].items():
             rows.append([r, lv, b["n_points"], b["loo_rmse"], b["loo_nrmse"],
                          b["validation_max_rel_error"],
                          None if b["theta"] is None else ", ".join(f"{t:.3g}" for t in b["theta"]),
-                         s["timings_s"]["fit"].get(lv, {}).get(r)])
-    parts.append("<h2>Kriging surrogates</h2><p class='small'>SMT KRG, constant trend, "
-                 "squared-exponential correlation, theta by maximum likelihood on inputs "
-                 "normalised to the unit square. LOO: leave-one-out residuals at the fitted "
-                 "theta (Dubrule 1983); NRMSE = RMSE / range of the data.</p>")
-    parts.append(_table(["response", "level", "points", "LOO RMSE", "LOO NRMSE",
-                         "validation max |rel. error|", "theta", "fit time [s]"], rows, 2))
+                         s.timings_s["fit"].get(lv, {}).get(r)])
+    return ["<h2>Kriging surrogates</h2><p class='small'>SMT KRG, constant trend, "
+            "squared-exponential correlation, theta by maximum likelihood on inputs "
+            "normalised to the unit square. LOO: leave-one-out residuals at the fitted "
+            "theta (Dubrule 1983); NRMSE = RMSE / range of the data.</p>",
+            _table(["response", "level", "points", "LOO RMSE", "LOO NRMSE",
+                    "validation max |rel. error|", "theta", "fit time [s]"], rows, 2)]
 
-    # maps per level
-    for m in s.get("maps", []):
-        lv = m["level"]
-        arrs = dict(np.load(folder / m["file"]))
-        idx = m["file"].split("_")[1].split(".")[0]
-        parts.append(f"<h2>Level {html.escape(lv)}</h2>")
-        f1 = plot_maps(arrs, s["responses"], variables, f"surrogate maps, {lv}",
-                       out / f"maps_{idx}.png")
-        f2 = plot_rmse(arrs, obj, variables, f"RMSE of the {obj} surrogate, {lv}",
-                       out / f"rmse_{idx}.png")
-        f3 = plot_optimal(arrs, obj, variables, f"optimal line and region, {lv}",
-                          out / f"optimal_{idx}.png")
-        parts.append(_img(f1) + _img(f2) + _img(f3))
-        reg = s["optimal_region"].get(lv)
-        if reg:
-            parts.append(f"<p>Optimal region ({html.escape(reg['definition'])}): "
-                         f"{_fmt(100 * (reg['fraction_of_design_space'] or 0), 3)} % of the "
-                         f"design space; bounding box {html.escape(json.dumps(reg['box']))}.</p>")
-        line = [p for p in s["optimal_line"] if p["level"] == lv]
-        if line:
-            lvar = s["optimisation"]["line_variable"]
-            ovar = s["optimisation"]["variable"]
-            step = max(1, len(line) // 11)
-            rows = [[p[lvar], p[ovar], p[obj], p["feasible"], p["bruteforce"][ovar],
-                     p["bruteforce"][obj]] for p in line[::step]]
-            chk = s["checks"]["optimal_line"].get(lv, {})
-            parts.append(f"<h3>Optimal line (PSO per {html.escape(lvar)}, every {step}. point)"
-                         f"</h3><p>Largest PSO vs brute-force difference "
-                         f"{_fmt(chk.get('max_rel_diff_vs_bruteforce'))} (agree within 0.5 %: "
-                         f"{_fmt(chk.get('agree'))}).</p>")
-            parts.append(_table([lvar, ovar, obj, "feasible", f"{ovar} (grid)", f"{obj} (grid)"],
-                                rows, 0))
 
-    # optimum
-    parts.append("<h2>Optimum</h2>")
+def _level_section(s: StudySummary, m: dict[str, Any], folder: Path, out: Path) -> list[str]:
+    """One factor level: the response maps (Fig. 10/11), the objective's RMSE (Fig. 12), the
+    optimal line and region (Fig. 13), the region's size and the optimal line's table."""
+    variables = s.variable_names
+    obj = s.objective
+    lv = m["level"]
+    arrs = dict(np.load(folder / m["file"]))
+    idx = m["file"].split("_")[1].split(".")[0]
+    f1 = plot_maps(arrs, s.responses, variables, f"surrogate maps, {lv}", out / f"maps_{idx}.png")
+    f2 = plot_rmse(arrs, obj, variables, f"RMSE of the {obj} surrogate, {lv}",
+                   out / f"rmse_{idx}.png")
+    f3 = plot_optimal(arrs, obj, variables, f"optimal line and region, {lv}",
+                      out / f"optimal_{idx}.png")
+    parts = [f"<h2>Level {html.escape(lv)}</h2>", _img(f1) + _img(f2) + _img(f3)]
+    reg = s.optimal_region.get(lv)
+    if reg:
+        parts.append(f"<p>Optimal region ({html.escape(reg['definition'])}): "
+                     f"{_fmt(100 * (reg['fraction_of_design_space'] or 0), 3)} % of the "
+                     f"design space; bounding box {html.escape(json.dumps(reg['box']))}.</p>")
+    line = [p for p in s.optimal_line if p["level"] == lv]
+    if line:
+        lvar = s.optimisation["line_variable"]
+        ovar = s.optimisation["variable"]
+        step = max(1, len(line) // 11)
+        rows = [[p[lvar], p[ovar], p[obj], p["feasible"], p["bruteforce"][ovar],
+                 p["bruteforce"][obj]] for p in line[::step]]
+        chk = s.checks["optimal_line"].get(lv, {})
+        parts.append(f"<h3>Optimal line (PSO per {html.escape(lvar)}, every {step}. point)"
+                     f"</h3><p>Largest PSO vs brute-force difference "
+                     f"{_fmt(chk.get('max_rel_diff_vs_bruteforce'))} (agree within 0.5 %: "
+                     f"{_fmt(chk.get('agree'))}).</p>")
+        parts.append(_table([lvar, ovar, obj, "feasible", f"{ovar} (grid)", f"{obj} (grid)"],
+                            rows, 0))
+    return parts
+
+
+def _optimum_section(s: StudySummary) -> list[str]:
+    variables = s.variable_names
+    obj = s.objective
     rows = []
-    for lv, o in s["optimum"].get("by_level", {}).items():
+    for lv, o in s.optimum_by_level().items():
         sim = (o.get("simulated") or {}).get(obj)
         rows.append([lv, *[o.get(v) for v in variables], o.get(obj), o.get("feasible"),
-                     o["bruteforce"].get(obj), s["checks"]["optimum"].get(lv, {}).get("agree"),
+                     o["bruteforce"].get(obj), s.checks["optimum"].get(lv, {}).get("agree"),
                      sim, (o.get("surrogate_vs_simulated_rel") or {}).get(obj), o.get("key")])
-    parts.append(_table(["level", *variables, f"{obj} (surrogate)", "feasible",
-                         f"{obj} (grid)", "PSO = grid", f"{obj} (re-simulated)",
-                         "surrogate vs simulated", "case key"], rows, 1))
+    return ["<h2>Optimum</h2>",
+            _table(["level", *variables, f"{obj} (surrogate)", "feasible", f"{obj} (grid)",
+                    "PSO = grid", f"{obj} (re-simulated)", "surrogate vs simulated",
+                    "case key"], rows, 1)]
 
-    # validation (Table 2)
-    if s["validation"]:
-        rows = []
-        for v in s["validation"]:
-            r = v["responses"].get(obj, {})
-            rows.append([v["level"], *[v.get(k) for k in variables], r.get("surrogate"),
-                         r.get("simulated"), r.get("rel_error"), r.get("surrogate_reference"),
-                         r.get("reference"), v["status"], v["key"]])
-        parts.append("<h2>Validation at held-out layouts (study Table 2)</h2><p class='small'>"
-                     "rel. error = (surrogate - simulated) / |simulated|; the study's columns "
-                     "are its own KSM and SIMPACK values (for its 1 km runs).</p>")
-        parts.append(_table(["level", *variables, "surrogate", "simulated", "rel. error",
-                             "study KSM", "study SIMPACK", "status", "case key"], rows, 1))
 
-    # comparison (Table 3)
-    hist_cases: dict[str, Any] = {}
-    if s["comparison"]:
-        names = [c["name"] for c in s["comparison"]]
-        o = s["optimum"]
-        sim_opt = o.get("simulated") or {}
-        rows = []
-        for r in s["responses"]:
-            row: list[Any] = [r]
-            for c in s["comparison"]:
-                row += [c["responses"][r]["simulated"], c["responses"][r]["reference"]]
-            row.append(sim_opt.get(r))
-            rows.append(row)
-        header = ["response"]
-        for n in names:
-            header += [f"{n}: railwear", f"{n}: study"]
-        header.append("railwear optimum (re-simulated)")
-        parts.append("<h2>Normal vs optimised layout (study Table 3)</h2>")
-        parts.append("<p>" + "; ".join(
-            html.escape(f"{c['name']}: " + ", ".join(f"{k} = {c.get(k)}" for k in variables)
-                        + f" ({c['level']}), case {c['key']}, {c['status']}")
-            for c in s["comparison"]) + "</p>")
-        parts.append(_table(header, rows, 1))
-        for c in s["comparison"]:
-            if c.get("history_file") and (folder / c["history_file"]).is_file():
-                hist_cases[c["name"]] = folder / c["history_file"]
-    o = s["optimum"]
+def _validation_section(s: StudySummary) -> list[str]:
+    """The study's Table 2: surrogate and simulation at the held-out layouts."""
+    if not s.validation:
+        return []
+    variables = s.variable_names
+    rows = []
+    for v in s.validation:
+        r = v["responses"].get(s.objective, {})
+        rows.append([v["level"], *[v.get(k) for k in variables], r.get("surrogate"),
+                     r.get("simulated"), r.get("rel_error"), r.get("surrogate_reference"),
+                     r.get("reference"), v["status"], v["key"]])
+    return ["<h2>Validation at held-out layouts (study Table 2)</h2><p class='small'>"
+            "rel. error = (surrogate - simulated) / |simulated|; the study's columns "
+            "are its own KSM and SIMPACK values (for its 1 km runs).</p>",
+            _table(["level", *variables, "surrogate", "simulated", "rel. error",
+                    "study KSM", "study SIMPACK", "status", "case key"], rows, 1)]
+
+
+def _comparison_section(s: StudySummary) -> list[str]:
+    """The study's Table 3: normal and optimised layouts, railwear beside the study."""
+    if not s.comparison:
+        return []
+    variables = s.variable_names
+    sim_opt = s.optimum.get("simulated") or {}
+    rows = []
+    for r in s.responses:
+        row: list[Any] = [r]
+        for c in s.comparison:
+            row += [c["responses"][r]["simulated"], c["responses"][r]["reference"]]
+        row.append(sim_opt.get(r))
+        rows.append(row)
+    header = ["response"]
+    for c in s.comparison:
+        header += [f"{c['name']}: railwear", f"{c['name']}: study"]
+    header.append("railwear optimum (re-simulated)")
+    cases = "; ".join(
+        html.escape(f"{c['name']}: " + ", ".join(f"{k} = {c.get(k)}" for k in variables)
+                    + f" ({c['level']}), case {c['key']}, {c['status']}")
+        for c in s.comparison)
+    return ["<h2>Normal vs optimised layout (study Table 3)</h2>", f"<p>{cases}</p>",
+            _table(header, rows, 1)]
+
+
+def _wear_distribution_section(s: StudySummary, folder: Path, out: Path) -> list[str]:
+    """The study's Fig. 14 from the stored patch histories of the comparison cases and the
+    re-simulated optimum (a history that is not plain data is refused, and said so)."""
+    hist_cases: dict[str, Path] = {}
+    for c in s.comparison:
+        if c.get("history_file") and (folder / c["history_file"]).is_file():
+            hist_cases[c["name"]] = folder / c["history_file"]
+    o = s.optimum
     if o.get("history_file") and (folder / o["history_file"]).is_file():
         hist_cases["optimum"] = folder / o["history_file"]
-    parts.append("<h3>Wear distribution over the wheel profile (study Fig. 14)</h3>")
-    if hist_cases:
-        histories = {}
-        for n, p in hist_cases.items():
-            try:
-                histories[n] = read_history(p)
-            except InputError as exc:
-                # e.g. a planted pickle: never opened, said so in the report and on stderr
-                print(f"railwear study report: {exc}", file=sys.stderr)
-                parts.append(f"<p class='note'>History of {html.escape(n)} refused: "
-                             f"{html.escape(str(exc))}</p>")
-        if histories:
-            fig, note = wear_distribution_figure(histories, out / "wear_distribution.png")
-            parts.append((_img(fig) if fig else "") +
-                         f"<p class='small'>{html.escape(note)}</p>")
-    else:
+    parts = ["<h3>Wear distribution over the wheel profile (study Fig. 14)</h3>"]
+    if not hist_cases:
         parts.append("<p class='note'>Not available: the comparison cases carry no "
                      "contact-patch history (the evaluator provides none, e.g. an analytic "
                      "problem, imported CSV results or a simulator without patch output).</p>")
+        return parts
+    histories = {}
+    for n, p in hist_cases.items():
+        try:
+            histories[n] = read_history(p)
+        except InputError as exc:
+            # e.g. a planted pickle: never opened, said so in the report and on stderr
+            print(f"railwear study report: {exc}", file=sys.stderr)
+            parts.append(f"<p class='note'>History of {html.escape(n)} refused: "
+                         f"{html.escape(str(exc))}</p>")
+    if histories:
+        fig, note = wear_distribution_figure(histories, out / "wear_distribution.png")
+        parts.append((_img(fig) if fig else "") + f"<p class='small'>{html.escape(note)}</p>")
+    return parts
 
-    # failures
-    if s["failed_cases"]:
-        rows = [[f["key"], f["role"], f["level"], json.dumps(f["values"]), f["error"]]
-                for f in s["failed_cases"]]
-        parts.append("<h2>Failed cases</h2>" + _table(["key", "role", "level", "values",
-                                                       "error"], rows, 5))
 
-    # provenance
-    parts.append("<h2>Provenance</h2>")
-    parts.append(_table(["item", "value"], provenance_rows(prov), 2))
-    parts.append("<h2>Timings</h2>")
-    parts.append(f"<p>Runner: {html.escape(_runner_text(s.get('runner')))}.</p>")
-    parts.append(_table(["stage", "wall time [s]"], timing_rows(s["timings_s"])))
+def _failures_section(s: StudySummary) -> list[str]:
+    if not s.failed_cases:
+        return []
+    rows = [[f["key"], f["role"], f["level"], json.dumps(f["values"]), f["error"]]
+            for f in s.failed_cases]
+    return ["<h2>Failed cases</h2>" + _table(["key", "role", "level", "values", "error"], rows,
+                                             5)]
+
+
+def _provenance_section(s: StudySummary, folder: Path) -> list[str]:
+    """Provenance and timings as tables, with the runs recorded in the case store."""
+    parts = ["<h2>Provenance</h2>", _table(["item", "value"], provenance_rows(s.provenance), 2),
+             "<h2>Timings</h2>", f"<p>Runner: {html.escape(_runner_text(s.runner))}.</p>",
+             _table(["stage", "wall time [s]"], timing_rows(s.timings_s))]
     if (folder / STORE_NAME).is_file():
         with CaseStore(folder, readonly=True) as store:
             runs = store.runs()
@@ -445,8 +482,4 @@ def write_report(folder: str | Path) -> Path:
     parts.append("<p class='small'>Every simulated number above is a case of "
                  f"{STORE_NAME} (key = hash of the full scenario, evaluator and railwear "
                  "version); plan.json lists the role of each key.</p>")
-    page = (f"<!doctype html><html><head><meta charset='utf-8'><title>{html.escape(title)}"
-            f"</title><style>{_CSS}</style></head><body>{''.join(parts)}</body></html>")
-    index = out / "index.html"
-    index.write_text(page)
-    return index
+    return parts

@@ -12,6 +12,7 @@ from pathlib import Path
 from typing import Any
 
 from railwear.dataframes import to_dataframe
+from railwear.study.records import PlannedCase
 from railwear.study.store import CaseStore, read_plan
 
 
@@ -21,20 +22,19 @@ def case_table(folder: str | Path) -> list[dict[str, Any]]:
     variable values, ``status`` (done, failed, pending), ``wall_s``, ``railwear_version``,
     ``error`` and every scalar response (wear numbers per zone as ``wear_<zone>_N``, the
     safety maxima, ...) under its own name."""
-    plan = read_plan(folder)
+    plan = [PlannedCase.from_dict(e) for e in read_plan(folder)]
     with CaseStore(folder, readonly=True) as store:
-        rows = store.rows(e["key"] for e in plan)
+        rows = store.finished(e.key for e in plan)
     out = []
     for e in plan:
-        rec: dict[str, Any] = {"key": e["key"], "role": e.get("role", ""),
-                               "level": e.get("level", ""), "name": e.get("name", "")}
-        rec.update(e.get("values", {}))
-        row = rows.get(e["key"])
-        rec["status"] = row["status"] if row else "pending"
-        rec["wall_s"] = row["wall_s"] if row else None
-        rec["railwear_version"] = row["railwear_version"] if row else None
-        rec["error"] = row["error"] if row else None
-        for k, v in ((row or {}).get("responses") or {}).items():
+        rec: dict[str, Any] = {"key": e.key, "role": e.role, "level": e.level, "name": e.name}
+        rec.update(e.values)
+        row = rows.get(e.key)
+        rec["status"] = row.status if row else "pending"
+        rec["wall_s"] = row.wall_s if row else None
+        rec["railwear_version"] = row.railwear_version if row else None
+        rec["error"] = row.error if row else None
+        for k, v in ((row.responses if row else None) or {}).items():
             if isinstance(v, int | float | str | bool) or v is None:
                 rec[k] = v
         out.append(rec)

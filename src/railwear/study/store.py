@@ -28,6 +28,7 @@ from urllib.parse import quote
 from railwear import __version__
 from railwear.errors import InputError
 from railwear.provenance import canonical_json, scenario_hash
+from railwear.study.records import FinishedCase
 
 STORE_NAME = "cases.sqlite"
 LOCK_NAME = ".railwear.lock"
@@ -254,6 +255,10 @@ class CaseStore:
             ks = set(keys)
             out = {k: v for k, v in out.items() if k in ks}
         return out
+
+    def finished(self, keys: Iterable[str] | None = None) -> dict[str, FinishedCase]:
+        """:meth:`rows` as typed records (:class:`railwear.study.records.FinishedCase`)."""
+        return {k: FinishedCase.from_dict(r) for k, r in self.rows(keys).items()}
 
     def status_of(self, keys: Iterable[str]) -> dict[str, int]:
         """``{"done", "failed", "pending"}`` counts for the planned ``keys``."""
