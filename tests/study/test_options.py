@@ -9,10 +9,16 @@ import pytest
 
 from railwear.errors import InputError
 from railwear.study.options import (
+    EVALUATOR_NAMES,
     OPTIMISATION_OPTIONS,
+    SAMPLING_OPTIONS,
+    SECTION_OPTIONS,
     SURROGATE_OPTIONS,
+    VALIDATION_OPTIONS,
+    VARIABLE_OPTIONS,
     Option,
     check_option,
+    options_markdown,
     read_options,
 )
 from railwear.study.studyfile import SECTIONS
@@ -53,14 +59,52 @@ def test_the_study_file_sections_are_the_declarations():
 
 
 def test_the_docs_table_is_the_declarations():
-    text = DOCS.read_text()
-    for section, opts in (("surrogate", SURROGATE_OPTIONS),
-                          ("optimisation", OPTIMISATION_OPTIONS)):
-        for o in opts:
-            row = next((ln for ln in text.splitlines() if ln.startswith(f"| `{section}.{o.name}`")),
-                       None)
-            assert row is not None, f"{section}.{o.name} missing from docs/study.md"
-            cells = [c.strip() for c in row.strip("|").split("|")]
-            assert cells[1] == o.kind and o.help == cells[4]
-            if o.kind in ("int", "float"):
-                assert cells[3] == f"{o.lo:g} .. {o.hi:g}"
+    assert options_markdown() in DOCS.read_text()
+    rows = options_markdown().splitlines()[2:]
+    assert len(rows) == sum(len(v) for v in SECTION_OPTIONS.values())
+
+
+@pytest.mark.parametrize("section", sorted(SECTION_OPTIONS))
+def test_every_declared_default_satisfies_its_declaration(section):
+    for opt in SECTION_OPTIONS[section]:
+        if opt.default is not None:
+            assert check_option(section, opt, opt.default) == opt.default
+        else:
+            assert opt.default_text, f"{section}.{opt.name}: say what its absence means"
+
+
+def test_the_evaluator_choices_are_the_evaluators():
+    from railwear.study.evaluators import EVALUATORS
+
+    assert EVALUATOR_NAMES == tuple(EVALUATORS)
+
+
+def test_kinds_refuse_the_wrong_type_with_the_field_named():
+    for kind, bad in (("str", 5), ("list", "a"), ("table", [1])):
+        with pytest.raises(InputError, match=r"s\.x: expected an? "):
+            check_option("s", Option("x", kind, None), bad)
+    with pytest.raises(InputError, match=r"variables\.gauge_m\.levels.*\[2, 10000\]"):
+        read_options("variables", {"levels": 1}, VARIABLE_OPTIONS, where="variables.gauge_m")
+    with pytest.raises(InputError, match=r"sampling\.nn: unknown key; valid keys of "
+                                         r"\[sampling\] are plan, n, seed, points"):
+        read_options("sampling", {"nn": 3}, SAMPLING_OPTIONS, strict=True)
+
+
+def test_a_mutable_default_is_never_shared():
+    a = read_options("validation", {}, VALIDATION_OPTIONS)
+    a["reference"]["x"] = 1.0
+    assert read_options("validation", {}, VALIDATION_OPTIONS)["reference"] == {}
+
+
+def test_study_file_refuses_wrong_types_from_the_declarations():
+    from railwear.study.studyfile import loads_study
+
+    from .test_studyfile import MINIMAL
+
+    with pytest.raises(InputError, match=r"study\.name: expected a string, got 5"):
+        loads_study(MINIMAL.replace('name = "t"', "name = 5"))
+    with pytest.raises(InputError, match=r"variables\.gauge_m\.label: expected a string"):
+        loads_study(MINIMAL.replace("[variables.gauge_m]", "[variables.gauge_m]\nlabel = 1"))
+    with pytest.raises(InputError, match=r"constraints\[0\]\.label: expected a string"):
+        loads_study(MINIMAL + '[[constraints]]\nresponse = "wear_number_N"\nmax = 100.0\n'
+                    "label = 2\n")

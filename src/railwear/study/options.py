@@ -1,25 +1,34 @@
 """Study options declared once: name, type, default, allowed range and help, as SMT declares
-its options (``OptionsDictionary.declare``). The study file's scalar settings are checked from
-these declarations (``railwear.study.studyfile``), the docs and error messages quote them, and a
-new option is one line here.
+its options (``OptionsDictionary.declare``). Every key of a study-file table is declared here
+(:data:`SECTION_OPTIONS`); ``railwear.study.studyfile`` reads each table through
+:func:`read_options` (unknown keys refused with the valid ones listed, each value checked with
+the field and its range named) and adds only the checks that relate keys to each other (a
+constraint's response among the responses, a design variable a scenario field, ...). The docs'
+table is :func:`options_markdown` (a test holds docs/study.md to it), and a new option is one
+line here.
+
+Kinds: ``int``, ``float`` (finite, within ``lo``..``hi``), ``bool``, ``choice`` (one of
+``choices``), ``str`` (a string), ``list`` (an array), ``table`` (a TOML table).
 """
 
 from __future__ import annotations
 
+import copy
 from dataclasses import dataclass
 from typing import Any
 
 from railwear.errors import InputError, require_choice, require_range
 
-__all__ = ["Option", "SURROGATE_OPTIONS", "OPTIMISATION_OPTIONS", "check_option",
-           "read_options"]
+__all__ = ["Option", "SURROGATE_OPTIONS", "OPTIMISATION_OPTIONS", "SECTION_OPTIONS",
+           "check_option", "read_options", "check_keys", "options_markdown"]
 
 
 @dataclass(frozen=True)
 class Option:
-    """One scalar option: ``kind`` "int", "float", "bool" or "choice"; ``default`` (None: the
-    caller supplies it, e.g. the study's seed); ``lo``/``hi`` the closed range of a number;
-    ``choices`` of a choice; ``help`` one line for the docs."""
+    """One option: ``kind`` (module docstring); ``default`` (None: absent, or the caller
+    supplies it, e.g. the study's seed; ``default_text`` says which in the docs); ``lo``/``hi``
+    the closed range of a number (None: unbounded); ``choices`` of a choice; ``help`` one line
+    for the docs."""
 
     name: str
     kind: str
@@ -28,6 +37,7 @@ class Option:
     hi: float | None = None
     choices: tuple[str, ...] = ()
     help: str = ""
+    default_text: str = ""
 
 
 def check_option(section: str, opt: Option, value: Any) -> Any:
@@ -45,25 +55,110 @@ def check_option(section: str, opt: Option, value: Any) -> Any:
             raise InputError(f"{name}: expected an integer, got {value!r}")
         return int(require_range(name, value, opt.lo, opt.hi))
     if opt.kind == "float":
+        if isinstance(value, bool) or not isinstance(value, int | float):
+            raise InputError(f"{name}: expected a finite number, got {value!r}")
         return float(require_range(name, value, opt.lo, opt.hi))
+    if opt.kind == "str":
+        if not isinstance(value, str):
+            raise InputError(f"{name}: expected a string, got {value!r}")
+        return value
+    if opt.kind == "list":
+        if not isinstance(value, list):
+            raise InputError(f"{name}: expected an array, got {value!r}")
+        return value
+    if opt.kind == "table":
+        if not isinstance(value, dict):
+            raise InputError(f"{name}: expected a table, got {value!r}")
+        return value
     raise ValueError(f"option {name}: unknown kind {opt.kind!r}")  # a declaration error
 
 
+def check_keys(where: str, table: dict[str, Any], options: tuple[Option, ...],
+               section: str = "") -> None:
+    """Refuse a key of ``table`` (at ``where``) that ``options`` do not declare, listing the
+    valid keys of ``[section]``."""
+    names = [o.name for o in options]
+    for k in table:
+        if k not in names:
+            raise InputError(f"{where}.{k}: unknown key; valid keys"
+                             + (f" of [{section}]" if section else "")
+                             + f" are {', '.join(names)}")
+
+
 def read_options(section: str, table: dict[str, Any], options: tuple[Option, ...],
-                 defaults: dict[str, Any] | None = None) -> dict[str, Any]:
+                 defaults: dict[str, Any] | None = None, *, strict: bool = False,
+                 where: str = "") -> dict[str, Any]:
     """The declared ``options`` of a study-file ``section`` read from its ``table``: each value
-    checked, the absent ones set to their default (``defaults`` overrides a declaration's)."""
+    checked (messages name ``where.name``, ``where`` defaulting to ``section``), the absent ones
+    set to their default (``defaults`` overrides a declaration's); ``strict``: an undeclared
+    key is refused first."""
+    where = where or section
+    if strict:
+        check_keys(where, table, options, section if where == section else "")
     over = defaults or {}
     out: dict[str, Any] = {}
     for opt in options:
         if opt.name in table:
-            out[opt.name] = check_option(section, opt, table[opt.name])
+            out[opt.name] = check_option(where, opt, table[opt.name])
         else:
-            out[opt.name] = over.get(opt.name, opt.default)
+            out[opt.name] = copy.deepcopy(over.get(opt.name, opt.default))
     return out
 
 
 SEED_MAX = 2**63 - 1
+
+#: The evaluators of railwear.study.evaluators (a test holds the two lists together).
+EVALUATOR_NAMES = ("branin", "branin-constrained", "simulation", "csv")
+#: Sampling plans of railwear.study.sampling.
+PLANS = ("grid", "uniform", "lhs", "list")
+
+#: [study]
+STUDY_OPTIONS = (
+    Option("name", "str", "study", help="name of the study (the report's title)"),
+    Option("evaluator", "choice", "simulation", choices=EVALUATOR_NAMES,
+           help="what computes a case's responses"),
+    Option("seed", "int", 1, 0, SEED_MAX, help="the study's seed (sampling and PSO default)"),
+    Option("description", "str", "", help="free text"),
+)
+
+#: [variables.NAME]: a continuous design variable (NAME a numeric scenario field)
+VARIABLE_OPTIONS = (
+    Option("min", "float", None, default_text="required", help="lower bound of the range"),
+    Option("max", "float", None, default_text="required",
+           help="upper bound of the range (above min)"),
+    Option("levels", "int", None, 2, 10000, default_text="none (required by the grid plan)",
+           help="grid points along the variable"),
+    Option("label", "str", "", help="axis label of the report's figures"),
+)
+
+#: [responses]
+RESPONSE_OPTIONS = (
+    Option("names", "list", None, default_text="every response of the evaluator",
+           help="the modelled responses"),
+    Option("objective", "str", "wear_number_N", help="the response minimised (one of names)"),
+)
+
+#: [sampling]: the same points for every factor level (railwear.study.sampling)
+SAMPLING_OPTIONS = (
+    Option("plan", "choice", "grid", choices=PLANS, help="sampling plan"),
+    Option("n", "int", None, 2, 100000, default_text="none (required by uniform and lhs)",
+           help="number of points of the uniform and lhs plans"),
+    Option("seed", "int", None, 0, SEED_MAX, default_text="the study's seed",
+           help="seed of the uniform and lhs plans"),
+    Option("points", "list", None, default_text="none (required by the list plan)",
+           help="the points of the list plan: tables of every design variable"),
+)
+
+#: [[constraints]]: response <= max, or <= the case's own max_from response
+CONSTRAINT_OPTIONS = (
+    Option("response", "str", None, default_text="required",
+           help="the constrained response (one of responses.names)"),
+    Option("max", "float", None, default_text="max or max_from",
+           help="fixed limit (positive: limits are normalised as response / limit - 1)"),
+    Option("max_from", "str", None, default_text="max or max_from",
+           help="response holding each case's own limit (e.g. sum_Y_limit_kN)"),
+    Option("label", "str", "", help="name of the constraint in the report"),
+)
 
 #: [surrogate]: the Kriging fit (railwear.study.surrogate, SMT KRG)
 SURROGATE_OPTIONS = (
@@ -77,6 +172,10 @@ SURROGATE_OPTIONS = (
 #: [optimisation]: the optimal line and the optimum (railwear.study.optimise, pymoo PSO);
 #: line_variable and variable are checked against the design variables by the study file
 OPTIMISATION_OPTIONS = (
+    Option("line_variable", "str", None, default_text="gauge_m (or the second variable)",
+           help="variable along the optimal line (two design variables)"),
+    Option("variable", "str", None, default_text="superelevation_m (or the first variable)",
+           help="variable optimised at each point of the line"),
     Option("line_points", "int", 41, 2, 2001, help="points of the optimal line"),
     Option("pop_size", "int", 15, 4, 1000, help="PSO swarm size per line point"),
     Option("n_gen", "int", 20, 2, 10000, help="PSO generations per line point"),
@@ -90,6 +189,68 @@ OPTIMISATION_OPTIONS = (
            help="optimal region: wear <= optimum + margin abs(optimum)"),
     Option("constraint_margin", "float", 0.10, 0.0, 0.99,
            help="optimal region: every constrained response / limit <= 1 - margin"),
-    Option("seed", "int", None, 0, SEED_MAX, help="PSO seed (default: the study's seed)"),
+    Option("seed", "int", None, 0, SEED_MAX, default_text="the study's seed",
+           help="PSO seed (default: the study's seed)"),
     Option("swarms", "int", 4, 1, 100, help="independent swarms of the 2-D optimum"),
 )
+
+_CASE_LIST_OPTIONS = (
+    Option("case", "table", None, default_text="required",
+           help="every design variable and (with several levels) every factor"),
+    Option("reference", "table", {}, default_text="none",
+           help="published simulated values {response = value}"),
+)
+
+#: [[validation]]: held-out layouts (the study's Table 2)
+VALIDATION_OPTIONS = (
+    *_CASE_LIST_OPTIONS,
+    Option("surrogate_reference", "table", {}, default_text="none",
+           help="published surrogate values {response = value}"),
+    Option("source", "str", "", help="where the references come from"),
+)
+
+#: [[comparison]]: named layouts simulated beside the optimum (the study's Table 3)
+COMPARISON_OPTIONS = (
+    Option("name", "str", None, default_text="case N", help="name of the layout (unique)"),
+    *_CASE_LIST_OPTIONS,
+    Option("source", "str", "", help="where the references come from"),
+)
+
+#: Every declared table of a study file; [evaluator] (checked by the evaluator), [scenario]
+#: (the Scenario fields), [variables] (a table per variable), [factors] (NAME = [levels]) and
+#: [quick] (a partial study file) have no fixed keys.
+SECTION_OPTIONS: dict[str, tuple[Option, ...]] = {
+    "study": STUDY_OPTIONS, "variables.NAME": VARIABLE_OPTIONS, "responses": RESPONSE_OPTIONS,
+    "sampling": SAMPLING_OPTIONS, "constraints": CONSTRAINT_OPTIONS,
+    "surrogate": SURROGATE_OPTIONS, "optimisation": OPTIMISATION_OPTIONS,
+    "validation": VALIDATION_OPTIONS, "comparison": COMPARISON_OPTIONS,
+}
+
+
+def _default_text(o: Option) -> str:
+    if o.default_text:
+        return o.default_text
+    if o.kind == "bool":
+        return "true" if o.default else "false"
+    if o.kind in ("choice", "str"):
+        return f'"{o.default}"'
+    return f"{o.default:g}" if isinstance(o.default, int | float) else str(o.default)
+
+
+def _allowed_text(o: Option) -> str:
+    if o.kind in ("int", "float"):
+        lo = "-inf" if o.lo is None else f"{o.lo:g}"
+        hi = "inf" if o.hi is None else f"{o.hi:g}"
+        return f"{lo} .. {hi}" if (o.lo, o.hi) != (None, None) else "finite"
+    return {"bool": "true / false", "choice": ", ".join(o.choices), "str": "text",
+            "list": "array", "table": "table"}[o.kind]
+
+
+def options_markdown() -> str:
+    """The Markdown table of every declared option (docs/study.md holds it verbatim)."""
+    rows = ["| option | type | default | allowed | what it sets |", "|---|---|---|---|---|"]
+    for section, opts in SECTION_OPTIONS.items():
+        for o in opts:
+            rows.append(f"| `{section}.{o.name}` | {o.kind} | {_default_text(o)} | "
+                        f"{_allowed_text(o)} | {o.help} |")
+    return "\n".join(rows)

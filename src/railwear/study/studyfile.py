@@ -19,9 +19,10 @@ Layout (every table optional except ``[study]`` and ``[variables]``)::
     [[comparison]] name, case = {...}, reference = {...}, source
     [quick]        a partial study file deep-merged over this one by ``--quick``
 
-Every malformed entry raises :class:`railwear.errors.InputError` naming the key. The scalar
-options of ``[surrogate]`` and ``[optimisation]`` are declared in :mod:`railwear.study.options`
-(type, default, range, help; docs/study.md has their table).
+Every malformed entry raises :class:`railwear.errors.InputError` naming the key. Every key of
+every table is declared in :mod:`railwear.study.options` (type, default, range, help;
+docs/study.md has their table) and read through that declaration; this module adds the checks
+that relate keys to each other, one reader per table.
 """
 
 from __future__ import annotations
@@ -34,29 +35,31 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from railwear.errors import InputError, require_choice, require_finite, require_range
+from railwear.errors import InputError, require_finite, require_range
 from railwear.provenance import scenario_hash
 from railwear.scenario import Scenario
 from railwear.study.evaluators import Evaluator, make_evaluator
-from railwear.study.options import OPTIMISATION_OPTIONS, SURROGATE_OPTIONS, read_options
+from railwear.study.options import (
+    CONSTRAINT_OPTIONS,
+    SAMPLING_OPTIONS,
+    SECTION_OPTIONS,
+    SURROGATE_OPTIONS,
+    VARIABLE_OPTIONS,
+    check_keys,
+    read_options,
+)
 
+#: The tables of a study file and their keys (from the declarations of
+#: :mod:`railwear.study.options`; an empty tuple: no fixed keys).
 SECTIONS: dict[str, tuple[str, ...]] = {
-    "study": ("name", "evaluator", "seed", "description"),
-    "evaluator": (),  # free: checked by the evaluator
-    "scenario": (),  # checked against the Scenario fields
-    "variables": (),  # one table per variable
-    "factors": (),
-    "responses": ("names", "objective"),
-    "sampling": ("plan", "n", "seed", "points"),
-    "constraints": ("response", "max", "max_from", "label"),
-    "surrogate": tuple(o.name for o in SURROGATE_OPTIONS),
-    "optimisation": ("line_variable", "variable", *(o.name for o in OPTIMISATION_OPTIONS)),
-    "validation": ("case", "reference", "surrogate_reference", "source"),
-    "comparison": ("name", "case", "reference", "source"),
-    "quick": (),
-}
-VARIABLE_KEYS = ("min", "max", "levels", "label")
-PLANS = ("grid", "uniform", "lhs", "list")
+    "study": (), "evaluator": (), "scenario": (), "variables": (), "factors": (),
+    "responses": (), "sampling": (), "constraints": (), "surrogate": (), "optimisation": (),
+    "validation": (), "comparison": (), "quick": (),
+} | {k: tuple(o.name for o in v) for k, v in SECTION_OPTIONS.items() if k in
+     ("study", "responses", "sampling", "constraints", "surrogate", "optimisation",
+      "validation", "comparison")}
+VARIABLE_KEYS = tuple(o.name for o in VARIABLE_OPTIONS)
+PLANS = SAMPLING_OPTIONS[0].choices
 HYPER_OPTS = SURROGATE_OPTIONS[0].choices
 
 
@@ -195,14 +198,13 @@ def _table(data: dict[str, Any], name: str) -> dict[str, Any]:
     t = data.get(name, {})
     if not isinstance(t, dict):
         raise InputError(f"{name}: expected a table, got {type(t).__name__}")
-    allowed = SECTIONS[name]
-    if allowed:
-        for k in t:
-            if k not in allowed:
-                raise InputError(
-                    f"{name}.{k}: unknown key; valid keys of [{name}] are {', '.join(allowed)}"
-                )
     return t
+
+
+def _read(data: dict[str, Any], name: str, defaults: dict[str, Any] | None = None
+          ) -> dict[str, Any]:
+    """Table ``name`` of the study file read through its declared options."""
+    return read_options(name, _table(data, name), SECTION_OPTIONS[name], defaults, strict=True)
 
 
 def _int(name: str, value: Any, lo: int, hi: int) -> int:
@@ -215,7 +217,43 @@ def _int(name: str, value: Any, lo: int, hi: int) -> int:
 
 def study_from_dict(data: dict[str, Any], *, base_dir: str | Path = ".",
                     quick: bool = False) -> StudySpec:
-    """Validate a parsed study file (see the module docstring for the layout)."""
+    """Validate a parsed study file (see the module docstring for the layout; every key's
+    declaration is in :mod:`railwear.study.options`)."""
+    data = _resolve_quick(data, quick)
+    raw = copy.deepcopy(data)
+    st = _read(data, "study")
+    scen = _read_scenario(data, base_dir)
+    variables = _read_variables(data)
+    vnames = [v.name for v in variables]
+    factors = _read_factors(data, vnames)
+    ev, evaluator_options = _read_evaluator(data, st["evaluator"], vnames, factors, base_dir)
+    responses, objective = _read_responses(data, ev)
+    spec = StudySpec(
+        name=st["name"], evaluator_name=st["evaluator"], evaluator_options=evaluator_options,
+        seed=st["seed"], scenario=scen, variables=variables, factors=factors,
+        responses=responses, objective=objective,
+        sampling=_read_sampling(data, variables, st["seed"]),
+        constraints=_read_constraints(data, responses),
+        surrogate=_read(data, "surrogate"), optimisation=_read_optimisation(data, vnames,
+                                                                            st["seed"]),
+        validation=_case_list(data, "validation", variables, factors, responses),
+        comparison=_case_list(data, "comparison", variables, factors, responses),
+        raw=raw, base_dir=str(base_dir), quick=quick, description=st["description"],
+        _evaluator=ev,
+    )
+    names = [c["name"] for c in spec.comparison]
+    if len(set(names)) != len(names):
+        raise InputError(f"comparison: repeated name in {names}")
+    # every planned layout must be a valid scenario (e.g. the cant ramp rules at the range ends)
+    for level in spec.factor_levels():
+        for corner in itertools.product(*((v.lo, v.hi) for v in variables)):
+            full_case({**spec.scenario, **level, **dict(zip(vnames, corner, strict=True))})
+    return spec
+
+
+def _resolve_quick(data: Any, quick: bool) -> dict[str, Any]:
+    """The study file's tables, with its ``[quick]`` table deep-merged over them when
+    ``quick`` (and dropped otherwise); unknown top-level tables refused."""
     if not isinstance(data, dict):
         raise InputError("study file: expected a TOML document of tables")
     for k in data:
@@ -224,69 +262,67 @@ def study_from_dict(data: dict[str, Any], *, base_dir: str | Path = ".",
                 f"{k}: unknown key at the top of the study file; valid keys are "
                 f"{', '.join(SECTIONS)}"
             )
-    if quick:
-        q = data.get("quick", {})
-        if not isinstance(q, dict):
-            raise InputError("quick: expected a table (a partial study file)")
-        for k in q:
-            if k not in SECTIONS or k == "quick":
-                raise InputError(f"quick.{k}: unknown key; valid keys are "
-                                 f"{', '.join(s for s in SECTIONS if s != 'quick')}")
-        data = deep_merge({k: v for k, v in data.items() if k != "quick"}, q)
-    else:
-        data = {k: v for k, v in data.items() if k != "quick"}
-    raw = copy.deepcopy(data)
+    rest = {k: v for k, v in data.items() if k != "quick"}
+    if not quick:
+        return rest
+    q = data.get("quick", {})
+    if not isinstance(q, dict):
+        raise InputError("quick: expected a table (a partial study file)")
+    for k in q:
+        if k not in SECTIONS or k == "quick":
+            raise InputError(f"quick.{k}: unknown key; valid keys are "
+                             f"{', '.join(s for s in SECTIONS if s != 'quick')}")
+    return deep_merge(rest, q)
 
-    st = _table(data, "study")
-    name = str(st.get("name", "study"))
-    evaluator_name = st.get("evaluator", "simulation")
-    seed = _int("study.seed", st.get("seed", 1), 0, 2**63 - 1)
 
+def _read_scenario(data: dict[str, Any], base_dir: str | Path) -> dict[str, Any]:
+    """``[scenario]``: Scenario fields only; a relative file path (profile, vehicle, track,
+    irregularities) is relative to the study file's folder, as in a scenario file."""
     fields = scenario_fields()
     scen = dict(_table(data, "scenario"))
     for k in scen:
         if k not in fields:
             raise InputError(f"scenario.{k}: unknown scenario key; valid keys are "
                              f"{', '.join(fields)}")
-    # a relative file path (profile, vehicle, track, irregularities) is relative to the study
-    # file's folder, as in a scenario file
     for k in ("wheel", "rail", "vehicle", "track", "irregularities"):
         v = scen.get(k)
         if isinstance(v, str) and not Path(v).is_absolute():
             cand = Path(base_dir) / v
             if cand.is_file():
                 scen[k] = str(cand.resolve())
+    return scen
 
+
+def _read_variables(data: dict[str, Any]) -> list[Variable]:
+    """``[variables.NAME]``: at least one; NAME a scenario field; min < max."""
     vt = data.get("variables")
     if not isinstance(vt, dict) or not vt:
         raise InputError("variables: the study needs at least one design variable "
                          "([variables.NAME] with min and max)")
+    fields = scenario_fields()
     variables: list[Variable] = []
     for vname, spec in vt.items():
+        where = f"variables.{vname}"
         if vname not in fields:
-            raise InputError(f"variables.{vname}: not a scenario field; valid keys are "
+            raise InputError(f"{where}: not a scenario field; valid keys are "
                              f"{', '.join(fields)}")
         if not isinstance(spec, dict):
-            raise InputError(f"variables.{vname}: expected a table with min and max")
-        for k in spec:
-            if k not in VARIABLE_KEYS:
-                raise InputError(f"variables.{vname}.{k}: unknown key; valid keys are "
-                                 f"{', '.join(VARIABLE_KEYS)}")
+            raise InputError(f"{where}: expected a table with min and max")
+        check_keys(where, spec, VARIABLE_OPTIONS)
         if "min" not in spec or "max" not in spec:
-            raise InputError(f"variables.{vname}: min and max are required")
-        lo = require_finite(f"variables.{vname}.min", spec["min"])
-        hi = require_finite(f"variables.{vname}.max", spec["max"])
-        if not lo < hi:
-            raise InputError(f"variables.{vname}: min {lo:g} must be below max {hi:g}")
-        levels = spec.get("levels")
-        if levels is not None:
-            levels = _int(f"variables.{vname}.levels", levels, 2, 10000)
-        variables.append(Variable(vname, lo, hi, levels, str(spec.get("label", ""))))
-    vnames = [v.name for v in variables]
+            raise InputError(f"{where}: min and max are required")
+        v = read_options("variables", spec, VARIABLE_OPTIONS, where=where)
+        if not v["min"] < v["max"]:
+            raise InputError(f"{where}: min {v['min']:g} must be below max {v['max']:g}")
+        variables.append(Variable(vname, v["min"], v["max"], v["levels"], v["label"]))
+    return variables
 
-    ft = _table(data, "factors")
+
+def _read_factors(data: dict[str, Any], vnames: list[str]) -> dict[str, list[Any]]:
+    """``[factors]``: NAME = [level, ...], NAME a scenario field that is not a variable."""
+    fields = scenario_fields()
     factors: dict[str, list[Any]] = {}
-    for fname, levels in ft.items():
+    for fname, levels in _table(data, "factors").items():
         if fname not in fields:
             raise InputError(f"factors.{fname}: not a scenario field; valid keys are "
                              f"{', '.join(fields)}")
@@ -297,89 +333,105 @@ def study_from_dict(data: dict[str, Any], *, base_dir: str | Path = ".",
         if len(set(map(str, levels))) != len(levels):
             raise InputError(f"factors.{fname}: repeated level in {levels!r}")
         factors[fname] = list(levels)
+    return factors
 
-    evaluator_options = dict(_table(data, "evaluator"))
-    if evaluator_name == "csv" and not evaluator_options.get("keys"):
-        evaluator_options["keys"] = vnames + list(factors)
-    ev = make_evaluator(str(evaluator_name), evaluator_options, base_dir)
+
+def _read_evaluator(data: dict[str, Any], name: str, vnames: list[str],
+                    factors: dict[str, list[Any]], base_dir: str | Path
+                    ) -> tuple[Evaluator, dict[str, Any]]:
+    """The evaluator with its ``[evaluator]`` options (checked by the evaluator); a CSV
+    evaluator's keys default to the variables and factors."""
+    options = dict(_table(data, "evaluator"))
+    if name == "csv" and not options.get("keys"):
+        options["keys"] = vnames + list(factors)
+    ev = make_evaluator(name, options, base_dir)
     if ev.inputs is not None:
         for v in vnames:
             if v not in ev.inputs:
                 raise InputError(f"variables.{v}: the {ev.name!r} evaluator reads only "
                                  f"{', '.join(ev.inputs)}")
+    return ev, options
 
-    rt = _table(data, "responses")
-    responses = rt.get("names", list(ev.responses))
-    if not isinstance(responses, list) or not responses:
+
+def _read_responses(data: dict[str, Any], ev: Evaluator) -> tuple[list[str], str]:
+    """``[responses]``: names among the evaluator's responses, the objective among names."""
+    rt = _read(data, "responses", {"names": list(ev.responses)})
+    responses = rt["names"]
+    if not responses:
         raise InputError("responses.names: expected a non-empty list of response names")
     for r in responses:
         if r not in ev.responses:
             raise InputError(f"responses.names: unknown response {r!r} for the {ev.name!r} "
                              f"evaluator; valid responses are {', '.join(ev.responses)}")
-    objective = rt.get("objective", "wear_number_N")
+    objective = rt["objective"]
     if objective not in responses:
         raise InputError(f"responses.objective: {objective!r} is not among responses.names "
                          f"({', '.join(responses)})")
+    return list(responses), objective
 
-    sp = dict(_table(data, "sampling"))
-    plan = require_choice("sampling.plan", sp.get("plan", "grid"), PLANS)
-    sampling: dict[str, Any] = {"plan": plan,
-                                "seed": _int("sampling.seed", sp.get("seed", seed), 0, 2**63 - 1)}
+
+def _read_sampling(data: dict[str, Any], variables: list[Variable], seed: int
+                   ) -> dict[str, Any]:
+    """``[sampling]``: the plan and what it needs (levels, n or the points)."""
+    sp = _read(data, "sampling", {"seed": seed})
+    plan = sp["plan"]
+    sampling: dict[str, Any] = {"plan": plan, "seed": sp["seed"]}
     if plan == "grid":
         for v in variables:
             if v.levels is None:
                 raise InputError(f"variables.{v.name}.levels: required by the grid plan")
     elif plan in ("uniform", "lhs"):
-        if "n" not in sp:
+        if sp["n"] is None:
             raise InputError(f"sampling.n: the {plan} plan needs the number of points n")
-        sampling["n"] = _int("sampling.n", sp["n"], 2, 100000)
+        sampling["n"] = sp["n"]
     else:
-        pts = sp.get("points")
-        if not isinstance(pts, list) or not pts:
+        pts = sp["points"]
+        if not pts:
             raise InputError("sampling.points: the list plan needs a list of points "
                              "(tables of the design variables)")
-        clean = []
-        for i, pt in enumerate(pts):
-            clean.append(_point(f"sampling.points[{i}]", pt, variables, {}, require_all=True))
-        sampling["points"] = clean
+        sampling["points"] = [_point(f"sampling.points[{i}]", pt, variables, {},
+                                     require_all=True) for i, pt in enumerate(pts)]
+    return sampling
 
-    constraints: list[Constraint] = []
+
+def _read_constraints(data: dict[str, Any], responses: list[str]) -> list[Constraint]:
+    """``[[constraints]]``: a response among the responses, exactly one of max (positive) and
+    max_from (a response)."""
     ct = data.get("constraints", [])
     if not isinstance(ct, list):
         raise InputError("constraints: expected an array of tables [[constraints]]")
+    out: list[Constraint] = []
     for i, c in enumerate(ct):
         where = f"constraints[{i}]"
         if not isinstance(c, dict):
             raise InputError(f"{where}: expected a table")
-        for k in c:
-            if k not in SECTIONS["constraints"]:
-                raise InputError(f"{where}.{k}: unknown key; valid keys are "
-                                 f"{', '.join(SECTIONS['constraints'])}")
-        resp = c.get("response")
-        if resp not in responses:
-            raise InputError(f"{where}.response: unknown response {resp!r}; it must be one of "
-                             f"responses.names ({', '.join(responses)})")
-        has_max = "max" in c
-        has_from = "max_from" in c
-        if has_max == has_from:
+        check_keys(where, c, CONSTRAINT_OPTIONS)
+        if c.get("response") not in responses:
+            raise InputError(f"{where}.response: unknown response {c.get('response')!r}; it "
+                             f"must be one of responses.names ({', '.join(responses)})")
+        if ("max" in c) == ("max_from" in c):
             raise InputError(f"{where}: give exactly one of max (a number) or max_from "
                              "(the response holding each case's limit)")
-        if has_from and c["max_from"] not in responses:
+        if "max_from" in c and c["max_from"] not in responses:
             raise InputError(f"{where}.max_from: unknown response {c['max_from']!r}; it must "
                              f"be one of responses.names ({', '.join(responses)})")
-        mx = require_finite(f"{where}.max", c["max"]) if has_max else None
-        if mx is not None and mx <= 0:
-            raise InputError(f"{where}.max: {mx:g} must be positive (limits are normalised "
-                             "as response / limit - 1)")
-        constraints.append(Constraint(resp, mx, c.get("max_from"), str(c.get("label", ""))))
+        v = read_options("constraints", c, CONSTRAINT_OPTIONS, where=where)
+        if v["max"] is not None and v["max"] <= 0:
+            raise InputError(f"{where}.max: {v['max']:g} must be positive (limits are "
+                             "normalised as response / limit - 1)")
+        out.append(Constraint(v["response"], v["max"], v["max_from"], v["label"]))
+    return out
 
-    surrogate = read_options("surrogate", _table(data, "surrogate"), SURROGATE_OPTIONS)
 
-    op = _table(data, "optimisation")
+def _read_optimisation(data: dict[str, Any], vnames: list[str], seed: int) -> dict[str, Any]:
+    """``[optimisation]``; with two design variables the line variable and the optimised one
+    are the two of them (defaults gauge_m and superelevation_m where they are variables)."""
     default_line = vnames[1] if len(vnames) == 2 else None
-    line_var = op.get("line_variable", "gauge_m" if "gauge_m" in vnames else default_line)
-    opt_var = op.get("variable", "superelevation_m" if "superelevation_m" in vnames
-                     else (vnames[0] if vnames else None))
+    defaults = {"seed": seed,
+                "line_variable": "gauge_m" if "gauge_m" in vnames else default_line,
+                "variable": "superelevation_m" if "superelevation_m" in vnames else vnames[0]}
+    o = _read(data, "optimisation", defaults)
+    line_var, opt_var = o["line_variable"], o["variable"]
     if len(vnames) == 2:
         if line_var not in vnames:
             raise InputError(f"optimisation.line_variable: {line_var!r} is not a design "
@@ -388,30 +440,10 @@ def study_from_dict(data: dict[str, Any], *, base_dir: str | Path = ".",
             raise InputError(f"optimisation.variable: {opt_var!r} must be the other design "
                              f"variable than {line_var!r} ({', '.join(vnames)})")
     else:
-        line_var = None
-        opt_var = None
-    optimisation = {"line_variable": line_var, "variable": opt_var,
-                    **read_options("optimisation", op, OPTIMISATION_OPTIONS, {"seed": seed})}
-
-    validation = _case_list(data, "validation", variables, factors, responses)
-    comparison = _case_list(data, "comparison", variables, factors, responses)
-    names = [c["name"] for c in comparison]
-    if len(set(names)) != len(names):
-        raise InputError(f"comparison: repeated name in {names}")
-
-    spec = StudySpec(
-        name=name, evaluator_name=str(evaluator_name), evaluator_options=evaluator_options,
-        seed=seed, scenario=dict(scen), variables=variables, factors=factors,
-        responses=list(responses), objective=objective, sampling=sampling,
-        constraints=constraints, surrogate=surrogate, optimisation=optimisation,
-        validation=validation, comparison=comparison, raw=raw, base_dir=str(base_dir),
-        quick=quick, description=str(st.get("description", "")), _evaluator=ev,
-    )
-    # every planned layout must be a valid scenario (e.g. the cant ramp rules at the range ends)
-    for level in spec.factor_levels():
-        for corner in itertools.product(*((v.lo, v.hi) for v in variables)):
-            full_case({**spec.scenario, **level, **dict(zip(vnames, corner, strict=True))})
-    return spec
+        o["line_variable"] = None
+        o["variable"] = None
+    return {"line_variable": o["line_variable"], "variable": o["variable"],
+            **{k: v for k, v in o.items() if k not in ("line_variable", "variable")}}
 
 
 def _point(where: str, pt: Any, variables: list[Variable], factors: dict[str, list[Any]],
@@ -445,6 +477,8 @@ def _point(where: str, pt: Any, variables: list[Variable], factors: dict[str, li
 
 def _case_list(data: dict[str, Any], section: str, variables: list[Variable],
                factors: dict[str, list[Any]], responses: list[str]) -> list[dict[str, Any]]:
+    """``[[validation]]`` / ``[[comparison]]``: each case a full design point (every factor
+    unless it has one level), its references keyed by responses."""
     items = data.get(section, [])
     if not isinstance(items, list):
         raise InputError(f"{section}: expected an array of tables [[{section}]]")
@@ -453,10 +487,7 @@ def _case_list(data: dict[str, Any], section: str, variables: list[Variable],
         where = f"{section}[{i}]"
         if not isinstance(item, dict):
             raise InputError(f"{where}: expected a table")
-        for k in item:
-            if k not in SECTIONS[section]:
-                raise InputError(f"{where}.{k}: unknown key; valid keys are "
-                                 f"{', '.join(SECTIONS[section])}")
+        check_keys(where, item, SECTION_OPTIONS[section])
         case = _point(f"{where}.case", item.get("case", {}), variables, factors,
                       require_all=True)
         for f, levels in factors.items():
@@ -465,23 +496,27 @@ def _case_list(data: dict[str, Any], section: str, variables: list[Variable],
                     case[f] = levels[0]
                 else:
                     raise InputError(f"{where}.case: missing factor {f!r} (levels {levels!r})")
-        refs = {}
-        for key in ("reference", "surrogate_reference"):
-            ref = item.get(key, {})
-            if not isinstance(ref, dict):
-                raise InputError(f"{where}.{key}: expected a table {{response = value}}")
-            for r, val in ref.items():
-                if r not in responses:
-                    raise InputError(f"{where}.{key}.{r}: unknown response; valid responses "
-                                     f"are {', '.join(responses)}")
-                ref[r] = require_finite(f"{where}.{key}.{r}", val)
-            refs[key] = ref
-        entry = {"case": case, "reference": refs["reference"],
-                 "surrogate_reference": refs["surrogate_reference"],
-                 "source": str(item.get("source", ""))}
+        v = read_options(section, {k: x for k, x in item.items() if k != "case"},
+                         SECTION_OPTIONS[section], where=where)
+        entry = {"case": case, "reference": _references(f"{where}.reference", v["reference"],
+                                                        responses),
+                 "surrogate_reference": _references(f"{where}.surrogate_reference",
+                                                    v.get("surrogate_reference") or {},
+                                                    responses),
+                 "source": v["source"]}
         if section == "comparison":
-            entry["name"] = str(item.get("name", f"case {i + 1}"))
+            entry["name"] = v["name"] if v["name"] is not None else f"case {i + 1}"
         out.append(entry)
+    return out
+
+
+def _references(where: str, ref: dict[str, Any], responses: list[str]) -> dict[str, float]:
+    out = {}
+    for r, val in ref.items():
+        if r not in responses:
+            raise InputError(f"{where}.{r}: unknown response; valid responses "
+                             f"are {', '.join(responses)}")
+        out[r] = require_finite(f"{where}.{r}", val)
     return out
 
 
