@@ -101,6 +101,87 @@ def test_bad_calibration_files_name_the_field(tmp_path, body, message):
         load_calibration(_write(tmp_path, body))
 
 
+
+@pytest.mark.parametrize("extra, message", [
+    ("[screen]\nkeep_threshold = 1.5\n",
+     r"screen\.keep_threshold: 1\.5 is outside the allowed range \[0, 1\]"),
+    ("[screen]\nkeep_threshold = true\n", r"screen\.keep_threshold: expected a finite number"),
+    ('[screen]\nmodel = "fem"\n', "screen.model: 'fem' is not one of 'steady', 'simulation'"),
+    ("[screen]\nkeep = 0.1\n", "screen: unknown key"),
+    ("[sampling]\nn = 1\n", r"sampling\.n: 1 is outside the allowed range \[2, 10000\]"),
+    ('[sampling]\nn = "6"\n', r"sampling\.n: expected an integer, got '6'"),
+    ("[sampling]\nn = 6.5\n", r"sampling\.n: expected an integer, got 6\.5"),
+    ("[optimise]\ninfill = true\n", r"optimise\.infill: expected an integer, got True"),
+    ('[optimise]\nn_gen = "60"\n', r"optimise\.n_gen: expected an integer, got '60'"),
+    ("[optimise]\ninfill = 51\n", r"optimise\.infill: 51 is outside the allowed range \[0, 50\]"),
+    ("[optimise]\npop_size = 3\n",
+     r"optimise\.pop_size: 3 is outside the allowed range \[4, 1000\]"),
+    ("[optimise]\nn_gen = 0\n", r"optimise\.n_gen: 0 is outside the allowed range \[1, 10000\]"),
+    ("[optimise]\nswarms = 2\n", "optimise: unknown key"),
+    ('[confirm]\nmodel = "fem"\n', "confirm.model: 'fem' is not one of 'steady', 'simulation'"),
+    ('[confirm]\nscenario = { creep = "slow" }\n', "creep"),
+    ("[calibration2]\n", "unknown key"),
+])
+def test_bad_settings_name_the_field_and_range(tmp_path, extra, message):
+    with pytest.raises(InputError, match=message):
+        load_calibration(_write(tmp_path, HEAD + PARAM + TARGET + extra))
+
+
+@pytest.mark.parametrize("old, new, message", [
+    ('scale = "log"', 'scale = "lin"', "parameter\\[0\\].scale: 'lin' is not 'linear' or 'log'"),
+    ("[30.0e6, 300.0e6]", "[0.0, 300.0e6]", "must be > 0"),
+    ("[30.0e6, 300.0e6]", "[30.0e6]", "parameter\\[0\\].bounds: expected \\[min, max\\]"),
+    ("value = 128.0", 'value = 128.0\nrole = "fitted"',
+     "target\\[0\\].role: 'fitted' is not 'fit' or 'holdout'"),
+    ("value = 128.0", 'value = 128.0\nkind = "best"',
+     "target\\[0\\].kind: 'best' is not 'response' or 'optimum'"),
+    ("value = 128.0", 'value = 128.0\nweight = 0',
+     "target\\[0\\].weight: 0 is outside the allowed range \\(0, 1e\\+06\\]"),
+    ("value = 128.0", 'value = 128.0\nkind = "optimum"\nvariable = "gauge_m"\n'
+     'range = [1.43, 1.45]\npoints = 2',
+     "target\\[0\\].points: 2 is outside the allowed range \\[3, 101\\]"),
+    ('response = "wear_number_N"', 'response = "max_Y_over_Q"', "needs model = 'simulation'"),
+])
+def test_bad_entries_name_the_field(tmp_path, old, new, message):
+    body = HEAD + PARAM + TARGET
+    assert body.count(old) == 1
+    with pytest.raises(InputError, match=message):
+        load_calibration(_write(tmp_path, body.replace(old, new)))
+
+
+def test_settings_defaults_and_values(tmp_path):
+    spec = load_calibration(_write(tmp_path, HEAD + PARAM + TARGET))
+    assert (spec.seed, spec.keep_threshold, spec.n_samples, spec.infill, spec.pop_size,
+            spec.n_gen) == (1, 0.02, 24, 2, 40, 60)
+    assert (spec.model, spec.screen_model, spec.confirm_model) == ("steady", "steady",
+                                                                   "simulation")
+    assert spec.confirm_scenario == {} and spec.parameters[0].log
+    # the screen's model defaults to the calibration's
+    spec = load_calibration(_write(tmp_path, HEAD.replace('"steady"', '"simulation"') + PARAM
+                                   + TARGET))
+    assert spec.screen_model == "simulation"
+    spec = load_calibration(_write(tmp_path, HEAD.replace('model = "steady"', 'seed = 7')
+                                   + PARAM + TARGET + """
+[screen]
+keep_threshold = 0.1
+model = "simulation"
+[sampling]
+n = 6
+[optimise]
+infill = 0
+pop_size = 16
+n_gen = 20
+[confirm]
+model = "steady"
+scenario = { creep = "fastsim" }
+"""))
+    assert (spec.seed, spec.keep_threshold, spec.n_samples, spec.infill, spec.pop_size,
+            spec.n_gen) == (7, 0.1, 6, 0, 16, 20)
+    assert isinstance(spec.n_samples, int) and isinstance(spec.pop_size, int)
+    assert (spec.model, spec.screen_model, spec.confirm_model) == ("steady", "simulation",
+                                                                   "steady")
+    assert spec.confirm_scenario == {"creep": "fastsim"}
+
 def test_misfit_is_the_weighted_rms_relative_error():
     from railwear.study.calibrate import Target
 
@@ -108,6 +189,15 @@ def test_misfit_is_the_weighted_rms_relative_error():
          Target("b", "fit", "wear_number_N", 50.0, "s", {}, 3.0)]
     assert misfit({"a": 110.0, "b": 50.0}, t) == pytest.approx((0.01 / 4) ** 0.5)
     assert misfit({"a": 100.0, "b": 50.0}, t) == 0.0
+
+
+def test_the_seed_is_a_non_negative_integer(tmp_path):
+    for bad, message in (("-1", r"calibration\.seed: -1 is outside the allowed range"),
+                         ("1.5", r"calibration\.seed: expected an integer, got 1\.5"),
+                         ("true", r"calibration\.seed: expected an integer, got True")):
+        body = HEAD.replace('model = "steady"', f'model = "steady"\nseed = {bad}')
+        with pytest.raises(InputError, match=message):
+            load_calibration(_write(tmp_path, body + PARAM + TARGET))
 
 
 def test_calibration_recovers_a_known_parameter(tmp_path):

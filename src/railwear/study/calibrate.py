@@ -66,6 +66,7 @@ from railwear import __version__
 from railwear.errors import InputError, require_range
 from railwear.provenance import provenance
 from railwear.study.evaluators import Evaluator, flatten_summary
+from railwear.study.options import SEED_MAX, Option, read_options
 from railwear.study.runners import make_runner
 from railwear.study.sampling import latin_hypercube, scale
 from railwear.study.store import CaseStore, atomic_write_text, case_key, utc_now, write_plan
@@ -214,146 +215,249 @@ def _merge_quick(raw: dict[str, Any]) -> dict[str, Any]:
     return out
 
 
-def load_calibration(path: str | Path, *, quick: bool = False) -> CalibrationSpec:
-    """Read and validate a calibration file (module docstring); every bad entry is an
-    :class:`InputError` naming it."""
-    from railwear.scenario import Scenario
-    from railwear.vehicle.parameters import read_parameter_file
+def _either(d: dict[str, Any], key: str, where: str, default: str, other: str) -> str:
+    """``d[key]`` as a string (``default`` if absent) that must be ``default`` or ``other``."""
+    v = str(d.get(key, default))
+    if v not in (default, other):
+        raise InputError(f"{where}.{key}: {v!r} is not {default!r} or {other!r}")
+    return v
 
-    p = Path(path)
+
+# The scalar settings of the calibration file, declared once (name, kind, default, allowed
+# range, help) and read through railwear.study.options, as the study file's are. A default of
+# None is supplied by the caller.
+_CALIBRATION_OPTIONS = (
+    Option("model", "choice", "steady", choices=MODELS,
+           help="model that evaluates a parameter set during the exploration"),
+    Option("seed", "int", 1, 0, SEED_MAX,
+           help="seed of the Latin hypercube, the Kriging fits and the PSO"),
+)
+_SCREEN_OPTIONS = (
+    Option("keep_threshold", "float", 0.02, 0.0, 1.0,
+           help="a parameter is kept when it moves some fit target by this share of its value"),
+    Option("model", "choice", None, choices=MODELS,
+           help="model of the screen (default: calibration.model)"),
+)
+_SAMPLING_OPTIONS = (
+    Option("n", "int", 24, 2, 10000, help="Latin hypercube sets over the kept parameters"),
+)
+_OPTIMISE_OPTIONS = (
+    Option("infill", "int", 2, 0, 50,
+           help="rounds of Kriging fit, PSO and evaluation of the predicted optimum"),
+    Option("pop_size", "int", 40, 4, 1000, help="PSO swarm size"),
+    Option("n_gen", "int", 60, 1, 10000, help="PSO generations"),
+)
+_CONFIRM_OPTIONS = (
+    Option("model", "choice", "simulation", choices=MODELS,
+           help="model of the confirmation of the final and the base set"),
+)
+#: The top-level tables of a calibration file, and the keys of a [[parameter]] and a [[target]].
+_SECTIONS = {"calibration", "scenario", "parameter", "target", "screen", "sampling", "optimise",
+             "confirm", "quick"}
+_PARAMETER_KEYS = {"path", "bounds", "range_source", "scale"}
+_TARGET_KEYS = {"name", "role", "response", "value", "source", "case", "weight", "kind",
+                "variable", "range", "points"}
+
+
+def _read_section(raw: dict[str, Any], section: str, options: tuple[Option, ...],
+                  defaults: dict[str, Any] | None = None, tables: tuple[str, ...] = ()
+                  ) -> dict[str, Any]:
+    """A settings table of the file (absent: every option at its default): no keys but the
+    declared ``options`` and the sub-``tables``, each option read and checked."""
+    table = _table(raw.get(section, {}), section)
+    _unknown(table, {opt.name for opt in options} | set(tables), section)
+    return read_options(section, table, options, defaults)
+
+
+def _read_toml(p: Path) -> dict[str, Any]:
+    """The calibration file's TOML; a missing or unreadable file is an InputError."""
     try:
-        raw = tomllib.loads(p.read_text())
+        return tomllib.loads(p.read_text())
     except FileNotFoundError:
         raise InputError(f"calibration file {str(p)!r} not found") from None
     except (UnicodeDecodeError, tomllib.TOMLDecodeError) as exc:
         raise InputError(f"calibration file {str(p)!r}: not valid TOML ({exc})") from None
-    _unknown(raw, {"calibration", "scenario", "parameter", "target", "screen", "sampling",
-                   "optimise", "confirm", "quick"}, p.name)
-    if quick:
-        raw = _merge_quick(raw)
+
+
+def _read_calibration(raw: dict[str, Any], base_dir: Path) -> tuple[str, Path, dict[str, Any]]:
+    """``[calibration]``: the name, the base vehicle file (a bundled set or a path relative to
+    the calibration file) and the options ``model`` and ``seed``."""
     cal = _table(raw.get("calibration", {}), "calibration")
-    _unknown(cal, {"name", "vehicle", "model", "seed"}, "calibration")
+    _unknown(cal, {"name", "vehicle"} | {opt.name for opt in _CALIBRATION_OPTIONS},
+             "calibration")
     name = _str(cal, "name", "calibration")
     if not all(c.isalnum() or c in "_-" for c in name):
         raise InputError(f"calibration.name: {name!r} may hold letters, digits, '_' and '-'")
-    vfile = _vehicle_path(str(cal.get("vehicle", "sgnss_y25")), p.parent)
-    _, entries = read_parameter_file(vfile)
-    model = str(cal.get("model", "steady"))
-    if model not in MODELS:
-        raise InputError(f"calibration.model: {model!r} is not one of {', '.join(MODELS)}")
-    seed = int(_num(cal, "seed", "calibration")) if "seed" in cal else 1
+    vfile = _vehicle_path(str(cal.get("vehicle", "sgnss_y25")), base_dir)
+    return name, vfile, cal
+
+
+def _read_scenario(raw: dict[str, Any]) -> dict[str, Any]:
+    """``[scenario]``: the scenario fields every target shares (the vehicle excepted)."""
+    from railwear.scenario import Scenario
+
     scen = dict(_table(raw.get("scenario", {}), "scenario"))
     if "vehicle" in scen:
         raise InputError("scenario.vehicle: the vehicle is calibration.vehicle (with the "
                          "parameters varied), not a scenario field here")
     Scenario.from_dict(scen)  # validates every field and value
-    params = []
-    seen = set()
-    for i, item in enumerate(raw.get("parameter", [])):
-        where = f"parameter[{i}]"
-        item = _table(item, where)
-        _unknown(item, {"path", "bounds", "range_source", "scale"}, where)
-        ppath = _str(item, "path", where)
-        if ppath.count(".") != 1:
-            raise InputError(f"{where}.path: {ppath!r} must be 'section.key'")
-        flat = ppath.replace(".", "_")
-        if flat not in entries:
-            raise InputError(f"{where}.path: {ppath!r} is not an entry of {vfile.name}")
-        if ppath in seen:
-            raise InputError(f"{where}.path: {ppath!r} is listed twice")
-        seen.add(ppath)
-        b = item.get("bounds")
-        if not (isinstance(b, list) and len(b) == 2):
-            raise InputError(f"{where}.bounds: expected [min, max]")
-        lo, hi = (_num({"v": b[0]}, "v", f"{where}.bounds[0]"),
-                  _num({"v": b[1]}, "v", f"{where}.bounds[1]"))
-        if not lo < hi:
-            raise InputError(f"{where}.bounds: min {lo:g} must be below max {hi:g}")
-        if lo <= 0.0:
-            raise InputError(f"{where}.bounds: {lo:g} must be > 0 (parameter files hold "
-                             "positive values)")
-        scale_ = str(item.get("scale", "linear"))
-        if scale_ not in ("linear", "log"):
-            raise InputError(f"{where}.scale: {scale_!r} is not 'linear' or 'log'")
-        params.append(Parameter(ppath, lo, hi, entries[flat].value,
-                                _str(item, "range_source", where), scale_ == "log"))
+    return scen
+
+
+def _parameter_path(item: dict[str, Any], where: str, vfile: Path, entries: dict[str, Any],
+                    seen: set[str]) -> str:
+    """A [[parameter]]'s ``path``: ``section.key`` of an entry of the vehicle file, listed once
+    (added to ``seen``)."""
+    ppath = _str(item, "path", where)
+    if ppath.count(".") != 1:
+        raise InputError(f"{where}.path: {ppath!r} must be 'section.key'")
+    if ppath.replace(".", "_") not in entries:
+        raise InputError(f"{where}.path: {ppath!r} is not an entry of {vfile.name}")
+    if ppath in seen:
+        raise InputError(f"{where}.path: {ppath!r} is listed twice")
+    seen.add(ppath)
+    return ppath
+
+
+def _bounds(item: dict[str, Any], where: str) -> tuple[float, float]:
+    """A [[parameter]]'s ``bounds = [min, max]``: finite, 0 < min < max."""
+    b = item.get("bounds")
+    if not (isinstance(b, list) and len(b) == 2):
+        raise InputError(f"{where}.bounds: expected [min, max]")
+    lo, hi = (_num({"v": b[0]}, "v", f"{where}.bounds[0]"),
+              _num({"v": b[1]}, "v", f"{where}.bounds[1]"))
+    if not lo < hi:
+        raise InputError(f"{where}.bounds: min {lo:g} must be below max {hi:g}")
+    if lo <= 0.0:
+        raise InputError(f"{where}.bounds: {lo:g} must be > 0 (parameter files hold "
+                         "positive values)")
+    return lo, hi
+
+
+def _read_parameter(item: Any, where: str, vfile: Path, entries: dict[str, Any],
+                    seen: set[str]) -> Parameter:
+    """One [[parameter]]: its path, bounds, scale and the source of its range."""
+    item = _table(item, where)
+    _unknown(item, _PARAMETER_KEYS, where)
+    ppath = _parameter_path(item, where, vfile, entries, seen)
+    lo, hi = _bounds(item, where)
+    scale_ = _either(item, "scale", where, "linear", "log")
+    return Parameter(ppath, lo, hi, entries[ppath.replace(".", "_")].value,
+                     _str(item, "range_source", where), scale_ == "log")
+
+
+def _read_parameters(items: Any, vfile: Path, entries: dict[str, Any]) -> list[Parameter]:
+    """Every [[parameter]] (at least one); ``entries`` are those of the vehicle file."""
+    seen: set[str] = set()
+    params = [_read_parameter(item, f"parameter[{i}]", vfile, entries, seen)
+              for i, item in enumerate(items)]
     if not params:
         raise InputError("parameter: a calibration needs at least one [[parameter]]")
-    targets = []
-    names = set()
-    for i, item in enumerate(raw.get("target", [])):
-        where = f"target[{i}]"
-        item = _table(item, where)
-        _unknown(item, {"name", "role", "response", "value", "source", "case", "weight",
-                        "kind", "variable", "range", "points"}, where)
-        tname = _str(item, "name", where)
-        if tname in names:
-            raise InputError(f"{where}.name: {tname!r} is used twice")
-        names.add(tname)
-        role = str(item.get("role", "fit"))
-        if role not in ("fit", "holdout"):
-            raise InputError(f"{where}.role: {role!r} is not 'fit' or 'holdout'")
-        resp = _str(item, "response", where)
-        if resp not in RESPONSES:
-            raise InputError(f"{where}.response: {resp!r} is not one of {', '.join(RESPONSES)}")
-        if resp.startswith("max_") and model == "steady" and role == "fit":
-            raise InputError(f"{where}.response: {resp} needs model = 'simulation' (the steady "
-                             "state has no time history)")
-        value = _num(item, "value", where)
-        if value == 0.0:
-            raise InputError(f"{where}.value: 0 (the misfit uses relative errors)")
-        case = dict(_table(item.get("case", {}), f"{where}.case"))
-        Scenario.from_dict({**scen, **case})
-        weight = _num(item, "weight", where) if "weight" in item else 1.0
-        require_range(f"{where}.weight", weight, 0.0, 1e6, lo_open=True)
-        kind = str(item.get("kind", "response"))
-        if kind not in ("response", "optimum"):
-            raise InputError(f"{where}.kind: {kind!r} is not 'response' or 'optimum'")
-        extra: dict[str, Any] = {}
-        if kind == "optimum":
-            var = _str(item, "variable", where)
-            if var not in Scenario.field_names() or var in case:
-                raise InputError(f"{where}.variable: {var!r} must be a scenario field that "
-                                 "the target's case does not fix")
-            rg = item.get("range")
-            if not (isinstance(rg, list) and len(rg) == 2 and rg[0] < rg[1]):
-                raise InputError(f"{where}.range: expected [min, max] with min < max")
-            pts = int(_num(item, "points", where))
-            require_range(f"{where}.points", pts, 3, 101)
-            extra = {"variable": var, "range": (float(rg[0]), float(rg[1])), "points": pts}
-        targets.append(Target(tname, role, resp, value, _str(item, "source", where), case,
-                              weight, kind, **extra))
+    return params
+
+
+def _target_response(item: dict[str, Any], where: str, role: str, model: str) -> str:
+    """A [[target]]'s ``response``: one of :data:`RESPONSES`, a ``max_*`` one fitted only with
+    the simulation."""
+    resp = _str(item, "response", where)
+    if resp not in RESPONSES:
+        raise InputError(f"{where}.response: {resp!r} is not one of {', '.join(RESPONSES)}")
+    if resp.startswith("max_") and model == "steady" and role == "fit":
+        raise InputError(f"{where}.response: {resp} needs model = 'simulation' (the steady "
+                         "state has no time history)")
+    return resp
+
+
+def _optimum_fields(item: dict[str, Any], where: str, case: dict[str, Any]) -> dict[str, Any]:
+    """The ``variable``, ``range`` and ``points`` of a ``kind = "optimum"`` target."""
+    from railwear.scenario import Scenario
+
+    var = _str(item, "variable", where)
+    if var not in Scenario.field_names() or var in case:
+        raise InputError(f"{where}.variable: {var!r} must be a scenario field that "
+                         "the target's case does not fix")
+    rg = item.get("range")
+    if not (isinstance(rg, list) and len(rg) == 2 and rg[0] < rg[1]):
+        raise InputError(f"{where}.range: expected [min, max] with min < max")
+    pts = int(_num(item, "points", where))
+    require_range(f"{where}.points", pts, 3, 101)
+    return {"variable": var, "range": (float(rg[0]), float(rg[1])), "points": pts}
+
+
+def _read_target(item: Any, where: str, model: str, scen: dict[str, Any],
+                 names: set[str]) -> Target:
+    """One [[target]]: name (used once, added to ``names``), role, response, nonzero value,
+    case (on top of ``scen``), weight, kind and, for an optimum, its variable and range."""
+    from railwear.scenario import Scenario
+
+    item = _table(item, where)
+    _unknown(item, _TARGET_KEYS, where)
+    tname = _str(item, "name", where)
+    if tname in names:
+        raise InputError(f"{where}.name: {tname!r} is used twice")
+    names.add(tname)
+    role = _either(item, "role", where, "fit", "holdout")
+    resp = _target_response(item, where, role, model)
+    value = _num(item, "value", where)
+    if value == 0.0:
+        raise InputError(f"{where}.value: 0 (the misfit uses relative errors)")
+    case = dict(_table(item.get("case", {}), f"{where}.case"))
+    Scenario.from_dict({**scen, **case})
+    weight = _num(item, "weight", where) if "weight" in item else 1.0
+    require_range(f"{where}.weight", weight, 0.0, 1e6, lo_open=True)
+    kind = _either(item, "kind", where, "response", "optimum")
+    extra = _optimum_fields(item, where, case) if kind == "optimum" else {}
+    return Target(tname, role, resp, value, _str(item, "source", where), case, weight, kind,
+                  **extra)
+
+
+def _read_targets(items: Any, model: str, scen: dict[str, Any]) -> list[Target]:
+    """Every [[target]] (at least one with role = 'fit')."""
+    names: set[str] = set()
+    targets = [_read_target(item, f"target[{i}]", model, scen, names)
+               for i, item in enumerate(items)]
     if not any(t.role == "fit" for t in targets):
         raise InputError("target: a calibration needs at least one target with role = 'fit'")
-    screen = _table(raw.get("screen", {}), "screen")
-    _unknown(screen, {"keep_threshold", "model"}, "screen")
-    keep = _num(screen, "keep_threshold", "screen") if "keep_threshold" in screen else 0.02
-    require_range("screen.keep_threshold", keep, 0.0, 1.0)
-    smodel = str(screen.get("model", model))
-    if smodel not in MODELS:
-        raise InputError(f"screen.model: {smodel!r} is not one of {', '.join(MODELS)}")
-    smp = _table(raw.get("sampling", {}), "sampling")
-    _unknown(smp, {"n"}, "sampling")
-    n = int(_num(smp, "n", "sampling")) if "n" in smp else 24
-    require_range("sampling.n", n, 2, 10000)
-    op = _table(raw.get("optimise", {}), "optimise")
-    _unknown(op, {"infill", "pop_size", "n_gen"}, "optimise")
-    infill = int(op.get("infill", 2))
-    require_range("optimise.infill", infill, 0, 50)
-    pop = int(op.get("pop_size", 40))
-    require_range("optimise.pop_size", pop, 4, 1000)
-    ngen = int(op.get("n_gen", 60))
-    require_range("optimise.n_gen", ngen, 1, 10000)
-    conf = _table(raw.get("confirm", {}), "confirm")
-    _unknown(conf, {"model", "scenario"}, "confirm")
-    cmodel = str(conf.get("model", "simulation"))
-    if cmodel not in MODELS:
-        raise InputError(f"confirm.model: {cmodel!r} is not one of {', '.join(MODELS)}")
-    cscen = dict(_table(conf.get("scenario", {}), "confirm.scenario"))
+    return targets
+
+
+def _read_confirm(raw: dict[str, Any], scen: dict[str, Any]) -> tuple[str, dict[str, Any]]:
+    """``[confirm]``: the confirmation model and the scenario fields it changes."""
+    from railwear.scenario import Scenario
+
+    model = _read_section(raw, "confirm", _CONFIRM_OPTIONS, tables=("scenario",))["model"]
+    cscen = dict(_table(raw.get("confirm", {}).get("scenario", {}), "confirm.scenario"))
     Scenario.from_dict({**scen, **cscen})
-    return CalibrationSpec(name, str(p), str(vfile), _sha256(vfile), model, scen, params,
-                           targets, seed, keep, n, infill, pop, ngen, cmodel, cscen, quick,
-                           smodel)
+    return model, cscen
+
+
+def load_calibration(path: str | Path, *, quick: bool = False) -> CalibrationSpec:
+    """Read and validate a calibration file (module docstring); every bad entry is an
+    :class:`InputError` naming it."""
+    from railwear.vehicle.parameters import read_parameter_file
+
+    p = Path(path)
+    raw = _read_toml(p)
+    _unknown(raw, _SECTIONS, p.name)
+    if quick:
+        raw = _merge_quick(raw)
+    name, vfile, cal = _read_calibration(raw, p.parent)
+    _, entries = read_parameter_file(vfile)
+    calibration = read_options("calibration", cal, _CALIBRATION_OPTIONS)
+    model = calibration["model"]
+    scen = _read_scenario(raw)
+    params = _read_parameters(raw.get("parameter", []), vfile, entries)
+    targets = _read_targets(raw.get("target", []), model, scen)
+    screen = _read_section(raw, "screen", _SCREEN_OPTIONS, {"model": model})
+    sampling = _read_section(raw, "sampling", _SAMPLING_OPTIONS)
+    optimise = _read_section(raw, "optimise", _OPTIMISE_OPTIONS)
+    cmodel, cscen = _read_confirm(raw, scen)
+    return CalibrationSpec(
+        name, str(p), str(vfile), _sha256(vfile), model, scen, params, targets,
+        seed=calibration["seed"], keep_threshold=screen["keep_threshold"],
+        n_samples=sampling["n"], infill=optimise["infill"], pop_size=optimise["pop_size"],
+        n_gen=optimise["n_gen"], confirm_model=cmodel, confirm_scenario=cscen, quick=quick,
+        screen_model=screen["model"])
 
 
 # --------------------------------------------------------------------------- evaluation
@@ -505,11 +609,15 @@ def _friction_parameter(path: str) -> bool:
 def _sweep(store: CaseStore, entries: list[dict[str, Any]], workers: int | None, run_id: str,
            out: Path, progress: bool, label: str) -> dict[str, Any]:
     from railwear.study.pipeline import sweep
+    from railwear.study.records import PlannedCase
 
     if progress:
         print(f"calibrate: {label}: {len(entries)} cases", file=sys.stderr)
     runner = make_runner(CalibrationEvaluator(), workers=workers)
-    return sweep(store, entries, runner, run_id, out, progress=progress)
+    planned = [PlannedCase(key=e["key"], role=e["role"], level="", factor={}, values={},
+                           name=str(e.get("target", "")), case=e["case"],
+                           inputs=e.get("inputs") or {}) for e in entries]
+    return sweep(store, planned, runner, run_id, out, progress=progress)
 
 
 def _values_by_set(spec: CalibrationSpec, store: CaseStore, entries: list[dict[str, Any]],
@@ -538,14 +646,241 @@ class _Misfit:
                       self.targets)
 
 
+#: (parameter set, its target values) of every evaluated set, the base set first.
+_Evaluated = list[tuple[dict[str, float], dict[str, float]]]
+
+
+@dataclass
+class _Run:
+    """One run of a calibration in its case store: :meth:`stage` plans, computes and reads
+    back the cases of a stage; ``plan`` collects every stage's cases (``plan.json``)."""
+
+    spec: CalibrationSpec
+    store: CaseStore
+    out: Path
+    run_id: str
+    workers: int | None
+    progress: bool
+    plan: list[dict[str, Any]] = field(default_factory=list)
+
+    def stage(self, stage: str, sets: list[dict[str, float]], targets: list[Target],
+              model: str, extra: dict[str, Any] | None = None) -> dict[int, dict[str, float]]:
+        """Plan the cases of ``sets`` x ``targets``, compute the missing ones, and return
+        every set's target values."""
+        ent = _entries(self.spec, stage, sets, targets, model, extra)
+        self.plan.extend(ent)
+        write_plan(self.out, self.plan)
+        _sweep(self.store, ent, self.workers, self.run_id, self.out, self.progress, stage)
+        return _values_by_set(self.spec, self.store, ent, targets)
+
+
+def _screen(run: _Run, base: dict[str, float]
+            ) -> tuple[list[dict[str, float]], dict[int, dict[str, float]], list[Parameter],
+                       dict[str, Any]]:
+    """Stage 1: the base set and each parameter alone at its bounds with the screen model.
+    Returns the sets, their fit-target values, the kept parameters and the stage's record."""
+    spec = run.spec
+    fit = spec.fit_targets
+    sets = [dict(base)]
+    for p in spec.parameters:
+        for v in (p.lo, p.hi):
+            sets.append({**base, p.path: v})
+    t0 = time.perf_counter()
+    vals = run.stage("screen", sets, fit, spec.screen_model)
+    screen = []
+    kept = []
+    for i, p in enumerate(spec.parameters):
+        lo_v, hi_v = vals[1 + 2 * i], vals[2 + 2 * i]
+        effect = {t.name: abs(hi_v[t.name] - lo_v[t.name]) / abs(t.value) for t in fit}
+        worst = max(effect.values())
+        keep = bool(worst >= spec.keep_threshold)
+        screen.append({"parameter": p.path, "lo": p.lo, "hi": p.hi,
+                       "misfit_lo": misfit(lo_v, fit), "misfit_hi": misfit(hi_v, fit),
+                       "largest_effect_rel": worst, "effect_rel": effect, "kept": keep})
+        if keep:
+            kept.append(p)
+    record = {"parameters": screen, "base_misfit": misfit(vals[0], fit),
+              "base_values": vals[0], "wall_s": time.perf_counter() - t0}
+    return sets, vals, kept, record
+
+
+def _screened_sets(run: _Run, base: dict[str, float], sets: list[dict[str, float]],
+                   vals: dict[int, dict[str, float]], kept: list[Parameter]) -> _Evaluated:
+    """The evaluated sets the exploration starts from: the base set and, when the screen used
+    the exploration model, the kept parameters' screen sets; with another screen model, the
+    base set evaluated again with the exploration model."""
+    spec = run.spec
+    if spec.screen_model != spec.model:
+        # the base set with the exploration model (the screen's values are of another)
+        return [(sets[0], run.stage("base set", [dict(base)], spec.fit_targets, spec.model)[0])]
+    evaluated = [(sets[0], vals[0])]
+    for i, p in enumerate(spec.parameters):
+        if p in kept:
+            evaluated += [(sets[1 + 2 * i], vals[1 + 2 * i]), (sets[2 + 2 * i], vals[2 + 2 * i])]
+    return evaluated
+
+
+def _hold_blind(spec: CalibrationSpec, base: dict[str, float], kept: list[Parameter],
+                evaluated: _Evaluated) -> tuple[list[Parameter], _Evaluated, list[str]]:
+    """With the steady model, the kept friction coefficients (it cannot see them) held at their
+    base values: the kept parameters, the evaluated sets without those moving them, notes."""
+    blind = ([p for p in kept if _friction_parameter(p.path)] if spec.model == "steady"
+             else [])
+    if not blind:
+        return kept, evaluated, []
+    # a value the model cannot see would be set by chance: hold it at its base
+    kept = [p for p in kept if p not in blind]
+    evaluated = [(s_, v) for s_, v in evaluated
+                 if all(s_[p.path] == base[p.path] for p in blind)]
+    note = ("kept by the screen but held at the base value: "
+            f"{', '.join(p.path for p in blind)} (the steady model releases "
+            "the friction elements and cannot see it; calibrate it with "
+            "model = 'simulation')")
+    return kept, evaluated, [note]
+
+
+def _model_bounds(kept: list[Parameter]) -> tuple[np.ndarray, np.ndarray]:
+    """The kept parameters' bounds in their model coordinates (log for a 'log' scale)."""
+    return (np.array([p.to_model(p.lo) for p in kept]),
+            np.array([p.to_model(p.hi) for p in kept]))
+
+
+def _physical(row: np.ndarray, kept: list[Parameter], base: dict[str, float]
+              ) -> dict[str, float]:
+    """A parameter set from the kept parameters' model coordinates ``row``, the others at base."""
+    return {**base, **{p.path: float(np.round(p.from_model(v), 12))
+                       for p, v in zip(kept, row, strict=True)}}
+
+
+def _sample(run: _Run, base: dict[str, float], kept: list[Parameter],
+            evaluated: _Evaluated) -> dict[str, Any]:
+    """Stage 2: the seeded Latin hypercube over the kept parameters (in their model
+    coordinates), evaluated and appended to ``evaluated``; returns the stage's record."""
+    spec = run.spec
+    lo, hi = _model_bounds(kept)
+    u = scale(latin_hypercube(spec.n_samples, len(kept), spec.seed), lo, hi)
+    sets = [_physical(row, kept, base) for row in u]
+    t0 = time.perf_counter()
+    sv = run.stage("sample", sets, spec.fit_targets, spec.model)
+    evaluated += [(sets[k], sv[k]) for k in range(len(sets))]
+    return {"n": len(sets), "wall_s": time.perf_counter() - t0}
+
+
+def _fit_kriging(spec: CalibrationSpec, kept: list[Parameter], evaluated: _Evaluated
+                 ) -> dict[str, Any]:
+    """A Kriging model of every fit target over the kept parameters, from the evaluated sets
+    whose fit targets are all finite (duplicates dropped)."""
+    from railwear.study.surrogate import KrigingModel
+
+    fit = spec.fit_targets
+    lo, hi = _model_bounds(kept)
+    good = [(s_, v) for s_, v in evaluated if all(math.isfinite(v[t.name]) for t in fit)]
+    X = np.array([[p.to_model(s_[p.path]) for p in kept] for s_, _ in good])
+    _, idx = np.unique(np.round((X - lo) / (hi - lo), 9), axis=0, return_index=True)
+    X = X[np.sort(idx)]
+    good = [good[i] for i in np.sort(idx)]
+    return {t.name: KrigingModel.fit(t.name, X, np.array([v[t.name] for _, v in good]), lo, hi,
+                                     seed=spec.seed)
+            for t in fit}
+
+
+def _optimise(run: _Run, base: dict[str, float], kept: list[Parameter],
+              evaluated: _Evaluated) -> list[dict[str, Any]]:
+    """Stage 3: ``spec.infill`` rounds of Kriging fit, PSO on the predicted misfit and
+    evaluation of the predicted optimum (appended to ``evaluated``); returns the rounds' log."""
+    from railwear.study import optimise as opt
+
+    spec = run.spec
+    fit = spec.fit_targets
+    lo, hi = _model_bounds(kept)
+    infill_log = []
+    for it in range(spec.infill):
+        models = _fit_kriging(spec, kept, evaluated)
+        problem = opt.SurrogateProblem(_Misfit(models, fit), [], lo, hi)
+        bf = {1: 1001, 2: 201, 3: 41}.get(len(kept), 2)
+        r = opt.optimum(problem, pop_size=spec.pop_size, n_gen=spec.n_gen,
+                        seed=spec.seed + it, swarms=2, bruteforce_points=bf)
+        cand = _physical(np.asarray(r["x"], float), kept, base)
+        cv = run.stage(f"infill {it + 1}", [cand], fit, spec.model)[0]
+        evaluated.append((cand, cv))
+        infill_log.append({"parameters": cand, "predicted_misfit": float(r["f"]),
+                           "misfit": misfit(cv, fit),
+                           "loo_rmse_rel": {t.name: models[t.name].loo_rmse()
+                                            / abs(t.value) for t in fit}})
+    return infill_log
+
+
+def _best(evaluated: _Evaluated, fit: list[Target]
+          ) -> tuple[float, dict[str, float], dict[str, float]]:
+    """The evaluated set with the lowest finite misfit: (misfit, set, its target values)."""
+    scored = [(misfit(v, fit), s_, v) for s_, v in evaluated]
+    scored = [x for x in scored if math.isfinite(x[0])]
+    if not scored:
+        raise InputError("calibration: every evaluated parameter set failed; see "
+                         "'railwear study status' of the folder for the errors")
+    return min(scored, key=lambda z: z[0])
+
+
+def _confirm(run: _Run, best: dict[str, float], base: dict[str, float]
+             ) -> tuple[dict[int, dict[str, float]], dict[int, dict[str, float]], dict[str, Any]]:
+    """Stage 4: every target for the final set (0) and the base set (1) with the confirm model,
+    the held-out ones also with the exploration model; returns both and the stage's record."""
+    spec = run.spec
+    t0 = time.perf_counter()
+    conf = run.stage("confirm", [best, dict(base)], spec.targets, spec.confirm_model,
+                     spec.confirm_scenario)
+    hold = (run.stage("hold-out", [best, dict(base)], spec.holdout_targets, spec.model)
+            if spec.holdout_targets else {0: {}, 1: {}})
+    return conf, hold, {"wall_s": time.perf_counter() - t0}
+
+
+def _fit_table(spec: CalibrationSpec, best_vals: dict[str, float], base_vals: dict[str, float],
+               conf: dict[int, dict[str, float]], hold: dict[int, dict[str, float]]
+               ) -> list[dict[str, Any]]:
+    """One row per target: its value, the model's values and relative errors for the final and
+    the base set (fit targets from the exploration, held-out ones from the hold-out stage), and
+    the confirm model's."""
+    table = []
+    for t in spec.targets:
+        row = {"target": t.name, "role": t.role, "response": t.response, "value": t.value,
+               "source": t.source}
+        for label, k in (("calibrated", 0), ("base", 1)):
+            if t.role == "fit":
+                m_ = best_vals[t.name] if label == "calibrated" else base_vals[t.name]
+            else:
+                m_ = hold[k].get(t.name, math.nan)
+            row[f"{spec.model}_{label}"] = m_
+            row[f"{spec.model}_{label}_error_rel"] = (m_ - t.value) / t.value
+            c_ = conf[k][t.name]
+            row[f"{spec.confirm_model}_confirm_{label}"] = c_
+            row[f"{spec.confirm_model}_confirm_{label}_error_rel"] = (c_ - t.value) / t.value
+        table.append(row)
+    return table
+
+
+def _write_calibrated_file(spec: CalibrationSpec, out: Path, best: dict[str, float],
+                           base: dict[str, float]) -> None:
+    """``<name>.toml``: the base vehicle file with the final set's changed values, each marked
+    ``calibrated = "<calibration file>, <date>"``."""
+    from railwear.vehicle.parameters import override_parameter_text
+
+    stamp = f"{Path(spec.path).name}, {time.strftime('%Y-%m-%d', time.gmtime())}"
+    text = override_parameter_text(Path(spec.vehicle_file).read_text(),
+                                   {p: v for p, v in best.items() if v != base[p]},
+                                   calibrated=stamp, meta_name=spec.name)
+    atomic_write_text(out / f"{spec.name}.toml", text)
+
+
+def _write_results(out: Path, summary: dict[str, Any], table: list[dict[str, Any]]) -> None:
+    """``calibration.json`` and ``fit_table.csv``."""
+    atomic_write_text(out / "calibration.json", json.dumps(_plain(summary), indent=1))
+    atomic_write_text(out / "fit_table.csv", _csv(table))
+
+
 def run_calibration(spec: CalibrationSpec, out_dir: str | Path, *, workers: int | None = None,
                     progress: bool = True, command: str = "") -> dict[str, Any]:
     """Run or resume the calibration of ``spec`` in ``out_dir`` (module docstring); returns
     the content of ``calibration.json``."""
-    from railwear.study import optimise as opt
-    from railwear.study.surrogate import KrigingModel
-    from railwear.vehicle.parameters import override_parameter_text
-
     out = Path(out_dir)
     if out.exists() and not out.is_dir():
         raise InputError(f"--out: {str(out)!r} exists and is not a folder")
@@ -553,141 +888,22 @@ def run_calibration(spec: CalibrationSpec, out_dir: str | Path, *, workers: int 
     t_start = time.perf_counter()
     fit = spec.fit_targets
     base = {p.path: p.base for p in spec.parameters}
-    plan: list[dict[str, Any]] = []
     stages: dict[str, Any] = {}
     with CaseStore(out, lock=True) as store:
-        run_id = store.start_run(command)
-
-        def run_stage(stage: str, sets: list[dict[str, float]], targets: list[Target],
-                      model: str, extra: dict[str, Any] | None = None
-                      ) -> dict[int, dict[str, float]]:
-            """Plan the cases of ``sets`` x ``targets``, compute the missing ones, and return
-            every set's target values."""
-            ent = _entries(spec, stage, sets, targets, model, extra)
-            plan.extend(ent)
-            write_plan(out, plan)
-            _sweep(store, ent, workers, run_id, out, progress, stage)
-            return _values_by_set(spec, store, ent, targets)
-
-        # 1. screen: the base set and each parameter alone at its bounds
-        sets = [dict(base)]
-        for p in spec.parameters:
-            for v in (p.lo, p.hi):
-                sets.append({**base, p.path: v})
-        t0 = time.perf_counter()
-        vals = run_stage("screen", sets, fit, spec.screen_model)
-        screen = []
-        kept = []
-        for i, p in enumerate(spec.parameters):
-            lo_v, hi_v = vals[1 + 2 * i], vals[2 + 2 * i]
-            effect = {t.name: abs(hi_v[t.name] - lo_v[t.name]) / abs(t.value) for t in fit}
-            worst = max(effect.values())
-            keep = bool(worst >= spec.keep_threshold)
-            screen.append({"parameter": p.path, "lo": p.lo, "hi": p.hi,
-                           "misfit_lo": misfit(lo_v, fit), "misfit_hi": misfit(hi_v, fit),
-                           "largest_effect_rel": worst, "effect_rel": effect, "kept": keep})
-            if keep:
-                kept.append(p)
-        stages["screen"] = {"parameters": screen, "base_misfit": misfit(vals[0], fit),
-                            "base_values": vals[0], "wall_s": time.perf_counter() - t0}
-        if spec.screen_model != spec.model:
-            # the base set with the exploration model (the screen's values are of another)
-            vals = {**vals, 0: run_stage("base set", [dict(base)], fit, spec.model)[0]}
-            evaluated: list[tuple[dict[str, float], dict[str, float]]] = [(sets[0], vals[0])]
-        else:
-            evaluated = [(sets[0], vals[0])]
-            for i, p in enumerate(spec.parameters):
-                if p in kept:
-                    evaluated += [(sets[1 + 2 * i], vals[1 + 2 * i]),
-                                  (sets[2 + 2 * i], vals[2 + 2 * i])]
-        notes = []
-        if spec.model == "steady":
-            blind = [p for p in kept if _friction_parameter(p.path)]
-            if blind:
-                # a value the model cannot see would be set by chance: hold it at its base
-                kept = [p for p in kept if p not in blind]
-                evaluated = [(s_, v) for s_, v in evaluated
-                             if all(s_[p.path] == base[p.path] for p in blind)]
-                notes.append("kept by the screen but held at the base value: "
-                             f"{', '.join(p.path for p in blind)} (the steady model releases "
-                             "the friction elements and cannot see it; calibrate it with "
-                             "model = 'simulation')")
-        # 2. sample the kept parameters (in their model coordinates: log for a 'log' scale)
+        run = _Run(spec, store, out, store.start_run(command), workers, progress)
+        sets, vals, kept, stages["screen"] = _screen(run, base)
+        evaluated = _screened_sets(run, base, sets, vals, kept)
+        kept, evaluated, notes = _hold_blind(spec, base, kept, evaluated)
         if kept:
-            lo = np.array([p.to_model(p.lo) for p in kept])
-            hi = np.array([p.to_model(p.hi) for p in kept])
-            u = scale(latin_hypercube(spec.n_samples, len(kept), spec.seed), lo, hi)
-
-            def physical(row: np.ndarray) -> dict[str, float]:
-                return {**base, **{p.path: float(np.round(p.from_model(v), 12))
-                                   for p, v in zip(kept, row, strict=True)}}
-
-            sets = [physical(row) for row in u]
-            t0 = time.perf_counter()
-            sv = run_stage("sample", sets, fit, spec.model)
-            evaluated += [(sets[k], sv[k]) for k in range(len(sets))]
-            stages["sample"] = {"n": len(sets), "wall_s": time.perf_counter() - t0}
-            # 3. surrogate + PSO + infill
-            infill_log = []
-            for it in range(spec.infill):
-                good = [(s_, v) for s_, v in evaluated
-                        if all(math.isfinite(v[t.name]) for t in fit)]
-                X = np.array([[p.to_model(s_[p.path]) for p in kept] for s_, _ in good])
-                _, idx = np.unique(np.round((X - lo) / (hi - lo), 9), axis=0, return_index=True)
-                X = X[np.sort(idx)]
-                good = [good[i] for i in np.sort(idx)]
-                models = {t.name: KrigingModel.fit(
-                    t.name, X, np.array([v[t.name] for _, v in good]), lo, hi, seed=spec.seed)
-                    for t in fit}
-                problem = opt.SurrogateProblem(_Misfit(models, fit), [], lo, hi)
-                bf = {1: 1001, 2: 201, 3: 41}.get(len(kept), 2)
-                r = opt.optimum(problem, pop_size=spec.pop_size, n_gen=spec.n_gen,
-                                seed=spec.seed + it, swarms=2, bruteforce_points=bf)
-                cand = physical(np.asarray(r["x"], float))
-                cv = run_stage(f"infill {it + 1}", [cand], fit, spec.model)[0]
-                evaluated.append((cand, cv))
-                infill_log.append({"parameters": cand, "predicted_misfit": float(r["f"]),
-                                   "misfit": misfit(cv, fit),
-                                   "loo_rmse_rel": {t.name: models[t.name].loo_rmse()
-                                                    / abs(t.value) for t in fit}})
-            stages["optimise"] = infill_log
-        scored = [(misfit(v, fit), s_, v) for s_, v in evaluated]
-        scored = [x for x in scored if math.isfinite(x[0])]
-        if not scored:
-            raise InputError("calibration: every evaluated parameter set failed; see "
-                             "'railwear study status' of the folder for the errors")
-        best_mis, best, best_vals = min(scored, key=lambda z: z[0])
-        # 4. confirm: fit and held-out targets with the confirm model
-        t0 = time.perf_counter()
-        conf = run_stage("confirm", [best, dict(base)], spec.targets, spec.confirm_model,
-                         spec.confirm_scenario)
-        hold = (run_stage("hold-out", [best, dict(base)], spec.holdout_targets, spec.model)
-                if spec.holdout_targets else {0: {}, 1: {}})
-        stages["confirm"] = {"wall_s": time.perf_counter() - t0}
-        runs = store.status_of(e["key"] for e in plan)
-        rows = store.rows(e["key"] for e in plan)
+            stages["sample"] = _sample(run, base, kept, evaluated)
+            stages["optimise"] = _optimise(run, base, kept, evaluated)
+        best_mis, best, best_vals = _best(evaluated, fit)
+        conf, hold, stages["confirm"] = _confirm(run, best, base)
+        runs = store.status_of(e["key"] for e in run.plan)
+        rows = store.rows(e["key"] for e in run.plan)
     model_wall = sum(r["wall_s"] or 0.0 for r in rows.values())
-    table = []
-    for t in spec.targets:
-        row = {"target": t.name, "role": t.role, "response": t.response, "value": t.value,
-               "source": t.source}
-        for label, k in (("calibrated", 0), ("base", 1)):
-            if t.role == "fit":
-                m_ = best_vals[t.name] if label == "calibrated" else evaluated[0][1][t.name]
-                row[f"{spec.model}_{label}"] = m_
-            else:
-                m_ = hold[k].get(t.name, math.nan)
-                row[f"{spec.model}_{label}"] = m_
-            row[f"{spec.model}_{label}_error_rel"] = (m_ - t.value) / t.value
-            c_ = conf[k][t.name]
-            row[f"{spec.confirm_model}_confirm_{label}"] = c_
-            row[f"{spec.confirm_model}_confirm_{label}_error_rel"] = (c_ - t.value) / t.value
-        table.append(row)
-    stamp = f"{Path(spec.path).name}, {time.strftime('%Y-%m-%d', time.gmtime())}"
-    text = override_parameter_text(Path(spec.vehicle_file).read_text(),
-                                   {p: v for p, v in best.items() if v != base[p]},
-                                   calibrated=stamp, meta_name=spec.name)
-    atomic_write_text(out / f"{spec.name}.toml", text)
+    table = _fit_table(spec, best_vals, evaluated[0][1], conf, hold)
+    _write_calibrated_file(spec, out, best, base)
     summary = {
         "name": spec.name, "calibration_file": spec.path, "quick": spec.quick,
         "model": spec.model, "confirm_model": spec.confirm_model,
@@ -710,8 +926,7 @@ def run_calibration(spec: CalibrationSpec, out_dir: str | Path, *, workers: int 
         "provenance": provenance({"calibration": spec.path, "sha": spec.vehicle_sha256},
                                  seed=spec.seed, parameter_set=spec.name),
     }
-    atomic_write_text(out / "calibration.json", json.dumps(_plain(summary), indent=1))
-    atomic_write_text(out / "fit_table.csv", _csv(table))
+    _write_results(out, summary, table)
     return summary
 
 
