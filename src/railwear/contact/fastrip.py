@@ -162,8 +162,10 @@ def _strip_parameters(a, b, fn, g_mod, nu, mu, xi, eta, phi):
     return l1, l2, l3, lw, p0, pmod, mp0, xs, es, ps
 
 
+# Complexity cap (C901) waived: compiled kernel (maps path): one strip loop with its cell cases,
+# held to fastrip_reference by tests/contact/test_fastrip.py.
 @njit(cache=True)
-def _fastrip_maps(
+def _fastrip_maps(  # noqa: C901
     a: float, b: float, fn: float, g_mod: float, nu: float, mu: float,
     xi: float, eta: float, phi: float, nx: int, ny: int,
     store: bool, maps: np.ndarray,

@@ -247,8 +247,10 @@ def wheel_surface_points(s, f, f1, r0, y_tape, y_c, z_c, phi, psi, out_x, out_y,
         out_z[i] = z1 + z_c
 
 
+# Complexity cap (C901) waived: compiled kernel: one pass over the profile's points with the
+# candidate cases inline; held to the geometry tests.
 @njit(cache=True)
-def contact_candidates(s, f, f1, f2, r0, y_tape, ry0, rdy, rz, rz1, rz2,
+def contact_candidates(s, f, f1, f2, r0, y_tape, ry0, rdy, rz, rz1, rz2,  # noqa: C901
                        y_c, z_c, phi, psi, prominence, window, out, gapbuf):
     """All contact candidates of one wheel on its rail (side-local frame); returns their count.
 

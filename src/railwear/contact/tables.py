@@ -183,8 +183,10 @@ def _interpolate(data, count, j, i, wy, wr, sk, base_j, base_i, k, out, row, fie
                        + wr * ((1.0 - wy) * v10 + wy * v11))
 
 
+# Complexity cap (C901) waived: compiled hot path (every RHS): the bilinear lookup with its jump-
+# cell cases inline.
 @njit(cache=True)
-def table_lookup_fields(data, count, y0, dy, roll0, droll, y, roll, out, fields):
+def table_lookup_fields(data, count, y0, dy, roll0, droll, y, roll, out, fields):  # noqa: C901
     """Contact candidates at (y, roll) from a contact table; returns their count, -1 if (y, roll)
     lies outside the table. ``out`` is (rows, NT_OUT): only the columns listed in ``fields``
     (int array; column 1, the wheel position, must be among them) are filled, and column

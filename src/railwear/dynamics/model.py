@@ -254,8 +254,10 @@ def _body_rotation(q, v, body_i, bi, kb, dphi, vdk, dcant, ax):
             v[body_i[bi, B_PHI]] - dcant, thd, v[body_i[bi, B_PSI]] - vdk * ax)
 
 
+# Complexity cap (C901) waived: compiled hot path: the equations of motion in one loop, held to
+# reference_rhs.py.
 @njit(cache=True)
-def rhs(t, x, dxdt, P, L, mass, body_i, body_f, own_i, own_f, ws_i, elem_i, elem_f, lay_x,
+def rhs(t, x, dxdt, P, L, mass, body_i, body_f, own_i, own_f, ws_i, elem_i, elem_f, lay_x,  # noqa: C901
         lay_k, lay_s, lay_g, cant_sign, irr_x0, irr_dx, irr_tab, tabL, cntL, tabR, cntR,
         tab_geo, trk_par, s_start, rec, record, work, cand):
     """Compiled right-hand side dx/dt of the full model (module docstring).
