@@ -34,6 +34,7 @@ import dataclasses
 import math
 import os
 import tomllib
+import typing
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -372,6 +373,18 @@ class Scenario:
     @classmethod
     def field_names(cls) -> tuple[str, ...]:
         return tuple(f.name for f in dataclasses.fields(cls))
+
+    @classmethod
+    def field_types(cls) -> dict[str, type]:
+        """Each field's value type (``float | None`` as float): the one list of scenario fields
+        that the command line's options and the study file's keys are made from."""
+        hints = typing.get_type_hints(cls)
+        out: dict[str, type] = {}
+        for f in dataclasses.fields(cls):
+            t = hints[f.name]
+            args = [a for a in typing.get_args(t) if a is not type(None)]
+            out[f.name] = args[0] if args else t
+        return out
 
     @classmethod
     def from_dict(cls, d: dict[str, Any]) -> Scenario:

@@ -65,3 +65,21 @@ def test_simulate_reads_a_two_column_profile_with_its_unit(capsys, tmp_path):
     ref = json.loads(capsys.readouterr().out)
     assert doc["wear_number_N"]["total"] == pytest.approx(ref["wear_number_N"]["total"],
                                                           rel=0.001)
+
+
+def test_every_scenario_field_is_an_option_of_simulate_and_curving():
+    """One list of scenario fields (Scenario.field_types) makes the command line's options."""
+    import argparse
+
+    from railwear.dynamics.cli import register
+    from railwear.scenario import Scenario
+
+    parser = argparse.ArgumentParser()
+    register(parser.add_subparsers())
+    sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
+    for cmd in ("simulate", "curving"):
+        dests = {a.dest for a in sub.choices[cmd]._actions}
+        assert set(Scenario.field_names()) <= dests, cmd
+    types = Scenario.field_types()
+    assert types["straight_gauge_m"] is float and types["seed"] is int
+    assert types["rail_inclination"] is str

@@ -18,12 +18,12 @@ from pathlib import Path
 
 from railwear.errors import InputError
 
-_FIELDS = (("radius_m", float), ("speed_kmh", float), ("superelevation_m", float),
-           ("gauge_m", float), ("rail_inclination", str), ("curve_length_m", float),
-           ("transition_length_m", float), ("lead_in_m", float), ("irregularities", str),
-           ("seed", int), ("creep", str), ("wheel", str), ("rail", str), ("vehicle", str),
-           ("friction_coefficient", float), ("track", str), ("profile_unit", str),
-           ("profile_outliers", str), ("curve_direction", str))
+
+def _fields() -> list[tuple[str, type]]:
+    """Every scenario field as an option (``--radius-m``, ...), typed as the field."""
+    from railwear.scenario import Scenario
+
+    return list(Scenario.field_types().items())
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -31,7 +31,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                                         "EN 14363 safety indicators",
                        description=__doc__.split("\n\n")[0])
     p.add_argument("scenario", nargs="?", default=None, help="scenario TOML file (optional)")
-    for name, typ in _FIELDS:
+    for name, typ in _fields():
         p.add_argument("--" + name.replace("_", "-"), dest=name, default=None,
                        type=(lambda v, t=typ: _parse(v, t)),
                        help=f"scenario field {name}")
@@ -47,7 +47,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                        "same options as simulate (irregularities, lengths and seed do not "
                        "apply).")
     c.add_argument("scenario", nargs="?", default=None, help="scenario TOML file (optional)")
-    for name, typ in _FIELDS:
+    for name, typ in _fields():
         c.add_argument("--" + name.replace("_", "-"), dest=name, default=None,
                        type=(lambda v, t=typ: _parse(v, t)), help=f"scenario field {name}")
     c.add_argument("--path", default="transition",
@@ -79,7 +79,8 @@ def _scenario(args: argparse.Namespace):
     from railwear.scenario import Scenario
 
     base = Scenario.from_toml(args.scenario) if args.scenario else Scenario()
-    changes = {name: getattr(args, name) for name, _ in _FIELDS if getattr(args, name) is not None}
+    changes = {name: getattr(args, name) for name, _ in _fields()
+               if getattr(args, name) is not None}
     if changes.get("radius_m") == math.inf and "superelevation_m" not in changes:
         changes["superelevation_m"] = 0.0  # straight track has no cant
     return base.replace(**changes) if changes else base
