@@ -20,7 +20,8 @@ def test_top_level_names_are_the_real_objects():
     from railwear.dynamics.curving import steady_curving
     from railwear.dynamics.simulate import SimulationResult, simulate
     from railwear.scenario import Scenario
-    from railwear.study.pipeline import read_summary, run_study
+    from railwear.study.pipeline import load_summary, read_summary, run_study
+    from railwear.study.records import StudySummary
     from railwear.study.studyfile import load_study
 
     assert railwear.Scenario is Scenario and railwear.simulate is simulate
@@ -28,6 +29,7 @@ def test_top_level_names_are_the_real_objects():
     assert railwear.steady_curving is steady_curving
     assert railwear.load_study is load_study and railwear.run_study is run_study
     assert railwear.read_summary is read_summary
+    assert railwear.load_summary is load_summary and railwear.StudySummary is StudySummary
     assert set(railwear.__all__) <= set(dir(railwear))
     with pytest.raises(AttributeError, match="no attribute 'simulat'"):
         railwear.simulat  # noqa: B018

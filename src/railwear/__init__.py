@@ -13,6 +13,7 @@ railwear`` stays light)::
     spec = railwear.load_study("examples/paper_375m.toml", quick=True)
     railwear.run_study(spec, "out/study")    # resumable; then:
     railwear.read_summary("out/study"), railwear.cases_dataframe("out/study")
+    railwear.load_summary("out/study").optimum   # the same summary as a typed StudySummary
 """
 
 from importlib import import_module
@@ -36,6 +37,8 @@ _LAZY = {
     "load_study": "railwear.study.studyfile",
     "run_study": "railwear.study.pipeline",
     "read_summary": "railwear.study.pipeline",
+    "load_summary": "railwear.study.pipeline",
+    "StudySummary": "railwear.study.records",
     "case_table": "railwear.study.results",
     "cases_dataframe": "railwear.study.results",
 }
