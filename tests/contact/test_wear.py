@@ -222,3 +222,37 @@ def test_creep_forces_dispatch_and_errors():
         creep_forces_many("fastsim", 6e-3, 4e-3, FN, G, NU, MU, [0.0, 0.0, np.nan], 0.0, 0.0)
     with pytest.raises(InputError, match=r"nx: 0 is outside the allowed range \[1, 1000\]"):
         creep_forces_many("fastrip", 6e-3, 4e-3, FN, G, NU, MU, 0.0, 0.0, 0.0, nx=0)
+
+
+def test_rail_distribution_conserves_the_wheels_mass():
+    """The rail's side of the same patches: the same masses (one frictional work, one wear
+    function), spread along the rail the history covers instead of around the wheel, so
+    rho L sum(depth du) + outside = sum of patch masses = the wheel distribution's mass (rel.
+    1e-12: the same compiled accumulation), and the depth scales as 2 pi r0 / L."""
+    from railwear.contact.wear import rail_wear_distribution, wear_distribution
+
+    rng = np.random.default_rng(3)
+    n = 40
+    s = rng.uniform(-0.035, 0.01, n)
+    cols = dict(contact_angle_rad=rng.uniform(0.0, 0.5, n), a_m=rng.uniform(3e-3, 6e-3, n),
+                b_m=rng.uniform(3e-3, 6e-3, n), fn_n=rng.uniform(3e4, 9e4, n),
+                xi=rng.uniform(-4e-3, 4e-3, n), eta=rng.uniform(-6e-3, 6e-3, n),
+                phi_per_m=rng.uniform(-1.0, 1.0, n), mu=np.full(n, 0.35),
+                distance_m=np.full(n, 0.05))
+    edges = np.linspace(-0.06, 0.03, 91)
+    wheel = wear_distribution(edges, s, *cols.values(), g_pa=8.1e10, nu=0.28,
+                              wheel_radius_m=0.46)
+    rail = rail_wear_distribution(edges, s, *cols.values(), g_pa=8.1e10, nu=0.28)
+    assert rail.total_mass_kg == pytest.approx(wheel.total_mass_kg, rel=1e-12)
+    assert rail.total_mass_kg > 0.0
+    assert rail.grid_mass_kg() + rail.mass_outside_kg == pytest.approx(rail.total_mass_kg,
+                                                                       rel=1e-9)
+    length = 0.05 * n
+    np.testing.assert_allclose(rail.depth_m * length, wheel.depth_m * 2 * np.pi * 0.46,
+                               rtol=1e-12, atol=1e-30)
+    assert np.all(rail.depth_m >= 0.0)
+    with pytest.raises(InputError, match=r"rail_u_m\[0\]"):
+        rail_wear_distribution(edges, np.full(n, 0.5), *cols.values(), g_pa=8.1e10, nu=0.28)
+    with pytest.raises(InputError, match="distance_m"):
+        rail_wear_distribution(edges, s, *list(cols.values())[:-1], np.zeros(n), g_pa=8.1e10,
+                               nu=0.28)

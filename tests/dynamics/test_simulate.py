@@ -279,3 +279,6 @@ def test_mirror_symmetry_of_the_outward_attack():
     assert left["leading_wheelset"]["mean_attack_outward_mrad"] > 2.0
     assert right["wear_number_N"]["total"] == pytest.approx(left["wear_number_N"]["total"],
                                                             rel=5e-3)
+    for zone in ("outer_gauge_corner", "outer_crown", "inner_crown", "total"):
+        assert right["rail_wear_number_N"][zone] == pytest.approx(
+            left["rail_wear_number_N"][zone], rel=5e-3, abs=0.5), zone

@@ -111,10 +111,19 @@ class PlacedRail:
     inclination_rad: float
     gauge_m: float
     profile: RailProfile
+    u: np.ndarray | None = None
 
     @property
     def y(self) -> np.ndarray:
         return self.y0 + self.dy * np.arange(self.z.size)
+
+    def profile_u(self, y_m: np.ndarray) -> np.ndarray:
+        """The rail profile's own lateral coordinate u [m] (the coordinate of its file or
+        definition, before inclination and placement) of the surface points at side-local
+        lateral positions ``y_m`` (clipped to the resampled surface)."""
+        if self.u is None:
+            raise ValueError("this PlacedRail was built without its u grid")
+        return np.interp(np.asarray(y_m, dtype=float), self.y, self.u)
 
     @staticmethod
     def place(rail: RailProfile, inclination_rad: float, gauge_m: float, *,
@@ -176,7 +185,7 @@ class PlacedRail:
         z1 = (sa + ca * hg1) / den
         z2 = hg2 / den**3
         return PlacedRail(float(yg[0]), step_m, z, z1, z2, float(yy[itop]), 0.5 * gauge_m,
-                          inclination_rad, gauge_m, rail)
+                          inclination_rad, gauge_m, rail, ug)
 
 
 # ----------------------------------------------------------------------------------------------

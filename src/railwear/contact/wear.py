@@ -53,6 +53,7 @@ from __future__ import annotations
 import hashlib
 import math
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 from numba import njit
@@ -240,7 +241,8 @@ def _check_many(arrs, nx, ny) -> None:
 
 @dataclass(frozen=True)
 class WearDistribution:
-    """Material removed from a wheel over a patch history, on a lateral grid of the profile.
+    """Material removed from a wheel (or a rail) over a patch history, on a lateral grid of the
+    profile.
 
     ``depth_m[k]`` is the radial depth [m] (change of the profile height F(S)) averaged around
     the circumference, in the bin ``s_edges_m[k] .. s_edges_m[k+1]`` of the wheel coordinate S
@@ -257,6 +259,9 @@ class WearDistribution:
     method: str
     wear_function: str
     provenance: dict = field(default_factory=dict)
+    #: the length the worn volume is spread along [m]: the wheel's circumference 2 pi r0, or
+    #: for a rail (:func:`rail_wear_distribution`) the length of rail the history covers
+    spread_length_m: float = 0.0
 
     @property
     def s_centres_m(self) -> np.ndarray:
@@ -271,10 +276,11 @@ class WearDistribution:
         return float(np.sum(self.patch_mass_kg))
 
     def grid_mass_kg(self) -> float:
-        """rho 2 pi r0 sum(depth dS): the mass the depth profile represents [kg]."""
+        """rho L sum(depth dS): the mass the depth profile represents [kg], L the spread length
+        (2 pi r0 for a wheel)."""
         ds = np.diff(self.s_edges_m)
-        return float(self.density_kg_m3 * 2.0 * math.pi * self.wheel_radius_m
-                     * np.sum(self.depth_m * ds))
+        length = self.spread_length_m or 2.0 * math.pi * self.wheel_radius_m
+        return float(self.density_kg_m3 * length * np.sum(self.depth_m * ds))
 
 
 @njit(cache=True)
@@ -307,14 +313,16 @@ def _scatter(edges, depth, s_lo, s_hi, volume, circumference) -> float:
 @njit(cache=True)
 def _wear_accumulate(
     method: int, edges, s_c, delta, a, b, fn, g, nu, mu, xi, eta, phi, ds,
-    nx: int, ny: int, side: float, radius: float, density: float, brr: bool,
+    nx: int, ny: int, side: float, spread_m: float, density: float, brr: bool,
     depth, patch_mass,
 ) -> float:
     """Compiled loop of :func:`wear_distribution` (method 0 FaStrip, 1 FASTSIM, 2 FASTSIM
-    elliptic bound). Fills depth [m] and patch_mass [kg]; returns the mass outside the grid."""
+    elliptic bound). Fills depth [m] and patch_mass [kg]; returns the mass outside the grid.
+    ``spread_m``: the length the worn volume is spread along (a wheel's circumference, or the
+    length of rail the history covers)."""
     maps = np.empty((N_MAPS, ny, nx))
     strip_mass = np.empty(ny)
-    circ = 2.0 * math.pi * radius
+    circ = spread_m
     outside = 0.0
     for k in range(s_c.shape[0]):
         if method == 0:
@@ -399,45 +407,105 @@ def wear_distribution(
     "fastsim"/"fastsim-elliptic"; wear_function "usfd" (local) or "brr" (patch rate spread over
     the patch in proportion to the local frictional work). Mass bookkeeping: module docstring.
     """
+    r0 = require_range("wheel_radius_m", wheel_radius_m, 0.05, 2.0, "m",
+                       hint="radius in metres, 0.46 for a 920 mm wheel")
+    return _distribution(
+        "wheel_s_m", (-0.2, 0.2), s_edges_m,
+        (wheel_s_m, contact_angle_rad, a_m, b_m, fn_n, xi, eta, phi_per_m, mu, distance_m),
+        g_pa=g_pa, nu=nu, side=side, method=method, wear_function=wear_function, nx=nx, ny=ny,
+        density_kg_m3=density_kg_m3, spread=lambda ds: 2.0 * math.pi * r0, wheel_radius_m=r0)
+
+
+def rail_wear_distribution(
+    u_edges_m,
+    rail_u_m,
+    contact_angle_rad,
+    a_m,
+    b_m,
+    fn_n,
+    xi,
+    eta,
+    phi_per_m,
+    mu,
+    distance_m,
+    *,
+    g_pa: float,
+    nu: float,
+    side: str = "left",
+    method: str = "fastrip",
+    wear_function: str = "usfd",
+    nx: int = 20,
+    ny: int = 20,
+    density_kg_m3: float = STEEL_DENSITY_KG_M3,
+) -> WearDistribution:
+    """Wear distribution over a **rail** profile from the same patch history: the rail's side
+    of each contact (one frictional work, shared by the two bodies).
+
+    As :func:`wear_distribution`, with the patch centre given in the rail profile's own lateral
+    coordinate ``rail_u_m`` [m] (that of its file or definition; it increases toward the
+    field side in the side-local frame, as the wheel's S does, so ``side`` keeps its meaning)
+    and one change of bookkeeping: a rail point is under a given wheel once, so the volume worn
+    over the distance ds of a sample is spread along that length of rail, not around a wheel.
+    The depth ``depth_m`` [m] is the change of the rail's height averaged along the rail the
+    history covers (sum of ``distance_m``), per passage of the wheel(s) whose patches are given.
+    The wear function is the one named: the USFD function was measured on R8T wheel against
+    UIC60 900A rail discs and is applied to the rail as to the wheel ([L]: a rail-steel
+    function, e.g. for R260, is not in the references).
+    """
+    return _distribution(
+        "rail_u_m", (-0.1, 0.1), u_edges_m,
+        (rail_u_m, contact_angle_rad, a_m, b_m, fn_n, xi, eta, phi_per_m, mu, distance_m),
+        g_pa=g_pa, nu=nu, side=side, method=method, wear_function=wear_function, nx=nx, ny=ny,
+        density_kg_m3=density_kg_m3, spread=lambda ds: float(np.sum(ds)), wheel_radius_m=0.0)
+
+
+def _distribution(coord_name: str, coord_range: tuple[float, float], edges_m: Any,
+                  columns: tuple, *, g_pa: float, nu: float, side: str, method: str,
+                  wear_function: str, nx: int, ny: int, density_kg_m3: float,
+                  spread: Any, wheel_radius_m: float) -> WearDistribution:
+    """The checks and the compiled accumulation shared by the wheel's and the rail's
+    distribution; ``spread(ds)`` the length the worn volume is spread along [m]."""
     require_choice("method", method, tuple(_WEAR_METHODS))
     require_choice("wear_function", wear_function, ("usfd", "brr"))
     require_choice("side", side, ("left", "right"))
-    r0 = require_range("wheel_radius_m", wheel_radius_m, 0.05, 2.0, "m",
-                       hint="radius in metres, 0.46 for a 920 mm wheel")
     rho = require_range("density_kg_m3", density_kg_m3, 0.0, None, "kg/m^3", lo_open=True)
-    edges = np.ascontiguousarray(np.asarray(s_edges_m, dtype=float).ravel())
+    edge_name = "s_edges_m" if coord_name == "wheel_s_m" else "u_edges_m"
+    edges = np.ascontiguousarray(np.asarray(edges_m, dtype=float).ravel())
     if edges.size < 2 or not np.all(np.isfinite(edges)) or np.any(np.diff(edges) <= 0):
-        raise InputError("s_edges_m: expected at least 2 finite, strictly increasing bin edges "
-                         "in metres")
-    cols = np.broadcast_arrays(*(np.atleast_1d(np.asarray(v, dtype=float)) for v in
-                                 (wheel_s_m, contact_angle_rad, a_m, b_m, fn_n, xi, eta,
-                                  phi_per_m, mu, distance_m)))
+        raise InputError(f"{edge_name}: expected at least 2 finite, strictly increasing bin "
+                         "edges in metres")
+    cols = np.broadcast_arrays(*(np.atleast_1d(np.asarray(v, dtype=float)) for v in columns))
     s_c, delta, a, b, fn, x, e, p, m, ds = (np.ascontiguousarray(c.ravel()) for c in cols)
     n = s_c.size
     g = np.full(n, require_range("g_pa", g_pa, 0.0, None, "Pa", lo_open=True))
     v = np.full(n, require_range("nu", nu, 0.0, 0.5))
     _check_many([a, b, fn, g, v, m, x, e, p], nx, ny)
-    for name, arr, lo, hi in (("wheel_s_m", s_c, -0.2, 0.2),
+    for name, arr, lo, hi in ((coord_name, s_c, *coord_range),
                               ("contact_angle_rad", delta, -1.5, 1.5),
                               ("distance_m", ds, 0.0, None)):
         bad = ~np.isfinite(arr) | (arr < lo) | ((arr > hi) if hi is not None else False)
         if bad.any():
             k = int(np.flatnonzero(bad)[0])
             require_range(f"{name}[{k}]", arr[k], lo, hi)
+    length = float(spread(ds))
+    if not length > 0.0:
+        raise InputError("distance_m: the history covers no distance (sum of distance_m is 0)")
     depth = np.zeros(edges.size - 1)
     patch_mass = np.zeros(n)
     outside = _wear_accumulate(_WEAR_METHODS[method], edges, s_c, delta, a, b, fn, g, v, m, x,
                                e, p, ds, int(nx), int(ny), 1.0 if side == "left" else -1.0,
-                               r0, rho, wear_function == "brr", depth, patch_mass)
+                               length, rho, wear_function == "brr", depth, patch_mass)
     digest = hashlib.sha256()
     for arr in (edges, s_c, delta, a, b, fn, x, e, p, m, ds):
         digest.update(np.ascontiguousarray(arr, dtype=float).tobytes())
+    body = ({"wheel_radius_m": wheel_radius_m} if coord_name == "wheel_s_m"
+            else {"body": "rail", "rail_length_m": length})
     prov = provenance({"method": method, "wear_function": wear_function, "n_patches": n,
                        "nx": int(nx), "ny": int(ny), "g_pa": float(g_pa), "nu": float(nu),
-                       "wheel_radius_m": r0, "density_kg_m3": rho, "side": side,
+                       **body, "density_kg_m3": rho, "side": side,
                        "history_sha256": digest.hexdigest()[:16]})
-    return WearDistribution(edges, depth, patch_mass, float(outside), r0, rho, method,
-                            wear_function, prov)
+    return WearDistribution(edges, depth, patch_mass, float(outside), wheel_radius_m, rho,
+                            method, wear_function, prov, spread_length_m=length)
 
 
 def wear_distribution_reference(

@@ -129,6 +129,11 @@ def run(args: argparse.Namespace) -> int:
         print(f"wear number (leading wheelset) [N]: inner tread {w['inner_tread']:.2f}, outer "
               f"tread {w['outer_tread']:.2f}, outer flange {w['outer_flange']:.2f}, total "
               f"{w['total']:.2f}")
+        rw = summary.get("rail_wear_number_N")
+        if rw:
+            print(f"rail wear number (all wheelsets) [N]: outer gauge corner "
+                  f"{rw['outer_gauge_corner']:.2f}, outer crown {rw['outer_crown']:.2f}, inner "
+                  f"crown {rw['inner_crown']:.2f}, total {rw['total']:.2f}")
         print(f"max Y/Q {summary['max_Y_over_Q']:.3f}; max sum-Y (2 m) "
               f"{summary['max_sum_Y_2m_kN']:.2f} kN (limit {summary['sum_Y_limit_kN']:.2f} kN)")
         print(f"equilibrium superelevation {summary['equilibrium_superelevation_m']:.4f} m; "

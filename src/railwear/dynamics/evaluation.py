@@ -45,6 +45,20 @@ not.
 With the outer side from the layout (the right wheel on a curve to the left): zones
 ``inner_tread``, ``outer_tread``, ``outer_flange`` and ``inner_flange`` (rare: back-of-flange or
 cant-excess contact; counted in ``total`` only in the summary, as the study has no such zone).
+
+Rail wear numbers (issue 12; the rail's side of the same contacts): the frictional work of a
+contact is dissipated in the one interface, so a patch's T-gamma [N = J/m] is the rail's as
+much as the wheel's. What differs is the bookkeeping. A rail point sees every wheelset of a
+passing vehicle, so the rail wear number sums the T-gamma of **all wheelsets** (per vehicle
+passage), averaged like the wheel's over the distance the leading wheelset runs in the measured
+zone (the trailing wheelsets over the same time window, i.e. up to the vehicle's length behind;
+exact where the wear is uniform along the curve). The zones are the rail's: a contact is on the
+**gauge corner** when the rail's own surface slope there, the signed contact angle less the rail
+inclination, is at least ``RAIL_GAUGE_CORNER_SLOPE_RAD`` (0.2311 rad: 60E1 at the tangent point
+of its R80 shoulder and R13 gauge-corner arcs, |u| = 25.988 mm [EN13674-1]), otherwise on the
+**crown** (the head's R300 and R80 arcs). Zones ``outer_gauge_corner``, ``outer_crown``,
+``inner_crown`` and ``inner_gauge_corner`` (rare; in ``total`` only). The compiled kernel
+splits each wheel's T-gamma at this angle (``dynamics.model``, ``P_GCANG``).
 """
 
 from __future__ import annotations
@@ -58,8 +72,10 @@ from scipy.signal import butter, sosfiltfilt
 from railwear.errors import InputError
 
 __all__ = [
+    "RAIL_ZONES",
     "ZONES",
     "classify_zones",
+    "rail_wear_numbers",
     "lowpass",
     "safety_summary",
     "sliding_mean",
@@ -69,6 +85,13 @@ __all__ = [
 #: Zone codes returned by :func:`classify_zones`.
 ZONES = ("inner_tread", "outer_tread", "outer_flange", "inner_flange")
 DEFAULT_FLANGE_ANGLE_RAD = 0.2197  # atan of the S1002 slope at S = -26 mm (tread/root)
+#: Rail contact zones of :func:`rail_wear_numbers`.
+RAIL_ZONES = ("inner_crown", "outer_crown", "outer_gauge_corner", "inner_gauge_corner")
+#: The rail's own surface slope [rad] from which a contact is on its gauge corner: that of 60E1
+#: at the tangent point of its R80 and R13 arcs, |u| = 25.988 mm ([EN13674-1]; railwear's 60E1
+#: head, ``profiles.standard``, has atan(dh/du) = 0.23111 rad there; the arcs' own geometry gives
+#: asin((25.988 - 7.700) / 80) = 0.2306).
+RAIL_GAUGE_CORNER_SLOPE_RAD = 0.2311
 Q_FLOOR_N = 1.0e3
 #: guiding force Y of a wheel from the rail's lateral force on it along track y, per side
 #: (0 left, 1 right): the rail pushes a wheel toward the track centre (docs/nomenclature.md)
@@ -302,6 +325,41 @@ def wear_numbers(x_m: np.ndarray, tgamma_N: np.ndarray, contact_angle_rad: np.nd
     means = zone_average(x_m, per_zone, zone_m)
     out = {name: float(means[i]) for i, name in enumerate(ZONES)}
     out["total"] = float(zone_average(x_m, tg.sum(axis=1), zone_m))
+    return out
+
+
+def rail_wear_numbers(x_m: np.ndarray, tgamma_wheel_N: np.ndarray,
+                      tgamma_gauge_corner_N: np.ndarray, zone_m: tuple[float, float],
+                      outer_side: str = "right") -> dict[str, float]:
+    """Rail wear numbers [N = J per metre of rail, per vehicle passage] per rail zone and total
+    (module docstring: all wheelsets, the rail's gauge corner and crown).
+
+    ``tgamma_wheel_N`` (n_t, n_ws, 2) every wheel's T-gamma (side 0 left, 1 right),
+    ``tgamma_gauge_corner_N`` (n_t, n_ws, 2) its part with the contact on the rail's gauge
+    corner; ``x_m`` the leading wheelset's position, ``zone_m`` the measured zone. Returns
+    {"inner_crown", "outer_crown", "outer_gauge_corner", "inner_gauge_corner", "total"}.
+    """
+    tg = np.asarray(tgamma_wheel_N, dtype=np.float64)
+    gc = np.asarray(tgamma_gauge_corner_N, dtype=np.float64)
+    if tg.ndim != 3 or tg.shape[2] != 2 or gc.shape != tg.shape:
+        raise InputError(f"tgamma_wheel_N: expected (n_t, n_wheelsets, 2) arrays of the same "
+                         f"shape, got {tg.shape} and {gc.shape}")
+    if tg.shape[0] != len(x_m):
+        raise InputError(f"tgamma_wheel_N: {tg.shape[0]} samples but x_m has {len(x_m)}")
+    scale = max(1.0, float(np.max(np.abs(tg))) if tg.size else 1.0)
+    if np.any(gc < -1e-9 * scale) or np.any(gc > tg + 1e-9 * scale):
+        raise InputError("tgamma_gauge_corner_N: must lie in [0, tgamma_wheel_N] (a part of "
+                         "each wheel's T-gamma)")
+    if outer_side not in ("left", "right"):
+        raise InputError(f"outer_side: {outer_side!r} is not one of 'left', 'right'")
+    outer = 1 if outer_side == "right" else 0
+    corner = gc.sum(axis=1)  # (n_t, 2): all wheelsets
+    crown = np.maximum(tg - gc, 0.0).sum(axis=1)
+    per = np.column_stack([crown[:, 1 - outer], crown[:, outer], corner[:, outer],
+                           corner[:, 1 - outer]])
+    means = zone_average(x_m, per, zone_m)
+    out = {name: float(means[i]) for i, name in enumerate(RAIL_ZONES)}
+    out["total"] = float(zone_average(x_m, tg.sum(axis=(1, 2)), zone_m))
     return out
 
 

@@ -64,7 +64,7 @@ from numba import njit
 
 from railwear.contact.fastrip import fastrip_forces
 from railwear.contact.fastsim import fastsim_forces
-from railwear.contact.geometry import F_ANGLE, F_GAP, F_RADIUS, F_S, F_X
+from railwear.contact.geometry import F_ANGLE, F_GAP, F_RADIUS, F_S, F_X, F_Y
 from railwear.contact.kalker import linear_forces
 from railwear.contact.polach import polach_forces_kalker
 from railwear.contact.tables import (
@@ -109,25 +109,26 @@ from railwear.vehicle.assembly import (
 from railwear.vehicle.elements import element_forces
 
 #: the contact-table columns the equations of motion use (the lookup interpolates only these)
-DYN_FIELDS = np.array([F_GAP, F_S, F_X, F_ANGLE, F_RADIUS, T_KH, T_A1, T_B1, T_C11, T_C22, T_C23],
-                      dtype=np.int64)
+DYN_FIELDS = np.array([F_GAP, F_S, F_Y, F_X, F_ANGLE, F_RADIUS, T_KH, T_A1, T_B1, T_C11, T_C22,
+                       T_C23], dtype=np.int64)
 NCAND_COLS = T_WEIGHT + 1  # columns of the contact-candidate scratch (fields, then weight)
 
 # ---------------------------------------------------------------- layout array (StateLayout)
 (L_NW, L_NB, L_NAB, L_NPOS, L_NVEL, L_NSTATE, L_WS, L_AB, L_TR, L_WSX, L_SPIN, L_FRIC,
  L_NFRIC_STATES, L_NFRIC_ELEMENTS, L_NGUIDES, L_NSLOT, L_NREG, L_REC_Y, L_REC_Q, L_REC_WS,
- L_REC_POWER, L_REC_CREEP, L_REC_FRIC, L_REC_GUIDE, L_REC_FU, L_REC_TGW, L_REC_PATCH, L_NREC,
- L_NWORK) = range(29)
-assert len(LAYOUT_FIELDS) == 29 and LAYOUT_FIELDS[L_NWORK] == "nwork"
+ L_REC_POWER, L_REC_CREEP, L_REC_FRIC, L_REC_GUIDE, L_REC_FU, L_REC_TGW, L_REC_TGC, L_REC_PATCH,
+ L_NREC, L_NWORK) = range(30)
+assert len(LAYOUT_FIELDS) == 30 and LAYOUT_FIELDS[L_NWORK] == "nwork"
 
 # ---------------------------------------------------------------- global parameter vector P
-(P_V, P_R0, P_MU, P_CC, P_GMOD, P_NU, P_CREEP, P_FNX, P_FNY, P_GTAB, P_YTAPE, P_NEXP) = range(12)
-NPAR = 12
+(P_V, P_R0, P_MU, P_CC, P_GMOD, P_NU, P_CREEP, P_FNX, P_FNY, P_GTAB, P_YTAPE, P_NEXP,
+ P_GCANG) = range(13)
+NPAR = 13
 
 # per patch of the leading wheelset: 2 sides x NC slots x fields
 (PF_N, PF_TG, PF_ANG, PF_S, PF_A, PF_B, PF_XI, PF_ETA, PF_PHI, PF_FX, PF_FY, PF_TGX,
- PF_TGS) = range(13)
-assert NPF == 13
+ PF_TGS, PF_Y) = range(14)
+assert NPF == 14
 
 #: positions of the model arrays in ``build()["args"]`` (after the layout array)
 (ARG_P, ARG_L, ARG_MASS, ARG_BODY_I, ARG_BODY_F, ARG_OWN_I, ARG_OWN_F, ARG_WS_I, ARG_ELEM_I,
@@ -285,6 +286,7 @@ def rhs(t, x, dxdt, P, L, mass, body_i, body_f, own_i, own_f, ws_i, elem_i, elem
     rec_guide = L[L_REC_GUIDE]
     rec_fu = L[L_REC_FU]
     rec_tgw = L[L_REC_TGW]
+    rec_tgc = L[L_REC_TGC]
     rec_patch = L[L_REC_PATCH]
     fric0 = L[L_FRIC]
     q = x[:npos]
@@ -486,6 +488,7 @@ def rhs(t, x, dxdt, P, L, mass, body_i, body_f, own_i, own_f, ws_i, elem_i, elem
             weta = 0.0
             wphi = 0.0
             wtg = 0.0
+            wgc = 0.0
             for k in range(n):
                 dv_ = -(cand[k, F_GAP] + z_rel)
                 gam = cand[k, F_ANGLE]
@@ -499,6 +502,7 @@ def rhs(t, x, dxdt, P, L, mass, body_i, body_f, own_i, own_f, ws_i, elem_i, elem
                             rec[slot + qq] = 0.0
                         rec[slot + PF_ANG] = gam
                         rec[slot + PF_S] = cand[k, F_S]
+                        rec[slot + PF_Y] = cand[k, F_Y]
                     continue
                 nx_ = 0.0
                 ny_ = -sg * sgm
@@ -590,6 +594,8 @@ def rhs(t, x, dxdt, P, L, mass, body_i, body_f, own_i, own_f, ws_i, elem_i, elem
                     weta += fn * eta
                     wphi += fn * spin
                     wtg += tg
+                    if gam >= P[P_GCANG]:  # on the rail's gauge corner
+                        wgc += tg
                     # dissipated power from the vectors: -(F . v_rel + M . w_rel)
                     p_vec += -(fx * rvx + fy * (rvy * tyy + rvz * tyz) + mz * spin * V)
                     p_tg += V * tg
@@ -608,10 +614,12 @@ def rhs(t, x, dxdt, P, L, mass, body_i, body_f, own_i, own_f, ws_i, elem_i, elem
                         rec[slot + PF_FY] = fy
                         rec[slot + PF_TGX] = abs(fx * xi)
                         rec[slot + PF_TGS] = abs(mz * spin)
+                        rec[slot + PF_Y] = cand[k, F_Y]
             if record:
                 rec[rec_y + 2 * w + side] = fqy
                 rec[rec_q + 2 * w + side] = fqz
                 rec[rec_tgw + 2 * w + side] = wtg
+                rec[rec_tgc + 2 * w + side] = wgc
                 ic = rec_creep + 3 * (2 * w + side)
                 if wn > 0.0:
                     rec[ic] = wxi / wn

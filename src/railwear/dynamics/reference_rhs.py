@@ -112,7 +112,7 @@ Recorded outputs (the kernel's ``rec``): per wheel Y = sum F_y and Q = sum F_z o
 [N], the normal-force weighted creepages, T-gamma = sum |Fx xi| + |Fy eta| [N]; per wheelset y
 and psi; the contact power -(F_t . v_rel + Mz omega . n) [W], V sum T-gamma and V sum (T-gamma +
 |Mz phi|); the sliders' speeds |ds/dt| and relative displacements, the guides' displacement off
-their faces; the leading wheelset's patches (2 sides x 4 slots x 13 fields, ``model.PF_*``).
+their faces; the leading wheelset's patches (2 sides x 4 slots x 14 fields, ``model.PF_*``).
 
 Three terms the kernel's first formulation left out, found by this reference and added to the
 kernel since (options, on by default; off, they measure each term's size, and
@@ -147,7 +147,7 @@ import numpy as np
 
 from railwear.contact.fastrip import fastrip_reference
 from railwear.contact.fastsim import fastsim_reference
-from railwear.contact.geometry import F_ANGLE, F_GAP, F_RADIUS, F_S, F_X
+from railwear.contact.geometry import F_ANGLE, F_GAP, F_RADIUS, F_S, F_X, F_Y
 from railwear.contact.kalker import linear_forces_reference
 from railwear.contact.tables import (
     T_A1,
@@ -192,7 +192,7 @@ __all__ = ["reference_rhs", "pack_record", "element_motion", "polach_with_coeffi
 
 #: the recorded fields of a patch of the leading wheelset, in the kernel's order (model.PF_*)
 PATCH_FIELDS = ("normal_N", "tgamma_N", "angle_rad", "wheel_s_m", "a_m", "b_m", "xi", "eta",
-                "phi_per_m", "fx_N", "fy_N", "tgamma_x_N", "spin_work_N")
+                "phi_per_m", "fx_N", "fy_N", "tgamma_x_N", "spin_work_N", "contact_y_m")
 assert len(PATCH_FIELDS) == NPF
 
 # the element type with two sliders (railwear.vehicle.assembly.T_FRICTION_FACE)
@@ -200,7 +200,7 @@ _FRICTION_FACE = 5
 
 # global parameter vector (railwear.dynamics.model.P_*: the argument layout, not the kernel)
 (_P_V, _P_R0, _P_MU, _P_CC, _P_GMOD, _P_NU, _P_CREEP, _P_FNX, _P_FNY, _P_GTAB, _P_YTAPE,
- _P_NEXP) = range(12)
+ _P_NEXP, _P_GCANG) = range(13)
 _CREEP_NAMES = {0: "polach", 1: "fastsim", 2: "fastrip", 3: "linear"}
 
 E_X = np.array([1.0, 0.0, 0.0])
@@ -282,6 +282,7 @@ class _Model:
     gauge_table: float
     y_tape: float
     friction_exponent: float
+    gauge_corner_angle: float
     layout: StateLayout
     mass: np.ndarray
     bodies: tuple[_Body, ...]
@@ -333,7 +334,8 @@ def _model(args: tuple) -> _Model:
         contact_damping=float(P[_P_CC]), shear_modulus=float(P[_P_GMOD]),
         poisson=float(P[_P_NU]), creep=_CREEP_NAMES[int(round(P[_P_CREEP]))],
         grid=(int(P[_P_FNX]), int(P[_P_FNY])), gauge_table=float(P[_P_GTAB]),
-        y_tape=float(P[_P_YTAPE]), friction_exponent=float(P[_P_NEXP]), layout=lay,
+        y_tape=float(P[_P_YTAPE]), friction_exponent=float(P[_P_NEXP]),
+        gauge_corner_angle=float(P[_P_GCANG]), layout=lay,
         mass=np.asarray(mass, dtype=float), bodies=bodies, elements=elements,
         wheelsets=tuple(wheelsets), slot_x=slot_x,
         nodes=(lay_x, lay_k, lay_s, lay_g, float(cant_sign)),
@@ -621,10 +623,11 @@ def _creep(model: _Model, cand: np.ndarray, a: float, b: float, fn: float, xi: f
     return linear_forces_reference(a, b, G, nu, xi, eta, spin)
 
 
-def _empty_patch(angle: float = 0.0, s: float = 0.0) -> np.ndarray:
+def _empty_patch(angle: float = 0.0, s: float = 0.0, y: float = 0.0) -> np.ndarray:
     row = np.zeros(NPF)
     row[PATCH_FIELDS.index("angle_rad")] = angle
     row[PATCH_FIELDS.index("wheel_s_m")] = s
+    row[PATCH_FIELDS.index("contact_y_m")] = y
     return row
 
 
@@ -665,13 +668,13 @@ def _contact(model: _Model, gen: _GeneralisedForces, stations: list[_Station], t
                 rec["derailed"] = True
             rec["jump_cell"][w, side] = bool(np.any(cands[:, T_WEIGHT] != 1.0))
             f_wheel = np.zeros(3)
-            n_sum = xi_sum = eta_sum = spin_sum = tg_sum = 0.0
+            n_sum = xi_sum = eta_sum = spin_sum = tg_sum = tg_corner = 0.0
             for kk, cand in enumerate(cands):
                 gam = cand[F_ANGLE]
                 delta_n = -(cand[F_GAP] + z_rel) * math.cos(gam)
                 if delta_n <= 0.0:
                     if w == 0:
-                        rec["patches"][side * NC + kk] = _empty_patch(gam, cand[F_S])
+                        rec["patches"][side * NC + kk] = _empty_patch(gam, cand[F_S], cand[F_Y])
                     continue
                 normal = np.array([0.0, -sg * math.sin(gam), math.cos(gam)])
                 t_x = E_X
@@ -714,15 +717,18 @@ def _contact(model: _Model, gen: _GeneralisedForces, stations: list[_Station], t
                 eta_sum += fn * eta
                 spin_sum += fn * spin
                 tg_sum += tg
+                if gam >= model.gauge_corner_angle:  # the rail's gauge corner
+                    tg_corner += tg
                 power += (-(fx * float(v_rel @ t_x) + fy * float(v_rel @ t_y) + mz * spin * V),
                           V * tg, V * (tg + abs(mz * spin)))
                 if w == 0:
                     rec["patches"][side * NC + kk] = (fn, tg, gam, cand[F_S], a, b, xi, eta,
                                                       spin, fx, fy, abs(fx * xi),
-                                                      abs(mz * spin))
+                                                      abs(mz * spin), cand[F_Y])
             rec["Y_N"][w, side] = f_wheel[1]
             rec["Q_N"][w, side] = f_wheel[2]
             rec["tgamma_wheel_N"][w, side] = tg_sum
+            rec["tgamma_gauge_corner_N"][w, side] = tg_corner
             if n_sum > 0.0:
                 rec["creepages"][w, side] = (xi_sum / n_sum, eta_sum / n_sum, spin_sum / n_sum)
         # 6. the co-moving track under the wheelset
@@ -750,7 +756,9 @@ def reference_rhs(t: float, x: np.ndarray, args: tuple, *, layout_rates: bool = 
     kernel's formulation leaves out, all off by default).
 
     Returns ``(dxdt, record)``: ``dxdt`` (nstate,) and a dict with ``Y_N``, ``Q_N``,
-    ``tgamma_wheel_N`` (nw, 2), ``creepages`` (nw, 2, 3), ``wheelset_y_m``,
+    ``tgamma_wheel_N`` (nw, 2), ``tgamma_gauge_corner_N`` (nw, 2) the part of it on the rail's
+    gauge corner (contact angle >= the gauge-corner angle), ``creepages`` (nw, 2, 3),
+    ``wheelset_y_m``,
     ``wheelset_psi_rad`` (nw,), ``power_W`` (3,), ``friction_rate`` (friction elements,),
     ``friction_u`` (sliders,), ``guide_u_m`` (guides,), ``patches`` (2 NC, NPF) of the leading
     wheelset (fields :data:`PATCH_FIELDS`), ``derailed`` (a wheel off its table),
@@ -768,7 +776,8 @@ def reference_rhs(t: float, x: np.ndarray, args: tuple, *, layout_rates: bool = 
     stations = [_station(model, model.s_start + model.speed * t + xs) for xs in model.slot_x]
     rec = {
         "Y_N": np.zeros((lay.nw, 2)), "Q_N": np.zeros((lay.nw, 2)),
-        "tgamma_wheel_N": np.zeros((lay.nw, 2)), "creepages": np.zeros((lay.nw, 2, 3)),
+        "tgamma_wheel_N": np.zeros((lay.nw, 2)), "tgamma_gauge_corner_N": np.zeros((lay.nw, 2)),
+        "creepages": np.zeros((lay.nw, 2, 3)),
         "wheelset_y_m": np.zeros(lay.nw), "wheelset_psi_rad": np.zeros(lay.nw),
         "power_W": np.zeros(3), "friction_rate": np.zeros(lay.nfric_elements),
         "friction_u": np.zeros(lay.nfric_states), "guide_u_m": np.zeros(lay.nguides),
@@ -806,5 +815,6 @@ def pack_record(record: dict, layout: StateLayout) -> np.ndarray:
     out[L.rec_guide:L.rec_guide + L.nguides] = record["guide_u_m"]
     out[L.rec_fu:L.rec_fu + L.nfric_states] = record["friction_u"]
     out[L.rec_tgw:L.rec_tgw + 2 * L.nw] = record["tgamma_wheel_N"].ravel()
+    out[L.rec_tgc:L.rec_tgc + 2 * L.nw] = record["tgamma_gauge_corner_N"].ravel()
     out[L.rec_patch:L.nrec] = record["patches"].ravel()
     return out

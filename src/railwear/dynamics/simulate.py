@@ -23,7 +23,9 @@ from railwear.conventions import shear_modulus_pa
 from railwear.dynamics import model as m
 from railwear.dynamics.evaluation import (
     GUIDE_SIGN,
+    RAIL_GAUGE_CORNER_SLOPE_RAD,
     attack_outward_sign,
+    rail_wear_numbers,
     safety_summary,
     wear_numbers,
     wear_summary,
@@ -72,7 +74,13 @@ class SimulationResult:
     eta [-] and spin [1/m] per wheel; ``friction_rate`` (n, 14) slider speeds |ds/dt| of the 8
     Lenoir faces [m/s], 4 side bearers [m/s] and 2 centre bowls [rad/s]; ``guide_u_m`` (n, 8)
     each axlebox's displacement off its guide face toward the pusher [m] (< 0: on the face).
-    The patch fields include ``tgamma_x_N`` = |Fx xi| and ``spin_work_N`` = |Mz phi|.
+    The patch fields include ``tgamma_x_N`` = |Fx xi|, ``spin_work_N`` = |Mz phi| and
+    ``contact_y_m``, the contact point's lateral position in its side-local track frame (the
+    rail's top at ``rail_top_y_m[side]``: ``contact_y_m - rail_top_y_m`` is the position on the
+    rail, negative toward the gauge side) and ``rail_u_m``, the same point in the rail profile's
+    own coordinate u (that of its file or definition). ``tgamma_wheel_N`` (n, 4, 2) is every wheel's
+    T-gamma and ``tgamma_gauge_corner_N`` (n, 4, 2) its part on the rail's gauge corner (the
+    rail wear numbers, ``rail_wear()``).
     """
 
     scenario: Scenario
@@ -95,6 +103,10 @@ class SimulationResult:
     friction_rate: np.ndarray | None = None
     guide_u_m: np.ndarray | None = None
     friction_groups: dict[str, list[int]] = field(default_factory=dict)
+    tgamma_wheel_N: np.ndarray | None = None
+    tgamma_gauge_corner_N: np.ndarray | None = None
+    rail_top_y_m: tuple[float, float] = (0.0, 0.0)
+    rail_inclination_rad: float = 0.0
 
     def _inside(self) -> np.ndarray:
         return (self.x_m >= self.measured_m[0]) & (self.x_m <= self.measured_m[1])
@@ -191,6 +203,21 @@ class SimulationResult:
         return wear_numbers(self.x_m, self.patches["tgamma_N"], self.patches["angle_rad"],
                             side, self.measured_m, self.outer_side)
 
+    def rail_wear(self) -> dict[str, float]:
+        """Rail wear numbers [N] per rail zone and total: every wheelset's T-gamma on the
+        outer rail's gauge corner and crown and the inner rail's crown, per vehicle passage
+        (:func:`railwear.dynamics.evaluation.rail_wear_numbers`)."""
+        if self.tgamma_wheel_N is None or self.tgamma_gauge_corner_N is None:
+            raise InputError("rail wear: this result carries no per-wheel T-gamma")
+        return rail_wear_numbers(self.x_m, self.tgamma_wheel_N, self.tgamma_gauge_corner_N,
+                                 self.measured_m, self.outer_side)
+
+    def rail_contact_y_m(self) -> np.ndarray:
+        """(n, 8) lateral position of each leading-wheelset patch on its rail [m]: from the
+        rail's top, negative toward the gauge side (``PlacedRail`` convention)."""
+        top = np.array([self.rail_top_y_m[0]] * m.NC + [self.rail_top_y_m[1]] * m.NC)
+        return self.patches["contact_y_m"] - top[None, :]
+
     def safety(self):
         return safety_summary(self.t_s, self.x_m, self.Y_N, self.Q_N, self.static_axle_load_N,
                               zone_m=self.measured_m)
@@ -199,6 +226,11 @@ class SimulationResult:
         s = self.scenario
         try:
             out = wear_summary(self.wear())
+            if self.tgamma_wheel_N is not None:
+                rw = self.rail_wear()
+                out["rail_wear_number_N"] = {k: rw[k] for k in ("outer_gauge_corner",
+                                                               "outer_crown", "inner_crown",
+                                                               "total")}
             out.update(self.safety().summary())
         except InputError:
             if not self.derailed:
@@ -206,6 +238,9 @@ class SimulationResult:
             # the run stopped (wheel off the contact table) before the measured zone filled
             out = {"wear_number_N": {k: math.nan for k in ("inner_tread", "outer_tread",
                                                            "outer_flange", "total")},
+                   "rail_wear_number_N": {k: math.nan for k in ("outer_gauge_corner",
+                                                                "outer_crown", "inner_crown",
+                                                                "total")},
                    "max_Y_over_Q": math.nan, "max_sum_Y_2m_kN": math.nan,
                    "sum_Y_limit_kN": (10.0e3 + self.static_axle_load_N / 3.0) / 1e3}
         out["equilibrium_superelevation_m"] = s.equilibrium_superelevation_m
@@ -330,6 +365,9 @@ def build(scenario: Scenario, dt_s: float | None = None):
     # n = 4 halving the step changes it by 0.35 %, at the price of more pre-sliding creep
     # (6 % of the sliding rate at half the friction limit instead of 0.4 %)
     P[m.P_NEXP] = FRICTION_EXPONENT
+    # a contact is on the rail's gauge corner from this (signed, side-local) contact angle on:
+    # the rail's own slope at the 60E1 R80/R13 tangent plus the rail inclination
+    P[m.P_GCANG] = geo.rail_inclination_rad + RAIL_GAUGE_CORNER_SLOPE_RAD
 
     mass = vm.mass.copy()
     nw = lay_s.nw
@@ -441,7 +479,7 @@ def simulate(scenario: Scenario | dict, *, dt_s: float | None = None,
     ws = recs[:, L.rec_ws:L.rec_ws + 2 * nw].reshape(nt, nw, 2)
     patch = recs[:, L.rec_patch:L.nrec].reshape(nt, 2 * m.NC, m.NPF)
     names = ("normal_N", "tgamma_N", "angle_rad", "wheel_s_m", "a_m", "b_m", "xi", "eta",
-             "phi_per_m", "fx_N", "fy_N", "tgamma_x_N", "spin_work_N")
+             "phi_per_m", "fx_N", "fy_N", "tgamma_x_N", "spin_work_N", "contact_y_m")
     patches = {nm: np.ascontiguousarray(patch[:, :, i]) for i, nm in enumerate(names)}
     lay = b["layout"]
     measured = lay.measured_m
@@ -453,8 +491,22 @@ def simulate(scenario: Scenario | dict, *, dt_s: float | None = None,
     fric = np.ascontiguousarray(recs[:, L.rec_fric:L.rec_fric + L.nfric_elements])
     guide = np.ascontiguousarray(recs[:, L.rec_guide:L.rec_guide + L.nguides])
     groups = {name: recs_ for name, _st, recs_, _e in b["model"].friction_groups()}
+    tg_wheel = recs[:, L.rec_tgw:L.rec_tgw + 2 * nw].reshape(nt, nw, 2)
+    tg_corner = recs[:, L.rec_tgc:L.rec_tgc + 2 * nw].reshape(nt, nw, 2)
+    geo = b["geometry"]
+    rail_top = tuple(float(side.rail.y_top) for side in geo.sides)
+    # each patch's position on its rail profile (the profile's own u, mirrored per side)
+    rail_u = np.empty_like(patches["contact_y_m"])
+    for side_i, sd in enumerate(geo.sides):
+        sl = slice(side_i * m.NC, (side_i + 1) * m.NC)
+        rail_u[:, sl] = sd.rail.profile_u(patches["contact_y_m"][:, sl])
+    patches["rail_u_m"] = rail_u
     return SimulationResult(scenario, times, x_lead, Y, Q, ws[:, :, 0], ws[:, :, 1], patches,
                             recs[:, L.rec_power:L.rec_power + 3], measured, lay.outer_side,
                             b["vehicle"].static_axle_load_N, wall, dt_s, derailed,
                             creepages=np.ascontiguousarray(creep), friction_rate=fric,
-                            guide_u_m=guide, friction_groups=groups, extra=extra)
+                            guide_u_m=guide, friction_groups=groups, extra=extra,
+                            tgamma_wheel_N=np.ascontiguousarray(tg_wheel),
+                            tgamma_gauge_corner_N=np.ascontiguousarray(tg_corner),
+                            rail_top_y_m=rail_top,
+                            rail_inclination_rad=float(geo.rail_inclination_rad))

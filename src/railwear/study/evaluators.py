@@ -42,12 +42,28 @@ SIMULATION_RESPONSES: tuple[str, ...] = (
     "sum_Y_limit_kN",
     "equilibrium_superelevation_m",
 )
+#: Rail wear numbers of the simulation (every wheelset, per vehicle passage; docs/study.md), and
+#: the wheel's plus the rail's total: responses a study may model and minimise.
+RAIL_RESPONSES: tuple[str, ...] = (
+    "rail_wear_outer_gauge_corner_N",
+    "rail_wear_outer_crown_N",
+    "rail_wear_inner_crown_N",
+    "rail_wear_number_N",
+    "wheel_and_rail_wear_number_N",
+)
 #: ``summary()["wear_number_N"][zone]`` -> flattened response name.
 _WEAR_ZONES = {
     "inner_tread": "wear_inner_tread_N",
     "outer_tread": "wear_outer_tread_N",
     "outer_flange": "wear_outer_flange_N",
     "total": "wear_number_N",
+}
+#: ``summary()["rail_wear_number_N"][zone]`` -> flattened response name.
+_RAIL_ZONES = {
+    "outer_gauge_corner": "rail_wear_outer_gauge_corner_N",
+    "outer_crown": "rail_wear_outer_crown_N",
+    "inner_crown": "rail_wear_inner_crown_N",
+    "total": "rail_wear_number_N",
 }
 
 class Evaluator:
@@ -219,15 +235,21 @@ def flatten_summary(summary: dict[str, Any]) -> dict[str, float]:
 
     ``{"wear_number_N": {"inner_tread", "outer_tread", "outer_flange", "total"}, "max_Y_over_Q",
     "max_sum_Y_2m_kN", "sum_Y_limit_kN", ...}`` -> ``wear_inner_tread_N``, ...,
-    ``wear_number_N`` (= total), and the scalar entries as they are.
+    ``wear_number_N`` (= total); ``{"rail_wear_number_N": {"outer_gauge_corner", "outer_crown",
+    "inner_crown", "total"}}`` -> ``rail_wear_outer_gauge_corner_N``, ...,
+    ``rail_wear_number_N`` (= total) and ``wheel_and_rail_wear_number_N`` (the wheel's total
+    plus the rail's); and the scalar entries as they are.
     """
     out: dict[str, float] = {}
-    wear = summary.get("wear_number_N", {})
-    for zone, name in _WEAR_ZONES.items():
-        if zone in wear:
-            out[name] = float(wear[zone])
+    for table, zones in (("wear_number_N", _WEAR_ZONES), ("rail_wear_number_N", _RAIL_ZONES)):
+        part = summary.get(table, {})
+        for zone, name in zones.items():
+            if zone in part:
+                out[name] = float(part[zone])
+    if "wear_number_N" in out and "rail_wear_number_N" in out:
+        out["wheel_and_rail_wear_number_N"] = out["wear_number_N"] + out["rail_wear_number_N"]
     for key, value in summary.items():
-        if key in ("wear_number_N", "provenance"):
+        if key in ("wear_number_N", "rail_wear_number_N", "provenance"):
             continue
         if isinstance(value, int | float) and not isinstance(value, bool):
             out[key] = float(value)
@@ -240,7 +262,7 @@ class SimulationEvaluator(Evaluator):
     diverged run's numbers must not enter the surrogate)."""
 
     name = "simulation"
-    responses = SIMULATION_RESPONSES
+    responses = SIMULATION_RESPONSES + RAIL_RESPONSES
     inputs = None
     option_defaults: dict[str, Any] = {}
 

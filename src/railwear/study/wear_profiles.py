@@ -1,5 +1,6 @@
 """Wear depth over the wheel profile from a study case's contact-patch history (study
-Fig. 14): the study's own result, computed here so that the report only draws it.
+Fig. 14), and its analogue over each rail profile: the study's own results, computed here so
+that the report only draws them.
 
 ``sides_from_simulation`` turns a simulation-style history (``railwear.study.history``) into
 per-side patch samples; ``wear_profiles`` gives, per case and side, the wear depth over the
@@ -15,7 +16,7 @@ import numpy as np
 
 from railwear.contact.wear import wear_distribution
 
-__all__ = ["PATCH_FIELDS", "sides_from_simulation", "wear_profiles"]
+__all__ = ["PATCH_FIELDS", "sides_from_simulation", "wear_profiles", "rail_wear_profiles"]
 
 PATCH_FIELDS = ("wheel_s_m", "contact_angle_rad", "a_m", "b_m", "fn_n", "xi", "eta",
                 "phi_per_m", "mu", "distance_m")
@@ -41,6 +42,8 @@ def sides_from_simulation(hist: dict[str, Any]) -> dict[str, Any]:
     names = {"wheel_s_m": "wheel_s_m", "contact_angle_rad": "angle_rad", "a_m": "a_m",
              "b_m": "b_m", "fn_n": "normal_N", "xi": "xi", "eta": "eta",
              "phi_per_m": "phi_per_m"}
+    if "rail_u_m" in p:  # histories of railwear >= 0.2 carry the position on the rail
+        names["rail_u_m"] = "rail_u_m"
     for side, sl in (("left", slice(0, n_slots // 2)), ("right", slice(n_slots // 2, n_slots))):
         fn = np.asarray(p["normal_N"])[:, sl]
         on = fn > 0
@@ -89,3 +92,42 @@ def wear_profiles(histories: dict[str, Any]) -> tuple[dict[str, dict[str, dict[s
     if not done:
         return {}, "the patch histories hold no left/right wheel data"
     return out, "drawn for " + ", ".join(done)
+
+
+def rail_wear_profiles(histories: dict[str, Any]
+                       ) -> tuple[dict[str, dict[str, dict[str, np.ndarray]]], str]:
+    """Per case and rail the wear depth over the rail profile, the analogue of
+    :func:`wear_profiles` for the rails (:func:`railwear.contact.wear.rail_wear_distribution`:
+    the same patches, each at its position u on the rail profile; depth per passage of the
+    leading wheelset, averaged along the rail the history covers): ``{name: {side: {"u_m":
+    centres [m], "depth_m": depth [m]}}}`` and a note. A history without the rail positions
+    (railwear before 0.2) is skipped and named in the note.
+    """
+    from railwear.contact.wear import rail_wear_distribution
+
+    out: dict[str, dict[str, dict[str, np.ndarray]]] = {}
+    done, skipped = [], []
+    for name, hist in histories.items():
+        if not (isinstance(hist, dict) and "patches" in hist):
+            skipped.append(name)
+            continue
+        sides = sides_from_simulation(hist)
+        for side in ("left", "right"):
+            h = sides.get(side)
+            if h is None or "rail_u_m" not in h or sides.get("g_pa") is None:
+                skipped.append(f"{name} {side}")
+                continue
+            u = np.asarray(h["rail_u_m"], float)
+            if u.size == 0:
+                continue
+            edges = np.linspace(min(-0.040, u.min() - 0.005), max(0.040, u.max() + 0.005), 161)
+            wd = rail_wear_distribution(
+                edges, u, *(np.asarray(h[f], float) for f in PATCH_FIELDS[1:]),
+                g_pa=float(sides["g_pa"]), nu=float(sides["nu"]), side=side)
+            out.setdefault(name, {})[side] = {"u_m": np.asarray(wd.s_centres_m),
+                                              "depth_m": np.asarray(wd.depth_m)}
+            done.append(f"{name} {side}")
+    note = ("drawn for " + ", ".join(done)) if done else "no history carries rail positions"
+    if skipped:
+        note += "; without rail positions: " + ", ".join(skipped)
+    return out, note

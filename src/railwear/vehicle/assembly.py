@@ -207,6 +207,7 @@ class StateLayout:
     rec_guide: int
     rec_fu: int
     rec_tgw: int
+    rec_tgc: int
     rec_patch: int
     nrec: int
     nwork: int
@@ -220,7 +221,7 @@ LAYOUT_FIELDS = tuple(StateLayout.__dataclass_fields__)
 
 #: contact candidates per wheel and fields per recorded patch (dynamics.model uses the same)
 NC = 4
-NPF = 13
+NPF = 14
 
 
 def make_layout(nb: int, nw: int, nab: int, nfric_states: int, nfric_elements: int,
@@ -247,7 +248,8 @@ def make_layout(nb: int, nw: int, nab: int, nfric_states: int, nfric_elements: i
     rec_guide = rec_fric + nfric_elements
     rec_fu = rec_guide + nguides
     rec_tgw = rec_fu + nfric_states
-    rec_patch = rec_tgw + 2 * nw
+    rec_tgc = rec_tgw + 2 * nw
+    rec_patch = rec_tgc + 2 * nw
     nrec = rec_patch + 2 * NC * NPF
     nwork = nvel + 6 * nslot + nreg + 8 + 7
     return StateLayout(nw=nw, nb=nb, nab=nab, npos=npos, nvel=nvel, nstate=nstate, ws=ws, ab=ab,
@@ -255,7 +257,8 @@ def make_layout(nb: int, nw: int, nab: int, nfric_states: int, nfric_elements: i
                        nfric_elements=nfric_elements, nguides=nguides, nslot=nslot, nreg=nreg,
                        rec_y=rec_y, rec_q=rec_q, rec_ws=rec_ws, rec_power=rec_power,
                        rec_creep=rec_creep, rec_fric=rec_fric, rec_guide=rec_guide,
-                       rec_fu=rec_fu, rec_tgw=rec_tgw, rec_patch=rec_patch, nrec=nrec,
+                       rec_fu=rec_fu, rec_tgw=rec_tgw, rec_tgc=rec_tgc, rec_patch=rec_patch,
+                       nrec=nrec,
                        nwork=nwork)
 
 
