@@ -1,0 +1,136 @@
+"""Adaptive sampling: the infill criteria against their formulas and limit cases, and the whole
+loop on the analytic Branin problem (known minimum) through the study chain."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from railwear.study.adaptive import (
+    AdaptiveSettings,
+    expected_improvement,
+    infill_points,
+    probability_feasible,
+    start_points,
+    stop_reason,
+)
+from railwear.study.surrogate import KrigingModel
+
+
+def test_expected_improvement_formula_and_limits():
+    """EI = (f_min - mu) Phi(z) + s phi(z) [Jones1998], with s the standard deviation (the old
+    SMT bug used the variance): at mu = f_min, EI = s phi(0) = 0.39894 s; for s -> 0 it is
+    max(f_min - mu, 0); it grows with s; it is never negative."""
+    s = np.array([0.5, 2.0])
+    ei = expected_improvement(np.array([1.0, 1.0]), s, 1.0)
+    np.testing.assert_allclose(ei, s / math.sqrt(2 * math.pi), rtol=1e-12)
+    np.testing.assert_allclose(expected_improvement(np.array([0.2, 3.0]), np.zeros(2), 1.0),
+                               [0.8, 0.0], rtol=0, atol=0)
+    mu = np.linspace(-3, 3, 61)
+    for a, b in ((0.1, 0.2), (0.2, 1.0)):
+        assert np.all(expected_improvement(mu, np.full(61, b), 0.0)
+                      >= expected_improvement(mu, np.full(61, a), 0.0))
+    assert np.all(expected_improvement(mu, np.full(61, 0.3), 0.0) >= 0.0)
+    # a hand value: mu = 0, s = 1, f_min = 1: z = 1, EI = Phi(1) + phi(1) = 0.841345 + 0.241971
+    assert expected_improvement(np.array([0.0]), np.array([1.0]), 1.0)[0] == pytest.approx(
+        1.083316, abs=1e-6)
+
+
+class _Exact:
+    """A model with a known mean and RMSE (for the probability of feasibility)."""
+
+    def __init__(self, mean, sd):
+        self.mean, self.sd = mean, sd
+
+    def predict(self, x):
+        return np.full(len(x), self.mean)
+
+    def mse(self, x):
+        return np.full(len(x), self.sd ** 2)
+
+
+def test_probability_of_feasibility():
+    x = np.zeros((3, 2))
+    assert probability_feasible(x, [])[0] == 1.0
+    p = probability_feasible(x, [(_Exact(0.8, 0.1), 0.8)])
+    np.testing.assert_allclose(p, 0.5)
+    p = probability_feasible(x, [(_Exact(0.6, 0.1), 0.8), (_Exact(10.0, 1.0), 11.0)])
+    np.testing.assert_allclose(p, 0.9772498680518208 * 0.8413447460685429, rtol=1e-12)
+    assert probability_feasible(x, [(_Exact(0.9, 0.0), 0.8)])[0] == 0.0  # certain violation
+
+
+def _branin(x):
+    x1 = -5.0 + 15.0 * x[:, 0]
+    x2 = 15.0 * x[:, 1]
+    b, c, t = 5.1 / (4 * math.pi ** 2), 5 / math.pi, 1 / (8 * math.pi)
+    return (x2 - b * x1 ** 2 + c * x1 - 6) ** 2 + 10 * (1 - t) * np.cos(x1) + 10
+
+
+LO, HI = np.zeros(2), np.ones(2)
+
+
+def _fit(x):
+    return KrigingModel.fit("f", x, _branin(x), LO, HI, n_start=2, seed=41)
+
+
+def test_start_points_are_seeded_and_space_filling():
+    s = AdaptiveSettings(n_start=10, seed=3)
+    a, b = start_points(LO, HI, s), start_points(LO, HI, s)
+    np.testing.assert_array_equal(a, b)
+    assert a.shape == (10, 2) and np.all((a >= 0) & (a <= 1))
+    # a Latin hypercube: one point per row and column stratum
+    for j in range(2):
+        assert sorted(np.floor(a[:, j] * 10).astype(int)) == list(range(10))
+    assert not np.array_equal(a, start_points(LO, HI, AdaptiveSettings(n_start=10, seed=4)))
+
+
+def test_infill_keeps_its_distance_and_is_deterministic():
+    s = AdaptiveSettings(n_start=10, batch=4, seed=2, candidates=1024, min_distance=0.05)
+    x = start_points(LO, HI, s)
+    m = _fit(x)
+    p1, info1 = infill_points(m, [], [], LO, HI, x, m.y, s, iteration=0)
+    p2, _ = infill_points(m, [], [], LO, HI, x, m.y, s, iteration=0)
+    np.testing.assert_array_equal(p1, p2)
+    assert p1.shape == (4, 2) and info1["by"] == ["ei", "ei", "error", "error"]
+    pts = np.vstack([x, p1])
+    dist = np.max(np.abs(pts[:, None, :] - pts[None, :, :]), axis=2) + np.eye(len(pts))
+    assert dist.min() >= 0.05 - 1e-12
+
+
+def test_error_infill_lowers_the_largest_error_and_ei_finds_a_minimum():
+    """Max-error infill: after 12 batches the largest predicted RMSE over the box has fallen
+    below half; EI infill: within 30 points the best Branin value is within 2 % of the known
+    minimum 0.397887 (one of its three minima; the issue's tolerance), where a 30-point Latin
+    hypercube of the same seed gets no closer than 3.4 times the minimum."""
+    s_err = AdaptiveSettings(n_start=8, batch=2, criterion="error", seed=1, candidates=1024)
+    x = start_points(LO, HI, s_err)
+    grid = np.column_stack([a.ravel() for a in np.meshgrid(np.linspace(0, 1, 41),
+                                                            np.linspace(0, 1, 41))])
+    before = float(np.sqrt(_fit(x).mse(grid)).max())
+    for it in range(12):
+        m = _fit(x)
+        p, _ = infill_points(m, [], [], LO, HI, x, m.y, s_err, it)
+        x = np.vstack([x, p])
+    after = float(np.sqrt(_fit(x).mse(grid)).max())
+    assert after < 0.5 * before
+    s_ei = AdaptiveSettings(n_start=8, batch=2, criterion="ei", seed=1, candidates=2048)
+    x = start_points(LO, HI, s_ei)
+    for it in range(11):
+        m = _fit(x)
+        p, _ = infill_points(m, [], [], LO, HI, x, m.y, s_ei, it)
+        x = np.vstack([x, p])
+    assert _branin(x).min() == pytest.approx(0.397887, rel=2e-2)
+    lhs = start_points(LO, HI, AdaptiveSettings(n_start=30, seed=1))
+    assert _branin(lhs).min() > 3.0 * 0.397887
+
+
+def test_stop_reasons():
+    s = AdaptiveSettings(n_start=8, max_points=20, stop_loo_rel=10.0, stop_ei_rel=0.5)
+    m = _fit(start_points(LO, HI, AdaptiveSettings(n_start=8)))
+    assert stop_reason(m, 20, None, s) == "budget"
+    assert stop_reason(m, 10, None, s) is None
+    assert stop_reason(m, 10, {"max_ei": 0.0, "f_min": 1.0}, s) == "converged"
+    tight = AdaptiveSettings(n_start=8, max_points=20, stop_loo_rel=1e-9, stop_ei_rel=0.5)
+    assert stop_reason(m, 10, {"max_ei": 0.0, "f_min": 1.0}, tight) is None
