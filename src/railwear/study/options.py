@@ -19,7 +19,8 @@ from typing import Any
 
 from railwear.errors import InputError, require_choice, require_range
 
-__all__ = ["Option", "SURROGATE_OPTIONS", "OPTIMISATION_OPTIONS", "SECTION_OPTIONS",
+__all__ = ["Option", "SURROGATE_OPTIONS", "OPTIMISATION_OPTIONS", "PARETO_OPTIONS",
+           "SECTION_OPTIONS",
            "check_option", "read_options", "check_keys", "options_markdown"]
 
 
@@ -194,6 +195,20 @@ OPTIMISATION_OPTIONS = (
     Option("swarms", "int", 4, 1, 100, help="independent swarms of the 2-D optimum"),
 )
 
+#: [pareto]: the fronts of the objective against Y/Q and against sum-Y / (10 + P0/3) per
+#: factor level (railwear.study.pareto, pymoo NSGA-II on the surrogates)
+PARETO_OPTIONS = (
+    Option("enabled", "bool", True, help="compute the Pareto fronts of wear against safety"),
+    Option("pop_size", "int", 40, 4, 1000, help="NSGA-II population size"),
+    Option("n_gen", "int", 100, 2, 10000, help="NSGA-II generations"),
+    Option("seed", "int", None, 0, SEED_MAX, default_text="the study's seed",
+           help="NSGA-II seed (default: the study's seed)"),
+    Option("n_points", "int", 25, 2, 1000,
+           help="front points kept (at most; evenly spread along the front)"),
+    Option("refine", "bool", True,
+           help="refine each kept point by its epsilon-constraint problem (SciPy SLSQP)"),
+)
+
 _CASE_LIST_OPTIONS = (
     Option("case", "table", None, default_text="required",
            help="every design variable and (with several levels) every factor"),
@@ -223,7 +238,8 @@ SECTION_OPTIONS: dict[str, tuple[Option, ...]] = {
     "study": STUDY_OPTIONS, "variables.NAME": VARIABLE_OPTIONS, "responses": RESPONSE_OPTIONS,
     "sampling": SAMPLING_OPTIONS, "constraints": CONSTRAINT_OPTIONS,
     "surrogate": SURROGATE_OPTIONS, "optimisation": OPTIMISATION_OPTIONS,
-    "validation": VALIDATION_OPTIONS, "comparison": COMPARISON_OPTIONS,
+    "pareto": PARETO_OPTIONS, "validation": VALIDATION_OPTIONS,
+    "comparison": COMPARISON_OPTIONS,
 }
 
 

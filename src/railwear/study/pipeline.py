@@ -1,4 +1,5 @@
-"""The study chain: plan -> resumable sweep -> Kriging -> validation -> PSO -> summary.
+"""The study chain: plan -> resumable sweep -> Kriging -> validation -> PSO -> Pareto fronts
+-> summary.
 
 :func:`run_study` writes into the study folder ``DIR``:
 
@@ -11,9 +12,10 @@
 - ``maps_I.npz``: surrogate maps (mean and RMSE of every response), optimal line and region of
   factor level I, read by the report;
 - ``summary.json``: the interface summary (``n_cases``, ``n_failed``, ``surrogate``,
-  ``optimal_line``, ``optimum``, ``timings_s``) plus validation, comparison, region, checks and
-  provenance. Apart from ``timings_s`` and ``runner`` it depends only on the study and the
-  finished cases, so an interrupted and resumed study ends with the same summary.
+  ``optimal_line``, ``optimum``, ``timings_s``) plus validation, comparison, region, the Pareto
+  fronts of wear against safety (``pareto``), checks and provenance. Apart from
+  ``timings_s`` and ``runner`` it depends only on the study and the finished cases, so an
+  interrupted and resumed study ends with the same summary.
 """
 
 from __future__ import annotations
@@ -31,6 +33,7 @@ from railwear import __version__
 from railwear.errors import InputError
 from railwear.provenance import provenance
 from railwear.study import optimise as opt
+from railwear.study import pareto as pa
 from railwear.study.history import HISTORY_SUFFIX
 from railwear.study.progress import Progress
 from railwear.study.records import (
@@ -257,8 +260,9 @@ def _run_locked(spec: StudySpec, out: Path, plan: list[PlannedCase], runner: Any
 def analyse(spec: StudySpec, plan: list[PlannedCase], store: CaseStore, out: Path,
             timings: dict[str, Any]) -> tuple[StudySummary, list[LevelOptimum]]:
     """From the finished cases: fit the surrogates of every factor level, validate them at the
-    held-out layouts, set the comparison cases beside them, optimise, and write the maps. The
-    summary's optimum is filled after the re-simulation (:func:`optimum_table`)."""
+    held-out layouts, set the comparison cases beside them, optimise, compute the Pareto
+    fronts of wear against safety, and write the maps. The summary's optimum is filled after
+    the re-simulation (:func:`optimum_table`)."""
     rows = store.finished(e.key for e in plan)
     checks: dict[str, Any] = {"agreement_rel": opt.AGREEMENT_REL, "optimal_line": {},
                               "optimum": {}}
@@ -267,6 +271,7 @@ def analyse(spec: StudySpec, plan: list[PlannedCase], store: CaseStore, out: Pat
     validation = validate(spec, plan, rows, fits, surrogate)
     comparison = compare(spec, plan, rows, fits)
     optimal_line, optima = optimise(spec, fits, checks, timings)
+    pareto = pareto_fronts(spec, fits, optima, checks, timings)
     maps_index, regions = write_maps(spec, fits, optima, optimal_line, out, timings)
     for q in surrogate.values():  # the worst level of each response
         loos = [v["loo_rmse"] for v in q["by_level"].values() if v["loo_rmse"] is not None]
@@ -286,7 +291,8 @@ def analyse(spec: StudySpec, plan: list[PlannedCase], store: CaseStore, out: Pat
         constraints=_constraints_table(spec, limits_seen), surrogate=surrogate,
         optimal_line=optimal_line, optimum=optimum_table(optima), optimal_region=regions,
         validation=validation, comparison=comparison, failed_cases=failed, checks=checks,
-        maps=maps_index, optimisation=dict(spec.optimisation), provenance=_provenance(spec))
+        maps=maps_index, optimisation=dict(spec.optimisation), provenance=_provenance(spec),
+        pareto=pareto)
     return summary, optima
 
 
@@ -490,6 +496,104 @@ def _level_optimum(spec: StudySpec, lf: LevelFit, po: dict[str, Any]) -> LevelOp
         surrogate={r: rounded(p[0]) for r, p in pred.items()},
         surrogate_rmse={r: rounded(p[1]) for r, p in pred.items()},
         bruteforce={**brute, spec.objective: rounded(bo["f"]), "feasible": bo["feasible"]})
+
+
+def pareto_fronts(spec: StudySpec, fits: list[LevelFit], optima: list[LevelOptimum],
+                  checks: dict[str, Any], timings: dict[str, Any]) -> dict[str, Any]:
+    """Per level, the Pareto fronts of the objective against Y/Q (``wear_vs_Y_over_Q``) and
+    against sum-Y_2m / (10 + P0/3) (``wear_vs_sum_Y_ratio``): NSGA-II on the level's
+    surrogates under every constraint of the study (:func:`_problem`; the traded one bounds
+    the second objective, so every point is feasible), started with the level's optimum
+    (:mod:`railwear.study.pareto`). Only fronts whose responses the study models; a skipped
+    front is named in ``checks["pareto"]["notes"]``.
+
+    Returns ``summary.json["pareto"]`` = {level: {front: [point, ...]}}, at most ``n_points``
+    points per front, evenly spread along it and sorted by the objective; a point holds the
+    design variables, the objective, the second objective (``max_Y_over_Q`` or
+    ``sum_Y_ratio``) and ``surrogate_rmse`` of both. ``checks["pareto"]``: the settings, the
+    notes and per level and front the front's size, the refinement's effect and the optimum's
+    distance from the front (in the objectives' spread over the design space);
+    ``timings["pareto"]`` the stage's time [s]."""
+    t0 = time.perf_counter()
+    p = spec.pareto
+    info: dict[str, Any] = {"enabled": bool(p["enabled"]),
+                            "settings": {k: p[k] for k in ("pop_size", "n_gen", "seed",
+                                                           "n_points", "refine")},
+                            "notes": [], "by_level": {}}
+    out: dict[str, Any] = {}
+    fronts = _modelled_fronts(spec, info["notes"]) if p["enabled"] else []
+    if fronts:
+        by_label = {o.label: o for o in optima}
+        for lf in fits:
+            out[lf.label], info["by_level"][lf.label] = _level_fronts(
+                spec, lf, by_label.get(lf.label), fronts, info["notes"])
+    if not p["enabled"]:
+        info["notes"].append("not computed: [pareto] enabled = false")
+    checks["pareto"] = info
+    timings["pareto"] = time.perf_counter() - t0
+    return out
+
+
+def _modelled_fronts(spec: StudySpec, notes: list[str]) -> list[str]:
+    """The fronts of :data:`railwear.study.pareto.FRONTS` whose responses the study models
+    (the others named in ``notes``)."""
+    out = []
+    for name, (_, response, limit) in pa.FRONTS.items():
+        missing = [r for r in (response, limit) if r is not None and r not in spec.responses]
+        if missing:
+            notes.append(f"{name}: not computed, {', '.join(missing)} not among "
+                         "responses.names")
+        elif response == spec.objective:
+            notes.append(f"{name}: not computed, {response} is the objective")
+        else:
+            out.append(name)
+    return out
+
+
+def pareto_problem(spec: StudySpec, lf: LevelFit, front: str) -> pa.ParetoProblem:
+    """The two-objective problem of ``front`` (a name of :data:`railwear.study.pareto.FRONTS`)
+    on the surrogates of level ``lf``: the objective and response / limit under every
+    constraint of :func:`_problem`; the limit is 1, the constant of a constant limit response
+    (as :func:`_problem` takes a ``max_from`` limit) or its surrogate."""
+    _, response, limit_name = pa.FRONTS[front]
+    limit: float | KrigingModel = 1.0
+    if limit_name is not None:
+        m = lf.models[limit_name]
+        limit = m.constant if m.constant is not None else m
+    return pa.ParetoProblem(_problem(spec, lf), lf.models[response], limit)
+
+
+def _level_fronts(spec: StudySpec, lf: LevelFit, lo_opt: LevelOptimum | None,
+                  fronts: list[str], notes: list[str]
+                  ) -> tuple[dict[str, list[dict[str, Any]]], dict[str, Any]]:
+    """The fronts of one level: their points and their checks."""
+    p = spec.pareto
+    vn = spec.variable_names
+    x_opt = (np.array([lo_opt.values[k] for k in vn], float)
+             if lo_opt is not None and lo_opt.feasible else None)
+    points: dict[str, list[dict[str, Any]]] = {}
+    info: dict[str, Any] = {}
+    for name in fronts:
+        key = pa.FRONTS[name][0]
+        problem = pareto_problem(spec, lf, name)
+        r = pa.pareto_front(problem, pop_size=p["pop_size"], n_gen=p["n_gen"], seed=p["seed"],
+                            x_start=x_opt, n_points=p["n_points"], refine=p["refine"])
+        points[name] = [
+            {**{k: rounded(float(v)) for k, v in zip(vn, x, strict=True)},
+             spec.objective: rounded(float(f[0])), key: rounded(float(f[1])),
+             "surrogate_rmse": {spec.objective: rounded(float(e[0])), key: rounded(float(e[1]))}}
+            for x, f, e in zip(r["X"], r["F"], r["rmse"], strict=True)]
+        dist = None
+        if x_opt is not None and len(r["F"]):
+            dist = rounded(pa.distance_to_front(problem.objectives(x_opt)[0], r["F"],
+                                                r["scale"]))
+        if not len(r["F"]):
+            notes.append(f"level {lf.label}: {name}: NSGA-II found no feasible layout")
+        info[name] = {"n_points": len(points[name]), "n_nondominated": r["n_nondominated"],
+                      "n_feasible": r["n_feasible"], "n_evaluations": r["n_evaluations"],
+                      "n_refined": r["n_refined"], "refine_gain": rounded(r["refine_gain"]),
+                      "optimum_distance": dist}
+    return points, info
 
 
 def write_maps(spec: StudySpec, fits: list[LevelFit], optima: list[LevelOptimum],

@@ -2,7 +2,8 @@
 optimum, and the summary.
 
 They are what moves between the stages of :mod:`railwear.study.pipeline` (plan -> sweep ->
-fit -> validate -> compare -> optimise -> maps -> summary) in place of nested dictionaries.
+fit -> validate -> compare -> optimise -> Pareto fronts -> maps -> summary) in place of nested
+dictionaries.
 Each record that is written to a file converts to the file's JSON form (``to_dict``) and back
 (``from_dict``) with the keys unchanged, so study folders written by earlier versions still
 read:
@@ -193,7 +194,7 @@ class LevelOptimum:
 #: relies on (docs/study.md), the rest follow in the order of the analysis.
 SUMMARY_KEYS = ("n_cases", "n_failed", "n_done", "n_pending", "surrogate", "optimal_line",
                 "optimum", "study", "quick", "objective", "variables", "factors", "responses",
-                "sampling", "constraints", "optimal_region", "validation", "comparison",
+                "sampling", "constraints", "optimal_region", "pareto", "validation", "comparison",
                 "failed_cases", "checks", "maps", "optimisation", "provenance", "timings_s",
                 "runner")
 
@@ -202,7 +203,9 @@ SUMMARY_KEYS = ("n_cases", "n_failed", "n_done", "n_pending", "surrogate", "opti
 class StudySummary:
     """``summary.json``. The fields are its keys (:data:`SUMMARY_KEYS`, same names and order);
     the nested tables stay plain JSON data (their keys are documented in docs/study.md).
-    Keys this version does not know (a newer file) are kept in ``extra`` and written back."""
+    Keys this version does not know (a newer file) are kept in ``extra`` and written back.
+    ``pareto`` ({level: {front name: [points]}}, :mod:`railwear.study.pareto`) is empty in a
+    summary written before railwear had the fronts, or with ``[pareto] enabled = false``."""
 
     study: str
     quick: bool
@@ -229,6 +232,7 @@ class StudySummary:
     n_pending: int = 0
     timings_s: dict[str, Any] = field(default_factory=dict)
     runner: Any = None
+    pareto: dict[str, Any] = field(default_factory=dict)
     extra: dict[str, Any] = field(default_factory=dict)
 
     @property

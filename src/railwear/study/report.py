@@ -215,6 +215,145 @@ def wear_distribution_figure(histories: dict[str, Any], out_png: Path
     return out_png, note
 
 
+# --------------------------------------------------------------------------- Pareto fronts
+#: The fronts of summary.json["pareto"] (railwear.study.pareto.FRONTS): name -> (key of the
+#: second objective, its axis label, the title of its panel).
+_PARETO_FRONTS = {
+    "wear_vs_Y_over_Q": ("max_Y_over_Q", "max derailment quotient Y/Q [-]",
+                         "objective vs Y/Q"),
+    "wear_vs_sum_Y_ratio": ("sum_Y_ratio", "sum-Y 2 m / (10 + P0/3) [-]",
+                            "objective vs sum-Y / its limit"),
+}
+
+
+def _pareto_optimum(o: dict[str, Any] | None, objective: str, front: str
+                    ) -> tuple[float, float] | None:
+    """The level's single-objective optimum (summary.json["optimum"]["by_level"][level]) in
+    the objectives of ``front``: its objective and the second objective from its surrogate
+    responses."""
+    if not o or o.get(objective) is None:
+        return None
+    sur = o.get("surrogate") or {}
+    if front == "wear_vs_Y_over_Q":
+        second = sur.get("max_Y_over_Q")
+    elif sur.get("max_sum_Y_2m_kN") is not None and sur.get("sum_Y_limit_kN"):
+        second = sur["max_sum_Y_2m_kN"] / sur["sum_Y_limit_kN"]
+    else:
+        second = None
+    return None if second is None else (float(o[objective]), float(second))
+
+
+def _pareto_limits(s: StudySummary) -> dict[str, float]:
+    """The study's limits in the fronts' second objectives: the fixed Y/Q limit, 1 for sum-Y
+    against its own limit response."""
+    out: dict[str, float] = {}
+    for c in s.constraints:
+        if c["response"] == "max_Y_over_Q" and c.get("max") is not None:
+            out["wear_vs_Y_over_Q"] = float(c["max"])
+        if c["response"] == "max_sum_Y_2m_kN" and c.get("max_from") == "sum_Y_limit_kN":
+            out["wear_vs_sum_Y_ratio"] = 1.0
+    return out
+
+
+def plot_pareto(fronts: dict[str, list[dict[str, Any]]], objective: str,
+                optima: dict[str, tuple[float, float] | None], limits: dict[str, float],
+                title: str, out_png: Path) -> Path:
+    """One panel per front of a level: the objective against the safety indicator along the
+    front (the design variables change along it), the level's single-objective optimum
+    (star) and the study's limit of the indicator (dashed, when in view)."""
+    plt = _plt()
+    names = [n for n in _PARETO_FRONTS if n in fronts]
+    fig, axs = plt.subplots(1, len(names), figsize=(5.6 * len(names), 4.2), squeeze=False)
+    for ax, name in zip(axs[0], names, strict=True):
+        key, xlabel, panel = _PARETO_FRONTS[name]
+        pts = fronts[name]
+        if pts:
+            ax.plot([p[key] for p in pts], [p[objective] for p in pts], "o-", ms=3.5, lw=1.0,
+                    label=f"Pareto front ({len(pts)} points)")
+        opt = optima.get(name)
+        if opt is not None:
+            ax.plot(opt[1], opt[0], "*", color="k", ms=13, label="single-objective optimum")
+        lim = limits.get(name)
+        if lim is not None and pts:
+            lo_x, hi_x = ax.get_xlim()
+            if lo_x <= lim <= hi_x + 0.1 * (hi_x - lo_x):
+                ax.axvline(lim, color="r", ls="--", lw=1.0, label=f"limit {lim:g}")
+        ax.set_xlabel(xlabel)
+        ax.set_ylabel(_label(objective))
+        ax.set_title(panel, fontsize=10)
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8, loc="best")
+    fig.suptitle(title)
+    fig.tight_layout()
+    fig.savefig(out_png, dpi=90)
+    plt.close(fig)
+    return out_png
+
+
+def _pareto_rows(s: StudySummary, pts: list[dict[str, Any]], key: str, n: int = 5
+                 ) -> list[list[Any]]:
+    """``n`` points of a front, evenly chosen along it (both ends included)."""
+    idx = sorted({int(round(i)) for i in np.linspace(0, len(pts) - 1, min(n, len(pts)))})
+    obj = s.objective
+    return [[*[f"{pts[i][v]:.6g}" if pts[i].get(v) is not None else None
+               for v in s.variable_names], pts[i][obj], pts[i][key],
+             pts[i]["surrogate_rmse"].get(obj), pts[i]["surrogate_rmse"].get(key)]
+            for i in idx]
+
+
+def _pareto_note(s: StudySummary) -> str:
+    """Why the summary holds no front."""
+    info = s.checks.get("pareto")
+    if info is None:
+        return ("No Pareto fronts: this summary was written by a railwear version without "
+                "them; run the study again into the same folder (finished cases are reused) "
+                "to add them.")
+    if not info.get("enabled", True):
+        return "No Pareto fronts: switched off by <code>[pareto] enabled = false</code>."
+    why = "; ".join(html.escape(n) for n in info.get("notes", [])) or (
+        "no factor level has a surrogate")
+    return (f"No Pareto fronts: {why}. The fronts need the responses max_Y_over_Q, or "
+            "max_sum_Y_2m_kN and sum_Y_limit_kN, among <code>responses.names</code>.")
+
+
+def _pareto_section(s: StudySummary, out: Path) -> list[str]:
+    """Wear against safety: per level a figure of its fronts with the optimum marked, a few
+    points of each front, and the notes of the stage; a note when there is no front."""
+    parts = ["<h2>Pareto fronts: wear against safety</h2><p class='small'>NSGA-II (Deb et al. "
+             "2002, pymoo) on the level's surrogates: the objective against Y/Q and against "
+             "sum-Y 2 m / (10 + P0/3), every constraint of the study holding (the traded one "
+             "as a bound), each point refined by its epsilon-constraint problem. Along a front "
+             "less wear costs safety margin; a point not on it is beaten in both by one that "
+             "is. The star is the level's single-objective optimum (the front's minimum-"
+             "objective end when the indicator's constraint is not active there).</p>"]
+    if not any(s.pareto.values()):
+        parts.append(f"<p class='note'>{_pareto_note(s)}</p>")
+        return parts
+    info = s.checks.get("pareto", {})
+    limits = _pareto_limits(s)
+    for i, (lv, fronts) in enumerate(s.pareto.items()):
+        o = s.optimum_by_level().get(lv)
+        optima = {n: _pareto_optimum(o, s.objective, n) for n in fronts}
+        fig = plot_pareto(fronts, s.objective, optima, limits, f"Pareto fronts, {lv}",
+                          out / f"pareto_{i}.png")
+        parts += [f"<h3>Level {html.escape(lv)}</h3>", _img(fig)]
+        for name, pts in fronts.items():
+            key = _PARETO_FRONTS[name][0]
+            chk = info.get("by_level", {}).get(lv, {}).get(name, {})
+            parts.append(f"<p>{html.escape(name)}: {len(pts)} points (NSGA-II found "
+                         f"{_fmt(chk.get('n_nondominated'))}); distance of the optimum from "
+                         f"the front {_fmt(chk.get('optimum_distance'))} (in the objectives' "
+                         "spread over the design space).</p>")
+            if pts:
+                parts.append(_table([*s.variable_names, s.objective, key,
+                                     f"RMSE {s.objective}", f"RMSE {key}"],
+                                    _pareto_rows(s, pts, key), 0))
+    if info.get("notes"):
+        parts.append("<p class='small'>" + "; ".join(html.escape(n) for n in info["notes"])
+                     + "</p>")
+    return parts
+
+
 # --------------------------------------------------------------------------- the page
 _PROVENANCE_LABELS = {"railwear_version": "railwear version", "python": "Python",
                       "scenario_hash": "scenario hash", "study_hash": "study hash",
@@ -288,6 +427,7 @@ def write_report(folder: str | Path) -> Path:
     for m in s.maps:
         parts += _level_section(s, m, folder, out)
     parts += _optimum_section(s)
+    parts += _pareto_section(s, out)
     parts += _validation_section(s)
     parts += _comparison_section(s)
     parts += _wear_distribution_section(s, folder, out)

@@ -15,6 +15,8 @@ Layout (every table optional except ``[study]`` and ``[variables]``)::
     [optimisation] line_variable, variable, line_points, pop_size, n_gen (PSO per line point),
                    pop_size_2d, n_gen_2d, swarms (the 2-D optimum), bruteforce_points,
                    bruteforce_points_2d, region_margin, constraint_margin, seed
+    [pareto]       enabled, pop_size, n_gen, seed, n_points (NSGA-II fronts of the objective
+                   against Y/Q and against sum-Y / (10 + P0/3), railwear.study.pareto)
     [[validation]] case = {...}, reference = {...}, surrogate_reference = {...}, source
     [[comparison]] name, case = {...}, reference = {...}, source
     [quick]        a partial study file deep-merged over this one by ``--quick``
@@ -41,6 +43,7 @@ from railwear.scenario import Scenario
 from railwear.study.evaluators import Evaluator, make_evaluator
 from railwear.study.options import (
     CONSTRAINT_OPTIONS,
+    PARETO_OPTIONS,
     SAMPLING_OPTIONS,
     SECTION_OPTIONS,
     SURROGATE_OPTIONS,
@@ -54,9 +57,9 @@ from railwear.study.options import (
 SECTIONS: dict[str, tuple[str, ...]] = {
     "study": (), "evaluator": (), "scenario": (), "variables": (), "factors": (),
     "responses": (), "sampling": (), "constraints": (), "surrogate": (), "optimisation": (),
-    "validation": (), "comparison": (), "quick": (),
+    "pareto": (), "validation": (), "comparison": (), "quick": (),
 } | {k: tuple(o.name for o in v) for k, v in SECTION_OPTIONS.items() if k in
-     ("study", "responses", "sampling", "constraints", "surrogate", "optimisation",
+     ("study", "responses", "sampling", "constraints", "surrogate", "optimisation", "pareto",
       "validation", "comparison")}
 VARIABLE_KEYS = tuple(o.name for o in VARIABLE_OPTIONS)
 PLANS = SAMPLING_OPTIONS[0].choices
@@ -99,6 +102,12 @@ class Constraint:
         return f"{self.response} <= {lim}"
 
 
+def default_pareto() -> dict[str, Any]:
+    """The ``[pareto]`` settings of a study file without that table (seed None: the study's
+    seed, filled in by :class:`StudySpec`)."""
+    return read_options("pareto", {}, PARETO_OPTIONS)
+
+
 @dataclass
 class StudySpec:
     """A validated study. ``raw`` is the resolved dict (after ``--quick``) that was validated."""
@@ -123,6 +132,14 @@ class StudySpec:
     quick: bool = False
     description: str = ""
     _evaluator: Evaluator | None = field(default=None, repr=False)
+    #: ``[pareto]`` (railwear.study.pareto); absent keys take their declared defaults and an
+    #: absent seed the study's seed
+    pareto: dict[str, Any] = field(default_factory=default_pareto)
+
+    def __post_init__(self) -> None:
+        self.pareto = {**default_pareto(), **self.pareto}
+        if self.pareto["seed"] is None:
+            self.pareto["seed"] = self.seed
 
     @property
     def evaluator(self) -> Evaluator:
@@ -239,7 +256,7 @@ def study_from_dict(data: dict[str, Any], *, base_dir: str | Path = ".",
         validation=_case_list(data, "validation", variables, factors, responses),
         comparison=_case_list(data, "comparison", variables, factors, responses),
         raw=raw, base_dir=str(base_dir), quick=quick, description=st["description"],
-        _evaluator=ev,
+        _evaluator=ev, pareto=_read_pareto(data, st["seed"]),
     )
     names = [c["name"] for c in spec.comparison]
     if len(set(names)) != len(names):
@@ -444,6 +461,12 @@ def _read_optimisation(data: dict[str, Any], vnames: list[str], seed: int) -> di
         o["variable"] = None
     return {"line_variable": o["line_variable"], "variable": o["variable"],
             **{k: v for k, v in o.items() if k not in ("line_variable", "variable")}}
+
+
+def _read_pareto(data: dict[str, Any], seed: int) -> dict[str, Any]:
+    """``[pareto]``: the NSGA-II settings of the fronts of wear against safety (seed: the
+    study's by default); which fronts exist follows from the responses (pipeline)."""
+    return _read(data, "pareto", {"seed": seed})
 
 
 def _point(where: str, pt: Any, variables: list[Variable], factors: dict[str, list[Any]],
