@@ -134,3 +134,111 @@ def test_stop_reasons():
     assert stop_reason(m, 10, {"max_ei": 0.0, "f_min": 1.0}, s) == "converged"
     tight = AdaptiveSettings(n_start=8, max_points=20, stop_loo_rel=1e-9, stop_ei_rel=0.5)
     assert stop_reason(m, 10, {"max_ei": 0.0, "f_min": 1.0}, tight) is None
+
+
+# --------------------------------------------------------------------------- the whole chain
+ADAPTIVE = """
+[study]
+name = "adaptive"
+evaluator = "branin"
+seed = 3
+[variables.superelevation_m]
+min = 0.040
+max = 0.120
+[variables.gauge_m]
+min = 1.440
+max = 1.460
+[sampling]
+plan = "adaptive"
+n_start = 8
+batch = 2
+max_points = 30
+[optimisation]
+line_points = 5
+swarms = 2
+n_gen = 30
+bruteforce_points_2d = 201
+[pareto]
+enabled = false
+[[validation]]
+case = { superelevation_m = 0.061, gauge_m = 1.451 }
+"""
+
+
+@pytest.fixture(scope="module")
+def adaptive_run(tmp_path_factory):
+    from railwear.study.pipeline import run_study
+    from railwear.study.runners import SerialRunner
+    from railwear.study.studyfile import loads_study
+
+    spec = loads_study(ADAPTIVE)
+    out = tmp_path_factory.mktemp("adaptive")
+    s = run_study(spec, out, runner=SerialRunner(spec.evaluator), progress=False)
+    return spec, out, s
+
+
+def test_adaptive_study_runs_to_its_budget_and_says_so(adaptive_run):
+    spec, out, s = adaptive_run
+    samp = s["sampling"]
+    assert samp["plan"] == "adaptive" and samp["n_start"] == 8
+    assert samp["n_simulated"] == {"all": 30}
+    assert samp["stop_reason"] == {"all": "budget"}
+    assert s["surrogate"]["wear_number_N"]["by_level"]["all"]["n_points"] == 30
+    import json
+
+    plan = json.loads((out / "plan.json").read_text())
+    names = [e["name"] for e in plan if e["role"] == "sample"]
+    assert names[:8] == [""] * 8 and names[8:10] == ["infill 1"] * 2
+    assert names[-1] == "infill 11"
+
+
+def test_adaptive_optimum_is_the_known_minimum(adaptive_run, tmp_path):
+    """30 Branin evaluations: the surrogate optimum and the true function there within 2 % of
+    the known minimum 0.397887 (the issue's 2 % target, on an analytic problem); a 30-point
+    Latin hypercube of the same study misses it by a factor of 2 (measured: surrogate -0.88,
+    true 0.82)."""
+    from railwear.study.pipeline import run_study
+    from railwear.study.runners import SerialRunner
+    from railwear.study.studyfile import loads_study
+
+    spec, _, s = adaptive_run
+
+    def true_at(summary, sp):
+        o = summary["optimum"]
+        return sp.evaluator(dict(superelevation_m=o["superelevation_m"],
+                                 gauge_m=o["gauge_m"]))["wear_number_N"]
+
+    assert s["optimum"]["wear_number_N"] == pytest.approx(0.397887, rel=0.02)
+    assert true_at(s, spec) == pytest.approx(0.397887, rel=0.02)
+    lhs = loads_study(ADAPTIVE.replace('plan = "adaptive"\nn_start = 8\nbatch = 2\n'
+                                       'max_points = 30', 'plan = "lhs"\nn = 30'))
+    s_lhs = run_study(lhs, tmp_path, runner=SerialRunner(lhs.evaluator), progress=False)
+    assert true_at(s_lhs, lhs) > 1.5 * 0.397887
+
+
+def test_adaptive_resume_computes_nothing_and_gives_the_same_summary(adaptive_run, tmp_path):
+    """The batches depend only on finished cases: a rerun in the same folder re-derives them,
+    finds every case in the store and writes the same summary (timings and runner aside)."""
+    from railwear.study.pipeline import run_study
+    from railwear.study.runners import SerialRunner
+
+    spec, out, s = adaptive_run
+    s2 = run_study(spec, out, runner=SerialRunner(spec.evaluator), progress=False)
+    assert s2["timings_s"]["cases_computed"] == 0
+    vol = ("timings_s", "runner")
+    assert {k: v for k, v in s2.items() if k not in vol} == {
+        k: v for k, v in s.items() if k not in vol}
+
+
+def test_adaptive_options_are_checked():
+    from railwear.errors import InputError
+    from railwear.study.studyfile import loads_study
+
+    with pytest.raises(InputError, match=r"sampling\.max_points: 5 is below n_start"):
+        loads_study(ADAPTIVE.replace("max_points = 30", "max_points = 5"))
+    with pytest.raises(InputError, match=r"sampling\.criterion: 'best' is not one of"):
+        loads_study(ADAPTIVE.replace("batch = 2", 'batch = 2\ncriterion = "best"'))
+    with pytest.raises(InputError, match=r"sampling\.batch: 0 is outside the allowed range"):
+        loads_study(ADAPTIVE.replace("batch = 2", "batch = 0"))
+    with pytest.raises(InputError, match=r"sampling\.n_start: only the adaptive plan"):
+        loads_study(ADAPTIVE.replace('plan = "adaptive"', 'plan = "lhs"\nn = 9'))

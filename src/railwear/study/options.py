@@ -111,7 +111,7 @@ SEED_MAX = 2**63 - 1
 #: The evaluators of railwear.study.evaluators (a test holds the two lists together).
 EVALUATOR_NAMES = ("branin", "branin-constrained", "simulation", "csv")
 #: Sampling plans of railwear.study.sampling.
-PLANS = ("grid", "uniform", "lhs", "list")
+PLANS = ("grid", "uniform", "lhs", "list", "adaptive")
 
 #: [study]
 STUDY_OPTIONS = (
@@ -148,6 +148,22 @@ SAMPLING_OPTIONS = (
            help="seed of the uniform and lhs plans"),
     Option("points", "list", None, default_text="none (required by the list plan)",
            help="the points of the list plan: tables of every design variable"),
+    Option("n_start", "int", 10, 3, 1000,
+           help="adaptive: points of the seeded Latin hypercube start, per factor level"),
+    Option("batch", "int", 2, 1, 64,
+           help="adaptive: infill points per level and batch (the file fixes it, not the run)"),
+    Option("max_points", "int", 60, 3, 100000,
+           help="adaptive: budget of sample cases per factor level"),
+    Option("criterion", "choice", "mixed", choices=("mixed", "ei", "error"),
+           help="adaptive infill: expected feasible improvement, largest error, or half each"),
+    Option("stop_loo_rel", "float", 0.005, 0.0, 1.0,
+           help="adaptive stop: objective's LOO RMSE / mean |objective| at most this ..."),
+    Option("stop_ei_rel", "float", 0.001, 0.0, 1.0,
+           help="... and the largest expected improvement / best objective at most this"),
+    Option("candidates", "int", 4096, 64, 1048576,
+           help="adaptive: Sobol candidate points per infill (rounded up to a power of 2)"),
+    Option("min_distance", "float", 0.02, 0.0, 0.5,
+           help="adaptive: least distance of a new point to the others (unit box, max norm)"),
 )
 
 #: [[constraints]]: response <= max, or <= the case's own max_from response

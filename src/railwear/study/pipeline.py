@@ -34,6 +34,7 @@ from railwear.errors import InputError
 from railwear.provenance import provenance
 from railwear.study import optimise as opt
 from railwear.study import pareto as pa
+from railwear.study.adaptive import AdaptiveSettings, infill_points, start_points, stop_reason
 from railwear.study.history import HISTORY_SUFFIX
 from railwear.study.progress import Progress
 from railwear.study.records import (
@@ -116,8 +117,11 @@ def build_plan(spec: StudySpec) -> list[PlannedCase]:
     pts = None
     if s["plan"] == "list":
         pts = [[p[k] for k in vn] for p in s["points"]]
-    x = design_points(s["plan"], lo=lo, hi=hi, levels=[v.levels for v in spec.variables],
-                      n=s.get("n"), seed=s["seed"], points=pts)
+    if s["plan"] == "adaptive":  # the start design; the infill follows in adaptive_sweeps
+        x = start_points(np.array(lo), np.array(hi), adaptive_settings(spec))
+    else:
+        x = design_points(s["plan"], lo=lo, hi=hi, levels=[v.levels for v in spec.variables],
+                          n=s.get("n"), seed=s["seed"], points=pts)
     plan: list[PlannedCase] = []
     for level in spec.factor_levels():
         for row in x:
@@ -225,7 +229,12 @@ def _run_locked(spec: StudySpec, out: Path, plan: list[PlannedCase], runner: Any
                retry_failed=retry_failed)
     timings["sweep"] = sw["wall_s"]
     timings["cases_computed"] = sw["n_computed"]
+    stop: dict[str, str] = {}
+    if spec.sampling["plan"] == "adaptive":
+        plan, stop = adaptive_sweeps(spec, plan, store, runner, run_id, out, timings,
+                                     progress=progress, retry_failed=retry_failed)
     summary, optima = analyse(spec, plan, store, out, timings)
+    summary.sampling = sampling_table(spec, plan, store, stop)
     # re-simulate the optimum of every factor level
     t0 = time.perf_counter()
     if optima and getattr(ev, "name", "") != "csv":
@@ -254,6 +263,113 @@ def _run_locked(spec: StudySpec, out: Path, plan: list[PlannedCase], runner: Any
     doc = summary.to_dict()
     atomic_write_text(out / SUMMARY_NAME, json.dumps(doc, indent=1, default=str))
     return doc
+
+
+# --------------------------------------------------------------------------- adaptive sampling
+def adaptive_settings(spec: StudySpec) -> AdaptiveSettings:
+    """The adaptive plan's settings from the study's ``[sampling]``."""
+    s = spec.sampling
+    return AdaptiveSettings(n_start=s["n_start"], batch=s["batch"], max_points=s["max_points"],
+                            criterion=s["criterion"], stop_loo_rel=s["stop_loo_rel"],
+                            stop_ei_rel=s["stop_ei_rel"], candidates=s["candidates"],
+                            min_distance=s["min_distance"], seed=s["seed"])
+
+
+def adaptive_sweeps(spec: StudySpec, plan: list[PlannedCase], store: CaseStore, runner: Any,
+                    run_id: str, out: Path, timings: dict[str, Any], *, progress: bool = True,
+                    retry_failed: bool = False) -> tuple[list[PlannedCase], dict[str, str]]:
+    """The adaptive plan's batches (:mod:`railwear.study.adaptive`): per factor level, fit the
+    objective's and the constrained responses' models on the level's finished sample cases,
+    stop (budget, converged) or plan the next batch; sweep the batches of all levels together;
+    repeat. Each batch depends only on finished cases, so a resumed study re-derives the same
+    batches and finds their cases in the store. Returns the grown plan and each level's stop
+    reason."""
+    settings = adaptive_settings(spec)
+    lo, hi = _bounds(spec)
+    vn = spec.variable_names
+    stopped: dict[str, str] = {}
+    t0 = time.perf_counter()
+    computed = 0
+    iteration = 0
+    while True:
+        rows = store.finished(e.key for e in plan)
+        new: list[PlannedCase] = []
+        for level in spec.factor_levels():
+            label = level_label(level)
+            if label in stopped:
+                continue
+            batch, reason = _next_batch(spec, level, plan, rows, settings, iteration, lo, hi)
+            if reason:
+                stopped[label] = reason
+            new += [_entry(spec, "sample", level, dict(zip(vn, map(float, p), strict=True)),
+                           f"infill {iteration + 1}") for p in batch]
+        if progress:
+            n_by = {level_label(lv): sum(1 for e in plan if e.role == "sample"
+                                         and e.level == level_label(lv))
+                    for lv in spec.factor_levels()}
+            print(f"adaptive sampling: batch {iteration + 1}: {len(new)} new cases; sample "
+                  f"cases per level {n_by}; stopped {stopped or 'none'}", file=sys.stderr)
+        if not new:
+            break
+        plan = plan + new
+        _write_plan(out, plan)
+        sw = sweep(store, new, runner, run_id, out, progress=progress,
+                   retry_failed=retry_failed)
+        computed += sw["n_computed"]
+        iteration += 1
+    timings["adaptive"] = {"batches": iteration, "cases_computed": computed,
+                           "wall_s": time.perf_counter() - t0}
+    timings["cases_computed"] += computed
+    return plan, stopped
+
+
+def _next_batch(spec: StudySpec, level: dict[str, Any], plan: list[PlannedCase],
+                rows: dict[str, FinishedCase], settings: AdaptiveSettings, iteration: int,
+                lo: np.ndarray, hi: np.ndarray) -> tuple[np.ndarray, str | None]:
+    """One level's next batch (physical units) and, when it stops, why."""
+    label = level_label(level)
+    samples = [e for e in plan if e.role == "sample" and e.level == label]
+    train = [TrainingPoint(e.values, rows[e.key].responses or {}) for e in samples
+             if e.key in rows and rows[e.key].done and spec.objective in
+             (rows[e.key].responses or {})]
+    if len(train) < 3:
+        return np.zeros((0, len(lo))), f"too few finished sample cases ({len(train)})"
+    wanted = [spec.objective] + [c.response for c in spec.constraints] + [
+        c.max_from for c in spec.constraints if c.max_from]
+    models, _ = _fit_models(spec, train, list(dict.fromkeys(wanted)))
+    obj = models[spec.objective]
+    cons = []
+    for c in spec.constraints:
+        limit: Any = c.max if c.max is not None else models[c.max_from]
+        if isinstance(limit, KrigingModel) and limit.constant is not None:
+            limit = limit.constant
+        cons.append((models[c.response], limit))
+    x_done = lo + obj.x_unit * (hi - lo)
+    pts, info = infill_points(obj, [models[c.response] for c in spec.constraints], cons, lo, hi,
+                              x_done, obj.y, settings, iteration)
+    reason = stop_reason(obj, len(samples), info, settings)
+    if reason:
+        return np.zeros((0, len(lo))), reason
+    return pts[:max(0, settings.max_points - len(samples))], None
+
+
+def sampling_table(spec: StudySpec, plan: list[PlannedCase], store: CaseStore,
+                   stop: dict[str, str]) -> dict[str, Any]:
+    """``summary.json["sampling"]``: the plan's settings, ``n_simulated`` (finished sample
+    cases per level) and ``stop_reason`` per level (``fixed plan`` unless adaptive)."""
+    rows = store.finished(e.key for e in plan if e.role == "sample")
+    out = {k: v for k, v in spec.sampling.items() if k != "points"}
+    out["n_simulated"] = {}
+    for level in spec.factor_levels():
+        label = level_label(level)
+        out["n_simulated"][label] = sum(1 for e in plan if e.role == "sample"
+                                        and e.level == label and e.key in rows
+                                        and rows[e.key].done)
+    out["stop_reason"] = {level_label(lv): stop.get(level_label(lv), "fixed plan"
+                                                     if spec.sampling["plan"] != "adaptive"
+                                                     else "not run")
+                          for lv in spec.factor_levels()}
+    return out
 
 
 # --------------------------------------------------------------------------- analysis
@@ -306,8 +422,6 @@ def fit(spec: StudySpec, plan: list[PlannedCase], rows: dict[str, FinishedCase],
     """One Kriging model per response and factor level, on the level's finished sample cases
     (a level with fewer than two is skipped with a note in ``checks``). Also returns, per
     ``max_from`` response, the limits the finished cases carried."""
-    lo, hi = _bounds(spec)
-    vn = spec.variable_names
     fits: list[LevelFit] = []
     limits_seen: dict[str, list[float]] = {}
     for li, level in enumerate(spec.factor_levels()):
@@ -323,22 +437,32 @@ def fit(spec: StudySpec, plan: list[PlannedCase], rows: dict[str, FinishedCase],
             checks.setdefault("notes", []).append(
                 f"level {label}: only {len(train)} finished sample cases")
             continue
-        models: dict[str, KrigingModel] = {}
-        fit_s: dict[str, float] = {}
-        for r in spec.responses:
-            good = [t for t in train if r in t.responses]
-            x = np.array([[t.values[k] for k in vn] for t in good], float)
-            y = np.array([t.responses[r] for t in good], float)
-            m = KrigingModel.fit(r, x, y, lo, hi, hyper_opt=spec.surrogate["hyper_opt"],
-                                 n_start=spec.surrogate["n_start"], seed=KRIGING_SEED,
-                                 eval_noise=spec.surrogate["eval_noise"])
-            models[r] = m
-            fit_s[r] = m.fit_s
+        models, fit_s = _fit_models(spec, train, spec.responses)
         fits.append(LevelFit(li, label, dict(level), train, models, fit_s))
     timings["fit"] = {f.label: f.fit_s for f in fits}
     timings["fit_max_per_response"] = max((t for f in fits for t in f.fit_s.values()),
                                           default=0.0)
     return fits, limits_seen
+
+
+def _fit_models(spec: StudySpec, train: list[TrainingPoint], responses: list[str]
+                ) -> tuple[dict[str, KrigingModel], dict[str, float]]:
+    """One Kriging model per response on the training points that have it (the study's
+    ``[surrogate]`` settings, seed :data:`KRIGING_SEED`), with the fit times [s]."""
+    lo, hi = _bounds(spec)
+    vn = spec.variable_names
+    models: dict[str, KrigingModel] = {}
+    fit_s: dict[str, float] = {}
+    for r in responses:
+        good = [t for t in train if r in t.responses]
+        x = np.array([[t.values[k] for k in vn] for t in good], float)
+        y = np.array([t.responses[r] for t in good], float)
+        m = KrigingModel.fit(r, x, y, lo, hi, hyper_opt=spec.surrogate["hyper_opt"],
+                             n_start=spec.surrogate["n_start"], seed=KRIGING_SEED,
+                             eval_noise=spec.surrogate["eval_noise"])
+        models[r] = m
+        fit_s[r] = m.fit_s
+    return models, fit_s
 
 
 def surrogate_table(spec: StudySpec, fits: list[LevelFit]) -> dict[str, Any]:

@@ -28,7 +28,7 @@ from railwear.study.history import read_history
 from railwear.study.pipeline import load_summary
 from railwear.study.records import StudySummary
 from railwear.study.store import STORE_NAME, CaseStore
-from railwear.study.wear_profiles import wear_profiles
+from railwear.study.wear_profiles import rail_wear_profiles, wear_profiles
 
 LABELS = {
     "wear_inner_tread_N": "inner tread wear number [N]",
@@ -213,6 +213,33 @@ def wear_distribution_figure(histories: dict[str, Any], out_png: Path
     fig.savefig(out_png, dpi=90)
     plt.close(fig)
     return out_png, note
+
+
+def rail_wear_distribution_figure(histories: dict[str, Any], out_png: Path
+                                  ) -> tuple[Path | None, str]:
+    """The rails' analogue of Fig. 14: the wear depth over each rail profile under the leading
+    wheelset's patches (:func:`railwear.study.wear_profiles.rail_wear_profiles`), per
+    passage, in the rail profile's own coordinate u. Returns (figure path or None, note)."""
+    profiles, note = rail_wear_profiles(histories)
+    if not profiles:
+        return None, note
+    plt = _plt()
+    fig, axs = plt.subplots(1, 2, figsize=(11, 4), sharey=True)
+    for name, sides in profiles.items():
+        for ax, side in zip(axs, ("left", "right"), strict=True):
+            if side not in sides:
+                continue
+            ax.plot(sides[side]["u_m"] * 1e3, sides[side]["depth_m"] * 1e9, label=name)
+            ax.set_title(f"{side} rail")
+            ax.set_xlabel("rail coordinate u [mm] (gauge side negative)")
+    axs[0].set_ylabel("wear depth per passage of the leading wheelset [nm]")
+    for ax in axs:
+        ax.axvline(-25.988, color="0.6", lw=0.8, ls=":")
+        ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(out_png, dpi=90)
+    plt.close(fig)
+    return out_png, note + "; dotted: the 60E1 R80/R13 tangent (gauge corner beyond)"
 
 
 # --------------------------------------------------------------------------- Pareto fronts
@@ -595,6 +622,9 @@ def _wear_distribution_section(s: StudySummary, folder: Path, out: Path) -> list
                          f"{html.escape(str(exc))}</p>")
     if histories:
         fig, note = wear_distribution_figure(histories, out / "wear_distribution.png")
+        parts.append((_img(fig) if fig else "") + f"<p class='small'>{html.escape(note)}</p>")
+        parts.append("<h3>Wear distribution over the rail profiles (the rails' Fig. 14)</h3>")
+        fig, note = rail_wear_distribution_figure(histories, out / "rail_wear_distribution.png")
         parts.append((_img(fig) if fig else "") + f"<p class='small'>{html.escape(note)}</p>")
     return parts
 

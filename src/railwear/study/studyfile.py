@@ -9,7 +9,9 @@ Layout (every table optional except ``[study]`` and ``[variables]``)::
     [variables.NAME]  min, max, levels (levels: for the grid plan)   NAME: a numeric Scenario field
     [factors]      NAME = [level, ...]   discrete factors (e.g. rail_inclination = ["1:40", "1:20"])
     [responses]    names = [...], objective = "wear_number_N"
-    [sampling]     plan = "grid" | "uniform" | "lhs" | "list", n, seed, points = [{...}, ...]
+    [sampling]     plan = "grid" | "uniform" | "lhs" | "list" | "adaptive", n, seed,
+                   points = [{...}, ...]; adaptive: n_start, batch, max_points, criterion,
+                   stop_loo_rel, stop_ei_rel, candidates, min_distance
     [[constraints]] response, and max = number or max_from = "RESPONSE" (a limit per case)
     [surrogate]    hyper_opt, n_start, map_points, eval_noise
     [optimisation] line_variable, variable, line_points, pop_size, n_gen (PSO per line point),
@@ -63,6 +65,9 @@ SECTIONS: dict[str, tuple[str, ...]] = {
       "validation", "comparison")}
 VARIABLE_KEYS = tuple(o.name for o in VARIABLE_OPTIONS)
 PLANS = SAMPLING_OPTIONS[0].choices
+#: the adaptive plan's settings (railwear.study.adaptive.AdaptiveSettings)
+ADAPTIVE_KEYS = ("n_start", "batch", "max_points", "criterion", "stop_loo_rel", "stop_ei_rel",
+                 "candidates", "min_distance")
 HYPER_OPTS = SURROGATE_OPTIONS[0].choices
 
 
@@ -392,6 +397,11 @@ def _read_sampling(data: dict[str, Any], variables: list[Variable], seed: int
     """``[sampling]``: the plan and what it needs (levels, n or the points)."""
     sp = _read(data, "sampling", {"seed": seed})
     plan = sp["plan"]
+    if plan != "adaptive":
+        given = [k for k in ADAPTIVE_KEYS if k in _table(data, "sampling")]
+        if given:
+            raise InputError(f"sampling.{given[0]}: only the adaptive plan uses it (plan is "
+                             f"{plan!r})")
     sampling: dict[str, Any] = {"plan": plan, "seed": sp["seed"]}
     if plan == "grid":
         for v in variables:
@@ -401,6 +411,11 @@ def _read_sampling(data: dict[str, Any], variables: list[Variable], seed: int
         if sp["n"] is None:
             raise InputError(f"sampling.n: the {plan} plan needs the number of points n")
         sampling["n"] = sp["n"]
+    elif plan == "adaptive":
+        sampling.update({k: sp[k] for k in ADAPTIVE_KEYS})
+        if sp["max_points"] < sp["n_start"]:
+            raise InputError(f"sampling.max_points: {sp['max_points']} is below n_start "
+                             f"({sp['n_start']}); the budget must hold the start design")
     else:
         pts = sp["points"]
         if not pts:
