@@ -89,3 +89,29 @@ def test_report_page_has_no_json_dump(tmp_path):
     tail = page[page.index("<h2>Provenance</h2>"):]
     assert "<pre>" not in tail and '{"' not in tail and "<table>" in tail
     assert "<h2>Timings</h2>" in tail and "wall time [s]" in tail
+
+
+def test_rail_wear_distribution_from_a_stored_simulation_history(tmp_path):
+    """A simulated case's patch history, written and read back as a study stores it, gives the
+    rails' wear distribution: the outer (right) rail worn on its gauge corner (beyond the 60E1
+    R80/R13 tangent, u < -25.988 mm), the inner (left) rail on its crown, and the figure."""
+    import numpy as np
+
+    from railwear.dynamics.simulate import simulate
+    from railwear.scenario import Scenario
+    from railwear.study.evaluators import patch_history
+    from railwear.study.history import history_to_bytes, read_history
+    from railwear.study.report import rail_wear_distribution_figure
+    from railwear.study.wear_profiles import rail_wear_profiles
+
+    s = Scenario(creep="polach", curve_length_m=60.0, seed=1)
+    path = tmp_path / "h.npz"
+    path.write_bytes(history_to_bytes(patch_history(simulate(s), s)))
+    hist = read_history(path)
+    profiles, note = rail_wear_profiles({"normal": hist})
+    right, left = profiles["normal"]["right"], profiles["normal"]["left"]
+    assert right["u_m"][np.argmax(right["depth_m"])] < -0.025988
+    assert abs(left["u_m"][np.argmax(left["depth_m"])]) < 0.015
+    assert np.all(right["depth_m"] >= 0) and right["depth_m"].max() > 0
+    fig, note = rail_wear_distribution_figure({"normal": hist}, tmp_path / "rail.png")
+    assert fig is not None and fig.is_file() and "drawn for normal left" in note

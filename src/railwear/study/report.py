@@ -197,21 +197,8 @@ def wear_distribution_figure(histories: dict[str, Any], out_png: Path
     profiles, note = wear_profiles(histories)
     if not profiles:
         return None, note
-    plt = _plt()
-    fig, axs = plt.subplots(1, 2, figsize=(11, 4), sharey=True)
-    for name, sides in profiles.items():
-        for ax, side in zip(axs, ("left", "right"), strict=True):
-            if side not in sides:
-                continue
-            ax.plot(sides[side]["s_m"] * 1e3, sides[side]["depth_m"] * 1e6, label=name)
-            ax.set_title(f"{side} wheel")
-            ax.set_xlabel("wheel coordinate S [mm] (flange toward negative S)")
-    axs[0].set_ylabel("wear depth [um]")
-    for ax in axs:
-        ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(out_png, dpi=90)
-    plt.close(fig)
+    _profile_figure(profiles, "s_m", 1e6, "wheel", "wheel coordinate S [mm] (flange toward "
+                    "negative S)", "wear depth [um]", out_png)
     return out_png, note
 
 
@@ -223,23 +210,33 @@ def rail_wear_distribution_figure(histories: dict[str, Any], out_png: Path
     profiles, note = rail_wear_profiles(histories)
     if not profiles:
         return None, note
+    _profile_figure(profiles, "u_m", 1e9, "rail", "rail coordinate u [mm] (gauge side "
+                    "negative)", "wear depth per passage of the leading wheelset [nm]", out_png,
+                    mark_mm=-25.988)
+    return out_png, note + "; dotted: the 60E1 R80/R13 tangent (gauge corner beyond)"
+
+
+def _profile_figure(profiles: dict[str, Any], coord: str, depth_scale: float, body: str,
+                    xlabel: str, ylabel: str, out_png: Path, mark_mm: float | None = None
+                    ) -> None:
+    """Depth over a profile coordinate, one panel per side, one line per case."""
     plt = _plt()
     fig, axs = plt.subplots(1, 2, figsize=(11, 4), sharey=True)
     for name, sides in profiles.items():
         for ax, side in zip(axs, ("left", "right"), strict=True):
             if side not in sides:
                 continue
-            ax.plot(sides[side]["u_m"] * 1e3, sides[side]["depth_m"] * 1e9, label=name)
-            ax.set_title(f"{side} rail")
-            ax.set_xlabel("rail coordinate u [mm] (gauge side negative)")
-    axs[0].set_ylabel("wear depth per passage of the leading wheelset [nm]")
+            ax.plot(sides[side][coord] * 1e3, sides[side]["depth_m"] * depth_scale, label=name)
+            ax.set_title(f"{side} {body}")
+            ax.set_xlabel(xlabel)
+    axs[0].set_ylabel(ylabel)
     for ax in axs:
-        ax.axvline(-25.988, color="0.6", lw=0.8, ls=":")
+        if mark_mm is not None:
+            ax.axvline(mark_mm, color="0.6", lw=0.8, ls=":")
         ax.legend(fontsize=8)
     fig.tight_layout()
     fig.savefig(out_png, dpi=90)
     plt.close(fig)
-    return out_png, note + "; dotted: the 60E1 R80/R13 tangent (gauge corner beyond)"
 
 
 # --------------------------------------------------------------------------- Pareto fronts
