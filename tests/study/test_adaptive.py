@@ -242,3 +242,37 @@ def test_adaptive_options_are_checked():
         loads_study(ADAPTIVE.replace("batch = 2", "batch = 0"))
     with pytest.raises(InputError, match=r"sampling\.n_start: only the adaptive plan"):
         loads_study(ADAPTIVE.replace('plan = "adaptive"', 'plan = "lhs"\nn = 9'))
+
+
+def test_crosscheck_against_the_full_grid(adaptive_run, tmp_path):
+    """`railwear study crosscheck`: the adaptive study's surrogate (30 points) against an
+    11 x 11 grid of the same Branin problem: all 121 grid layouts counted, the grid's best
+    layout found exactly, the errors measured (measured: RMS 1.9 %, max 8.8 % of |value|;
+    the test holds RMS < 5 % and max < 20 %: Branin varies 300-fold over the box); a grid of
+    another scenario (another speed) is refused."""
+    from railwear.errors import InputError
+    from railwear.study.pipeline import crosscheck, run_study
+    from railwear.study.runners import SerialRunner
+    from railwear.study.studyfile import loads_study
+
+    _, out, _ = adaptive_run
+    grid_text = ADAPTIVE.replace('plan = "adaptive"\nn_start = 8\nbatch = 2\nmax_points = 30',
+                                 'plan = "grid"').replace(
+        "max = 0.120\n", "max = 0.120\nlevels = 11\n").replace(
+        "max = 1.460\n", "max = 1.460\nlevels = 11\n")
+    grid = loads_study(grid_text)
+    run_study(grid, tmp_path / "grid", runner=SerialRunner(grid.evaluator), progress=False)
+    res = crosscheck(out, tmp_path / "grid")
+    q = res["by_level"]["all"]["wear_number_N"]
+    assert q["n_layouts"] == 121 and q["n_fit_points"] == 30
+    ev = grid.evaluator
+    ys = [ev(dict(superelevation_m=s, gauge_m=g))["wear_number_N"]
+          for s in np.linspace(0.04, 0.12, 11) for g in np.linspace(1.44, 1.46, 11)]
+    assert q["best_simulated"]["wear_number_N"] == pytest.approx(min(ys), rel=1e-9)
+    assert 0.0 < q["rms_rel_error"] < 0.05 and q["max_abs_rel_error"] < 0.20
+    other = loads_study(grid_text.replace("[variables.superelevation_m]",
+                                          "[scenario]\nspeed_kmh = 40.0\n"
+                                          "[variables.superelevation_m]"))
+    run_study(other, tmp_path / "other", runner=SerialRunner(other.evaluator), progress=False)
+    with pytest.raises(InputError, match="speed_kmh"):
+        crosscheck(out, tmp_path / "other")

@@ -6,6 +6,8 @@
   every finished case is kept.
 - ``railwear study status DIR [--json]`` prints done / failed / pending.
 - ``railwear study report DIR`` writes ``DIR/report/index.html`` and its PNG figures.
+- ``railwear study crosscheck DIR --against OTHER`` checks the surrogates of DIR against every
+  finished case of OTHER (e.g. an adaptive study against the full grid).
 """
 
 from __future__ import annotations
@@ -55,6 +57,17 @@ def register(subparsers: Any) -> None:
     rep = sub.add_parser("report", help="write the HTML report and PNG figures")
     rep.add_argument("dir", help="study folder")
     rep.set_defaults(func=cmd_report)
+
+    x = sub.add_parser("crosscheck", help="a study's surrogates against another study's cases",
+                       description="Refit the surrogates of the study in DIR from its finished "
+                       "cases and compare them with every finished sample case of the study in "
+                       "--against (e.g. an adaptive study against the full grid).")
+    x.add_argument("dir", help="study folder whose surrogates are checked")
+    x.add_argument("--against", required=True, help="study folder whose cases are the truth")
+    x.add_argument("--response", action="append", default=None,
+                   help="response to check (repeatable; default: the objective)")
+    x.add_argument("--json", action="store_true", help="print one JSON object")
+    x.set_defaults(func=cmd_crosscheck)
 
     c = subparsers.add_parser(
         "calibrate", help="calibrate vehicle parameters against published results",
@@ -201,6 +214,29 @@ def cmd_status(args: argparse.Namespace) -> int:
         print(f"  failed {key}: {err}")
     if len(st["failed"]) > 20:
         print(f"  ... and {len(st['failed']) - 20} more failed cases")
+    return 0
+
+
+def cmd_crosscheck(args: argparse.Namespace) -> int:
+    from railwear.study.pipeline import crosscheck
+
+    for d in (args.dir, args.against):
+        if not (Path(d) / "study.json").is_file():
+            raise InputError(f"study folder {d!r}: no study.json (not a study folder)")
+    res = crosscheck(args.dir, args.against, args.response)
+    if args.json:
+        print(json.dumps(res, indent=1))
+        return 0
+    for level, rs in res["by_level"].items():
+        for r, q in rs.items():
+            b = q["best_simulated"]
+            print(f"{level} {r}: {q['n_layouts']} layouts of {args.against}; surrogate of "
+                  f"{q['n_fit_points']} points within {100 * q['max_abs_rel_error']:.2f} % "
+                  f"(RMS {100 * q['rms_rel_error']:.2f} %); best simulated {b[r]:g} at "
+                  + ", ".join(f"{k} {v:g}" for k, v in b.items() if k not in (r, "surrogate"))
+                  + f" (surrogate there {b['surrogate']:g})")
+        if not rs:
+            print(f"{level}: no finished layouts of {args.against}")
     return 0
 
 

@@ -873,3 +873,58 @@ def read_summary(folder: str | Path) -> dict[str, Any]:
 def load_summary(folder: str | Path) -> StudySummary:
     """``summary.json`` of a study folder as a :class:`StudySummary`."""
     return StudySummary.from_dict(read_summary(folder))
+
+
+def crosscheck(folder: str | Path, against: str | Path,
+               responses: list[str] | None = None) -> dict[str, Any]:
+    """The surrogates of the study in ``folder``, refitted from its finished sample cases,
+    against every finished sample case of the study in ``against`` (e.g. an adaptive study
+    against the full grid of the same scenario): per factor level and response the number of
+    layouts, the largest and the RMS relative error (surrogate - simulated) / |simulated|, and
+    the best layout of ``against`` beside the surrogate's value there. Only layouts of the same
+    factor levels and inside the design space count; a case of ``against`` whose scenario
+    differs from the study's (other than the design variables and factors) is refused, since
+    its responses belong to another problem."""
+    from railwear.study.studyfile import study_from_dict
+
+    meta = json.loads((Path(folder) / STUDY_NAME).read_text())
+    spec = study_from_dict(meta["study"], base_dir=meta.get("base_dir", "."),
+                           quick=bool(meta.get("quick")))
+    plan = read_planned_cases(folder)
+    with CaseStore(folder, readonly=True) as st:
+        rows = st.finished(e.key for e in plan)
+    fits, _ = fit(spec, plan, rows, {}, {})
+    other = read_planned_cases(against)
+    with CaseStore(against, readonly=True) as st:
+        orows = st.finished(e.key for e in other)
+    vn = spec.variable_names
+    out: dict[str, Any] = {"study": spec.name, "against": str(against), "by_level": {}}
+    for lf in fits:
+        cases = [(e, orows[e.key]) for e in other if e.role == "sample" and e.level == lf.label
+                 and e.key in orows and orows[e.key].done]
+        for e, _ in cases:
+            mine = full_case({**spec.scenario, **e.factor, **e.values})
+            diff = [k for k, v in mine.items() if e.case.get(k) != v]
+            if diff:
+                raise InputError(f"crosscheck: {against} case {e.key} differs from the study "
+                                 f"in {', '.join(diff[:5])}; its responses are another "
+                                 "problem's")
+        lvl: dict[str, Any] = {}
+        for r in responses or [spec.objective]:
+            pts = [(e.values, row.response(r)) for e, row in cases
+                   if row.response(r) is not None and r in lf.models]
+            if not pts:
+                continue
+            x = np.array([[v[k] for k in vn] for v, _ in pts])
+            y = np.array([w for _, w in pts], float)
+            rel = (lf.models[r].predict(x) - y) / np.abs(y)
+            i = int(np.argmin(y))
+            lvl[r] = {"n_layouts": len(y), "max_abs_rel_error": rounded(float(np.max(
+                np.abs(rel)))), "rms_rel_error": rounded(float(np.sqrt(np.mean(rel ** 2)))),
+                "best_simulated": {**{k: rounded(float(x[i, j])) for j, k in enumerate(vn)},
+                                   r: rounded(float(y[i])),
+                                   "surrogate": rounded(float(lf.models[r].predict(
+                                       x[i:i + 1])[0]))},
+                "n_fit_points": len(lf.models[r].y)}
+        out["by_level"][lf.label] = lvl
+    return out
