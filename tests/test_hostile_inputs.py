@@ -74,6 +74,8 @@ CASES = [
      "--workers"),
     (["study", "status", "{empty_study}"], "plan.json"),
     (["study", "report", "{empty_study}"], "summary"),
+    (["study", "crosscheck", "{empty_study}", "--against", "{empty_study}"], "study.json"),
+    (["study", "crosscheck", "{folder}", "--against", "{dir}"], "not a study folder"),
     (["calibrate", "no_such_calibration.toml", "--out", "{dir}/o5"], "not found"),
     (["calibrate", "{binary.toml}", "--out", "{dir}/o6"], "not valid TOML"),
 ]
