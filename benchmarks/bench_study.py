@@ -7,8 +7,7 @@ Figures:
 - optimal-line time: 41 gauges, PSO per gauge with brute-force check, two constraints, on
   441-point surrogates; goal <= 2 s;
 - projected time of the full paper study (its distinct cases + 2 re-simulated optima) on
-  2 cores from the measured per-run time of the simulator (or from --per-run-s when it is not
-  available).
+  2 cores from the measured per-run time of the simulator (or from --per-run-s when given).
 
 Prints the figures; the last line is JSON. ``--quick`` uses fewer sweep cases.
 """
@@ -26,7 +25,7 @@ from pathlib import Path
 import numpy as np
 
 from railwear.study import optimise as opt
-from railwear.study.evaluators import ConstrainedBraninEvaluator, simulator_available
+from railwear.study.evaluators import ConstrainedBraninEvaluator
 from railwear.study.runners import ProcessRunner, SerialRunner
 from railwear.study.sampling import full_grid, scale
 from railwear.study.store import CaseStore, case_key
@@ -143,11 +142,9 @@ def main(argv: list[str] | None = None) -> int:
 
     per_run = args.per_run_s
     source = "--per-run-s"
-    if simulator_available():
+    if args.per_run_s is None:  # measure one simulation (the simulator is part of railwear)
+        from railwear.dynamics.simulate import simulate
         from railwear.scenario import Scenario
-        from railwear.study.evaluators import _simulate_function
-
-        simulate = _simulate_function()
 
         length = 200.0 if args.quick else 1000.0
         t0 = time.perf_counter()

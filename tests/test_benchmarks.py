@@ -8,6 +8,8 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
 ROOT = Path(__file__).resolve().parents[1]
 
 
@@ -21,3 +23,13 @@ def test_rhs_profile_benchmark_runs():
         assert all(p > 0 for p in parts[:2]), res
         assert res[f"rhs_{name}_us"] > 0 and res[f"rk4_step_{name}_us"] > 0
     assert res["stiffest_modes"] and res["rk4_stable_dt_s"] > 0
+
+
+@pytest.mark.parametrize("path", sorted((ROOT / "benchmarks").glob("bench_*.py")),
+                         ids=lambda p: p.name)
+def test_every_benchmark_imports(path):
+    """`make bench` runs every benchmark; each at least loads against today's API (a removed
+    name, as bench_study's simulator_available once was, fails here instead of there)."""
+    import runpy
+
+    runpy.run_path(str(path), run_name="benchmark_import_check")

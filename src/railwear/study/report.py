@@ -211,7 +211,7 @@ def rail_wear_distribution_figure(histories: dict[str, Any], out_png: Path
     if not profiles:
         return None, note
     _profile_figure(profiles, "u_m", 1e9, "rail", "rail coordinate u [mm] (gauge side "
-                    "negative)", "wear depth per passage of the leading wheelset [nm]", out_png,
+                    "negative)", "depth per passage [nm]", out_png,
                     mark_mm=-25.988)
     return out_png, note + "; dotted: the 60E1 R80/R13 tangent (gauge corner beyond)"
 
