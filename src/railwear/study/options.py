@@ -247,6 +247,21 @@ COMPARISON_OPTIONS = (
     Option("source", "str", "", help="where the references come from"),
 )
 
+#: [[traffic]]: mixed traffic (railwear.study.traffic)
+TRAFFIC_OPTIONS = (
+    Option("name", "str", None, default_text="required", help="name of the member (no '@')"),
+    Option("vehicle", "str", None, default_text="the scenario's",
+           help="vehicle parameter set (bundled name or file), e.g. sgnss_y25_tare"),
+    Option("speed_kmh", "float", None, 1.0, 200.0, default_text="required",
+           help="the member's speed [km/h]"),
+    Option("share", "float", None, 1e-9, 1e12, default_text="required",
+           help="share of the annual tonnage (normalised over the members)"),
+    Option("max_cant_deficiency_mm", "float", 150.0, 0.0, 300.0,
+           help="cant deficiency limit [mm] (EN 13803 as commonly quoted, [L])"),
+    Option("max_cant_excess_mm", "float", 110.0, 0.0, 300.0,
+           help="cant excess limit [mm] (EN 13803 as commonly quoted, [L])"),
+)
+
 #: Every declared table of a study file; [evaluator] (checked by the evaluator), [scenario]
 #: (the Scenario fields), [variables] (a table per variable), [factors] (NAME = [levels]) and
 #: [quick] (a partial study file) have no fixed keys.
@@ -254,7 +269,7 @@ SECTION_OPTIONS: dict[str, tuple[Option, ...]] = {
     "study": STUDY_OPTIONS, "variables.NAME": VARIABLE_OPTIONS, "responses": RESPONSE_OPTIONS,
     "sampling": SAMPLING_OPTIONS, "constraints": CONSTRAINT_OPTIONS,
     "surrogate": SURROGATE_OPTIONS, "optimisation": OPTIMISATION_OPTIONS,
-    "pareto": PARETO_OPTIONS, "validation": VALIDATION_OPTIONS,
+    "pareto": PARETO_OPTIONS, "traffic": TRAFFIC_OPTIONS, "validation": VALIDATION_OPTIONS,
     "comparison": COMPARISON_OPTIONS,
 }
 

@@ -247,6 +247,8 @@ def _run_locked(spec: StudySpec, out: Path, plan: list[PlannedCase], runner: Any
         timings["cases_computed"] += sw2["n_computed"]
         resimulate(spec, optima, store, opt_entries)
     summary.optimum = optimum_table(optima)
+    if spec.traffic:
+        summary.traffic = traffic_table(spec, summary.optimum)
     if optima and getattr(ev, "name", "") == "csv":
         summary.optimum["simulated_note"] = ("not re-simulated: the responses were "
                                              "imported from a CSV file")
@@ -784,6 +786,33 @@ def _constraints_table(spec: StudySpec, limits_seen: dict[str, list[float]]
             item["limit_from_cases"] = ({"min": rounded(min(seen)), "max": rounded(max(seen))}
                                         if seen else None)
         out.append(item)
+    return out
+
+
+def traffic_table(spec: StudySpec, optimum: dict[str, Any]) -> list[dict[str, Any]]:
+    """``summary.json["traffic"]``: per member of a mixed-traffic study its tonnage share, its
+    wear number at the study's optimum (re-simulated, or the surrogate's when it was not) and
+    whether each of its limits (Y/Q, sum-Y with its own axle load, cant deficiency and excess)
+    holds there."""
+    from railwear.study.traffic import weights
+
+    vals = optimum.get("simulated") or optimum.get("surrogate") or {}
+    source = "simulated" if optimum.get("simulated") else "surrogate"
+    w = weights(spec.traffic)
+    out = []
+    for m in spec.traffic:
+        mine = [c for c in spec.constraints if c.response.endswith(f"@{m.name}")]
+        checks = {}
+        for c in mine:
+            v = vals.get(c.response)
+            lim = c.max if c.max is not None else vals.get(c.max_from)
+            checks[c.response.split("@")[0]] = (None if v is None or lim is None
+                                                else bool(v <= lim))
+        out.append({"member": m.name, "vehicle": m.vehicle or full_case(spec.scenario)["vehicle"],
+                    "speed_kmh": m.speed_kmh, "share": rounded(w[m.name]),
+                    "optimum_wear_number_N": vals.get(f"wear_number_N@{m.name}"),
+                    "limits_ok": all(v is True for v in checks.values()), "limits": checks,
+                    "values_from": source})
     return out
 
 

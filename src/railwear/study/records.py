@@ -194,9 +194,9 @@ class LevelOptimum:
 #: relies on (docs/study.md), the rest follow in the order of the analysis.
 SUMMARY_KEYS = ("n_cases", "n_failed", "n_done", "n_pending", "surrogate", "optimal_line",
                 "optimum", "study", "quick", "objective", "variables", "factors", "responses",
-                "sampling", "constraints", "optimal_region", "pareto", "validation", "comparison",
-                "failed_cases", "checks", "maps", "optimisation", "provenance", "timings_s",
-                "runner")
+                "sampling", "constraints", "optimal_region", "pareto", "traffic", "validation",
+                "comparison", "failed_cases", "checks", "maps", "optimisation", "provenance",
+                "timings_s", "runner")
 
 
 @dataclass
@@ -233,6 +233,8 @@ class StudySummary:
     timings_s: dict[str, Any] = field(default_factory=dict)
     runner: Any = None
     pareto: dict[str, Any] = field(default_factory=dict)
+    #: mixed traffic: per member its share, wear at the optimum and limits (empty otherwise)
+    traffic: list[dict[str, Any]] = field(default_factory=list)
     extra: dict[str, Any] = field(default_factory=dict)
 
     @property

@@ -451,6 +451,7 @@ def write_report(folder: str | Path) -> Path:
     for m in s.maps:
         parts += _level_section(s, m, folder, out)
     parts += _optimum_section(s)
+    parts += _traffic_section(s)
     parts += _pareto_section(s, out)
     parts += _validation_section(s)
     parts += _comparison_section(s)
@@ -547,6 +548,20 @@ def _optimum_section(s: StudySummary) -> list[str]:
             _table(["level", *variables, f"{obj} (surrogate)", "feasible", f"{obj} (grid)",
                     "PSO = grid", f"{obj} (re-simulated)", "surrogate vs simulated",
                     "case key"], rows, 1)]
+
+
+def _traffic_section(s: StudySummary) -> list[str]:
+    """Mixed traffic: each member's share, wear at the optimum and limits."""
+    if not s.traffic:
+        return []
+    rows = [[m["member"], m["vehicle"], m["speed_kmh"], m["share"], m["optimum_wear_number_N"],
+             m["limits_ok"], ", ".join(k for k, v in m["limits"].items() if v is False) or "-",
+             m["values_from"]] for m in s.traffic]
+    return ["<h2>Mixed traffic at the optimum</h2><p class='small'>The objective is the "
+            "tonnage-weighted wear number; every member's Y/Q, sum-Y (its own limit) and cant "
+            "deficiency / excess (EN 13803) are constraints.</p>",
+            _table(["member", "vehicle", "speed [km/h]", "tonnage share", "wear number [N]",
+                    "limits hold", "violated", "values"], rows, 2)]
 
 
 def _validation_section(s: StudySummary) -> list[str]:

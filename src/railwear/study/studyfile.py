@@ -49,9 +49,19 @@ from railwear.study.options import (
     SAMPLING_OPTIONS,
     SECTION_OPTIONS,
     SURROGATE_OPTIONS,
+    TRAFFIC_OPTIONS,
     VARIABLE_OPTIONS,
     check_keys,
     read_options,
+)
+from railwear.study.traffic import (
+    PER_MEMBER,
+    SAFETY,
+    WEIGHTED,
+    TrafficEvaluator,
+    TrafficMember,
+    check_members,
+    expand_constraints,
 )
 
 #: The tables of a study file and their keys (from the declarations of
@@ -59,9 +69,10 @@ from railwear.study.options import (
 SECTIONS: dict[str, tuple[str, ...]] = {
     "study": (), "evaluator": (), "scenario": (), "variables": (), "factors": (),
     "responses": (), "sampling": (), "constraints": (), "surrogate": (), "optimisation": (),
-    "pareto": (), "validation": (), "comparison": (), "quick": (),
+    "pareto": (), "traffic": (), "validation": (), "comparison": (), "quick": (),
 } | {k: tuple(o.name for o in v) for k, v in SECTION_OPTIONS.items() if k in
      ("study", "responses", "sampling", "constraints", "surrogate", "optimisation", "pareto",
+      "traffic",
       "validation", "comparison")}
 VARIABLE_KEYS = tuple(o.name for o in VARIABLE_OPTIONS)
 PLANS = SAMPLING_OPTIONS[0].choices
@@ -140,6 +151,8 @@ class StudySpec:
     #: ``[pareto]`` (railwear.study.pareto); absent keys take their declared defaults and an
     #: absent seed the study's seed
     pareto: dict[str, Any] = field(default_factory=default_pareto)
+    #: ``[[traffic]]`` members (railwear.study.traffic); empty: one vehicle at one speed
+    traffic: list[Any] = field(default_factory=list)
 
     def __post_init__(self) -> None:
         self.pareto = {**default_pareto(), **self.pareto}
@@ -250,27 +263,89 @@ def study_from_dict(data: dict[str, Any], *, base_dir: str | Path = ".",
     factors = _read_factors(data, vnames)
     ev, evaluator_options = _read_evaluator(data, st["evaluator"], vnames, factors, base_dir)
     responses, objective = _read_responses(data, ev)
+    constraints = _read_constraints(data, responses)
+    members = _read_traffic(data, st["evaluator"], base_dir)
+    if members:
+        ev, responses, objective, constraints = _traffic_study(ev, members, responses,
+                                                               objective, constraints)
     spec = StudySpec(
         name=st["name"], evaluator_name=st["evaluator"], evaluator_options=evaluator_options,
         seed=st["seed"], scenario=scen, variables=variables, factors=factors,
         responses=responses, objective=objective,
         sampling=_read_sampling(data, variables, st["seed"]),
-        constraints=_read_constraints(data, responses),
+        constraints=constraints,
         surrogate=_read(data, "surrogate"), optimisation=_read_optimisation(data, vnames,
                                                                             st["seed"]),
         validation=_case_list(data, "validation", variables, factors, responses),
         comparison=_case_list(data, "comparison", variables, factors, responses),
         raw=raw, base_dir=str(base_dir), quick=quick, description=st["description"],
-        _evaluator=ev, pareto=_read_pareto(data, st["seed"]),
+        _evaluator=ev, pareto=_read_pareto(data, st["seed"]), traffic=members,
     )
     names = [c["name"] for c in spec.comparison]
     if len(set(names)) != len(names):
         raise InputError(f"comparison: repeated name in {names}")
     # every planned layout must be a valid scenario (e.g. the cant ramp rules at the range ends)
+    runs = [{}] + [{"speed_kmh": m.speed_kmh, **({"vehicle": m.vehicle} if m.vehicle else {})}
+                   for m in members]
     for level in spec.factor_levels():
         for corner in itertools.product(*((v.lo, v.hi) for v in variables)):
-            full_case({**spec.scenario, **level, **dict(zip(vnames, corner, strict=True))})
+            for run in runs:
+                full_case({**spec.scenario, **level, **dict(zip(vnames, corner, strict=True)),
+                           **run})
     return spec
+
+
+def _read_traffic(data: dict[str, Any], evaluator: str, base_dir: str | Path
+                  ) -> list[TrafficMember]:
+    """``[[traffic]]``: the members (railwear.study.traffic); only with the simulation."""
+    items = data.get("traffic", [])
+    if not isinstance(items, list):
+        raise InputError("traffic: expected an array of tables [[traffic]]")
+    if items and evaluator != "simulation":
+        raise InputError(f"traffic: mixed traffic needs the simulation evaluator (study."
+                         f"evaluator is {evaluator!r})")
+    members = []
+    for i, item in enumerate(items):
+        where = f"traffic[{i}]"
+        if not isinstance(item, dict):
+            raise InputError(f"{where}: expected a table")
+        check_keys(where, item, TRAFFIC_OPTIONS)
+        for k in ("name", "speed_kmh", "share"):
+            if k not in item:
+                raise InputError(f"{where}.{k}: required")
+        v = read_options("traffic", item, TRAFFIC_OPTIONS, where=where)
+        vehicle = v["vehicle"]
+        if isinstance(vehicle, str) and not Path(vehicle).is_absolute():
+            cand = Path(base_dir) / vehicle
+            if cand.is_file():
+                vehicle = str(cand.resolve())
+        members.append(TrafficMember(v["name"], vehicle, v["speed_kmh"], v["share"],
+                                     v["max_cant_deficiency_mm"], v["max_cant_excess_mm"]))
+    check_members(members)
+    return members
+
+
+def _traffic_study(ev: Evaluator, members: list[TrafficMember], responses: list[str],
+                   objective: str, constraints: list[Constraint]
+                   ) -> tuple[Evaluator, list[str], str, list[Constraint]]:
+    """A traffic study's evaluator, responses, objective and constraints
+    (railwear.study.traffic): wear responses weighted over the members, safety responses and
+    constraints per member, each member's cant limits added."""
+    if objective not in WEIGHTED:
+        raise InputError(f"responses.objective: {objective!r} is not a wear number, so it "
+                         f"cannot be weighted over the traffic (one of {', '.join(WEIGHTED)})")
+    other = [r for r in responses if r not in WEIGHTED and r not in SAFETY]
+    if other:
+        raise InputError(f"responses.names: {other[0]!r} has no meaning over mixed traffic "
+                         "(it depends on the member); give the wear numbers and the safety "
+                         "responses, which are kept per member")
+    out = [r for r in responses if r in WEIGHTED]
+    for m in members:
+        for r in PER_MEMBER:
+            if r in responses or r in ("wear_number_N", "cant_deficiency_mm", "cant_excess_mm"):
+                out.append(f"{r}@{m.name}")
+    return (TrafficEvaluator(ev, members), out, objective,
+            expand_constraints(constraints, members, Constraint))
 
 
 def _resolve_quick(data: Any, quick: bool) -> dict[str, Any]:
