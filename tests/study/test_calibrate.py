@@ -191,6 +191,29 @@ def test_misfit_is_the_weighted_rms_relative_error():
     assert misfit({"a": 100.0, "b": 50.0}, t) == 0.0
 
 
+def test_quick_sections_and_optimum_ranges_are_checked(tmp_path):
+    """An unknown section under [quick] is refused when --quick applies it; an optimum
+    target's range of strings is refused with the field named (it crashed before)."""
+    with pytest.raises(InputError, match=r"quick\.bogus: unknown key"):
+        load_calibration(_write(tmp_path, HEAD + PARAM + TARGET + "[quick.bogus]\nx = 1\n"),
+                         quick=True)
+    opt = """
+[[target]]
+name = "opt"
+role = "holdout"
+kind = "optimum"
+response = "wear_number_N"
+value = 0.07
+variable = "superelevation_m"
+range = ["a", "b"]
+points = 5
+source = "test"
+"""
+    with pytest.raises(InputError, match=r"target\[1\]\.range: expected \[min, max\] of two "
+                                         r"finite numbers"):
+        load_calibration(_write(tmp_path, HEAD + PARAM + TARGET + opt))
+
+
 def test_the_seed_is_a_non_negative_integer(tmp_path):
     for bad, message in (("-1", r"calibration\.seed: -1 is outside the allowed range"),
                          ("1.5", r"calibration\.seed: expected an integer, got 1\.5"),

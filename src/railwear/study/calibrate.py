@@ -201,6 +201,9 @@ def _merge_quick(raw: dict[str, Any]) -> dict[str, Any]:
     quick = _table(raw.get("quick", {}), "quick")
     out = {k: v for k, v in raw.items() if k != "quick"}
     for sec, over in quick.items():
+        if sec not in _SECTIONS or sec == "quick":
+            raise InputError(f"quick.{sec}: unknown key; valid keys are "
+                             f"{', '.join(sorted(_SECTIONS - {'quick'}))}")
         if sec == "target":
             over = _table(over, "quick.target")
             tg = [dict(t) for t in out.get("target", [])]
@@ -377,8 +380,11 @@ def _optimum_fields(item: dict[str, Any], where: str, case: dict[str, Any]) -> d
         raise InputError(f"{where}.variable: {var!r} must be a scenario field that "
                          "the target's case does not fix")
     rg = item.get("range")
-    if not (isinstance(rg, list) and len(rg) == 2 and rg[0] < rg[1]):
-        raise InputError(f"{where}.range: expected [min, max] with min < max")
+    if not (isinstance(rg, list) and len(rg) == 2
+            and all(isinstance(v, int | float) and not isinstance(v, bool)
+                    and math.isfinite(v) for v in rg) and rg[0] < rg[1]):
+        raise InputError(f"{where}.range: expected [min, max] of two finite numbers with "
+                         f"min < max, got {rg!r}")
     pts = int(_num(item, "points", where))
     require_range(f"{where}.points", pts, 3, 101)
     return {"variable": var, "range": (float(rg[0]), float(rg[1])), "points": pts}
