@@ -368,17 +368,20 @@ class _Refs:
         self.where = where
 
     def value(self, ref: Any, what: str, allow_number: bool = False) -> float:
+        # ``what`` usually begins with the file's location already; name it once
+        if not what.startswith(self.where):
+            what = f"{self.where}: {what}"
         if isinstance(ref, bool):
-            raise InputError(f"{self.where}: {what}: {ref!r} is not a number or an entry name")
+            raise InputError(f"{what}: {ref!r} is not a number or an entry name")
         if isinstance(ref, (int, float)):
             if not allow_number:
-                raise InputError(f"{self.where}: {what}: a plain number {ref!r} has no source; "
+                raise InputError(f"{what}: a plain number {ref!r} has no source; "
                                  "name an entry of the file ('section.key')")
             if not math.isfinite(ref):
-                raise InputError(f"{self.where}: {what}: {ref!r} is not finite")
+                raise InputError(f"{what}: {ref!r} is not finite")
             return float(ref)
         if not isinstance(ref, str):
-            raise InputError(f"{self.where}: {what}: {ref!r} is not a number or an entry name")
+            raise InputError(f"{what}: {ref!r} is not a number or an entry name")
         if ref == "axle":
             return self.r0
         sign = 1.0
@@ -387,7 +390,7 @@ class _Refs:
             sign, name = -1.0, name[1:]
         key = name.replace(".", "_", 1)
         if "." not in name or key not in self.entries:
-            raise InputError(f"{self.where}: {what}: {ref!r} names no entry of the file "
+            raise InputError(f"{what}: {ref!r} names no entry of the file "
                              "(expected 'section.key')")
         self.used.add(key)
         return sign * self.entries[key].value
