@@ -342,14 +342,22 @@ def slider_groups(elem_i: np.ndarray, elem_f: np.ndarray, fric: int
         if st < 0:
             continue
         typ = int(elem_i[r, E_TYPE])
-        p = elem_f[r, 3:]
-        if typ == T_FRICTION_FACE:
-            out.append(([st - fric, st - fric + 1], float(p[3])))
-        elif typ == T_SIDE_BEARER:
-            out.append(([st - fric], float(p[6])))
-        else:
-            out.append(([st - fric], float(p[9] / (2.0 / 3.0 * p[6]))))
+        states = [st - fric, st - fric + 1] if typ == T_FRICTION_FACE else [st - fric]
+        out.append((states, pre_slip_displacement(typ, elem_f[r, 3:])))
     return out
+
+
+def pre_slip_displacement(type_code: int, p: Any) -> float:
+    """The pre-slip displacement of a friction element's sliders [m; rad for a centre bowl's
+    yaw] from its parameters ``p`` (kernel order): the friction face's and the side bearer's
+    own entry, a centre bowl's yaw slip over 2/3 of its radius; nan without friction."""
+    if type_code == T_FRICTION_FACE:
+        return float(p[3])
+    if type_code == T_SIDE_BEARER:
+        return float(p[6])
+    if type_code == T_CENTRE_BOWL:
+        return float(p[9] / (2.0 / 3.0 * p[6]))
+    return math.nan
 
 
 def layout_of(args: tuple) -> StateLayout:
@@ -767,13 +775,7 @@ def _assign_slots(ri: list[int], g: _GroupSpec, inst_no: int, rows: _ElementRows
 def _slip_displacement(typ: str, pv: list[float]) -> float:
     """The pre-slip displacement of a group's sliders [m; rad for a centre bowl's yaw]; nan
     for a group without friction."""
-    if typ == "friction_face":
-        return pv[3]
-    if typ == "side_bearer":
-        return pv[6]
-    if typ == "centre_bowl":
-        return pv[9] / (2.0 / 3.0 * pv[6])
-    return math.nan
+    return pre_slip_displacement(ELEMENT_TYPES[typ]["code"], pv)
 
 
 def _expand_group(g: _GroupSpec, geo: _Geometry, rows: _ElementRows) -> None:
