@@ -124,8 +124,8 @@ class TrafficEvaluator(Evaluator):
             for r in PER_MEMBER[:4]:
                 if r in res:
                     out[f"{r}@{m.name}"] = float(res[r])
-            cd = cant_deficiency_mm(m.speed_kmh, float(case.get("radius_m", 375.0)),
-                                    float(case.get("superelevation_m", 0.08)))
+            cd = cant_deficiency_mm(m.speed_kmh, float(case["radius_m"]),
+                                    float(case["superelevation_m"]))  # a full scenario
             out[f"cant_deficiency_mm@{m.name}"] = cd
             out[f"cant_excess_mm@{m.name}"] = -cd
             if "_patch_history" in res:
