@@ -1,19 +1,23 @@
 # railwear: the two commands of the README.
 #   make run   - create/use .venv, install railwear, run the main job and write its report
 #   make test  - create/use .venv, install railwear with its test tools, run the test suite
+# Both install the tested dependency set of constraints.txt; 'make test-latest' installs the
+# newest releases into .venv-latest, reports how they differ from the pins and runs the suite.
 PYTHON ?= python3
 VENV   ?= .venv
 BIN     = $(VENV)/bin
 OUT    ?= out
+CONSTRAINTS ?= -c constraints.txt
+LATEST  = .venv-latest
 
-.PHONY: run test install lint bench clean
+.PHONY: run test install lint bench clean latest-env test-latest constraints
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
 
 install: $(BIN)/python
-	$(BIN)/python -m pip install --quiet -e ".[test]"
+	$(BIN)/python -m pip install --quiet $(CONSTRAINTS) -e ".[test]"
 
 run: install
 	mkdir -p $(OUT)
@@ -27,7 +31,21 @@ run: install
 	@echo "layout study report (quick size): $(OUT)/study/report/index.html"
 
 test: install
+	$(BIN)/python tools/dependency_report.py --check
 	$(BIN)/python -m pytest -q
+
+# the newest releases of every dependency (no constraints): report the difference, run the suite
+latest-env:
+	$(MAKE) VENV=$(LATEST) CONSTRAINTS="--upgrade --upgrade-strategy eager" install
+	$(LATEST)/bin/python tools/dependency_report.py
+
+test-latest: latest-env
+	$(LATEST)/bin/python -m pytest -q -p no:cacheprovider $(LATEST_TESTS)
+
+# pin what .venv-latest has (after 'make test-latest' passed)
+constraints:
+	$(LATEST)/bin/python -m pip freeze --exclude-editable | sed '/^railwear/d' > constraints.new
+	{ sed -n '/^#/p' constraints.txt; cat constraints.new; } > constraints.txt && rm constraints.new
 
 lint: install
 	$(BIN)/ruff check .
@@ -36,4 +54,4 @@ bench: install
 	for f in benchmarks/bench_*.py; do $(BIN)/python $$f --quick || exit 1; done
 
 clean:
-	rm -rf $(VENV) $(OUT) .pytest_cache
+	rm -rf $(VENV) $(LATEST) $(OUT) .pytest_cache

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import copy
+
 import numpy as np
 import pytest
 from scipy.linalg import cho_factor, cho_solve
@@ -13,6 +15,38 @@ from railwear.study.surrogate import NUGGET, KrigingModel, rmse_map
 
 LO = np.array([-5.0, 0.0])
 HI = np.array([10.0, 15.0])
+
+
+def _roundoff_bound(m: KrigingModel, x: np.ndarray) -> np.ndarray:
+    """Worst-case floating-point difference between two evaluations of the same predictor
+    y_mean + y_std (beta + sum_i r_i gamma_i), r_i = exp(-d2_i), at points ``x`` [physical].
+
+    Forward error analysis (Higham 2002, Accuracy and Stability of Numerical Algorithms, 2nd
+    ed., eq. 3.5 and Lemma 3.1, gamma_k = k u / (1 - k u)): the (n+1)-term sum errs by at most
+    gamma_(n+1) sum |r_i gamma_i|; each r_i errs relatively by the absolute error of its
+    exponent d2_i, at most gamma_(d+3) (|z|^2 + 2|z|.|t_i| + |t_i|^2) for the expanded form
+    (z, t_i the theta-scaled standardised points) plus u for exp. SMT's own evaluation
+    (differences first) errs by less, so twice this bounds the difference of the two. SMT
+    guarantees no accuracy of its own: on an interpolating fit R is ill-conditioned and gamma
+    ~1e8 (test below), so the bound, not a fixed fraction of the range, is the tolerance."""
+    zt, zt2, gamma, _, _, y_std = m._prepared()
+    z = m._standardised(m._unit(x)) * np.sqrt(m.theta)
+    d2 = np.maximum(np.sum(z**2, axis=1)[:, None] - 2.0 * z @ zt.T + zt2[None, :], 0.0)
+    r = np.exp(-d2)
+    u = np.finfo(float).eps / 2.0
+    gk = lambda k: k * u / (1.0 - k * u)  # noqa: E731
+    n, d = zt.shape
+    big = np.sum(z**2, axis=1)[:, None] + 2.0 * np.abs(z) @ np.abs(zt).T + zt2[None, :]
+    dr = r * (gk(d + 3) * big + u)
+    return 2.0 * y_std * (gk(n + 1) * (r @ np.abs(gamma)) + dr @ np.abs(gamma))
+
+
+def _theta_scaled(m: KrigingModel, factor: float) -> KrigingModel:
+    """A copy of ``m`` whose fitted theta is multiplied by ``factor`` (a wrong predictor)."""
+    bad = KrigingModel(**{**m.__dict__, "_cache": None})
+    bad.smt = copy.copy(m.smt)
+    bad.smt.optimal_theta = np.asarray(m.smt.optimal_theta) * factor
+    return bad
 
 
 def _branin_data(levels: int):
@@ -27,12 +61,16 @@ def branin11():
 
 
 def test_numpy_predictor_equals_smt(branin11):
-    """Our beta + r^T gamma equals SMT's predict_values. Tolerance 1e-7 of the data range:
-    both evaluate the same formula; gamma is large on an ill-conditioned R (cond ~1e15), so
-    the sums differ in the last digits by summation order."""
+    """Our beta + r^T gamma equals SMT's predict_values within the rounding bound of that
+    sum (``_roundoff_bound``: gamma is large on an ill-conditioned R, cond ~1e15). The bound
+    is a worst case over signs, so here a 1e-5 relative change of theta is what breaks it
+    (measured 3.6x the bound; 1e-6 gives 0.36x); the well-conditioned case below is sharp."""
     xt = np.random.default_rng(5).random((500, 2)) * (HI - LO) + LO
     d = np.abs(branin11.predict(xt) - branin11.predict_smt(xt))
-    assert np.max(d) <= 1e-7 * np.ptp(branin11.y)
+    assert np.all(d <= _roundoff_bound(branin11, xt))
+    assert np.max(d) <= 1e-4 * np.ptp(branin11.y)  # and the bound itself is small
+    d_bad = np.abs(_theta_scaled(branin11, 1.0 + 1e-5).predict(xt) - branin11.predict_smt(xt))
+    assert np.any(d_bad > _roundoff_bound(branin11, xt))
 
 
 def test_branin_held_out_error_small(branin11):
@@ -99,7 +137,8 @@ def test_correlation_matrix_is_smts(eval_noise):
     """Our R (correlation + (nugget + noise) I) is the matrix of SMT's fit: SMT's gamma solves
     R gamma = y_s - beta (standardised units) with a residual below 1e-6 of |y_s - beta|
     (a backward-error check: gamma itself is ~1e7 without noise, R being ill-conditioned);
-    with a noise estimate the NumPy predictor still equals SMT's (1e-8 of the range)."""
+    the NumPy predictor equals SMT's within the rounding bound of its sum, which is 1e-9 of the
+    range with a noise estimate (R well conditioned) and up to 1e-4 without."""
     rng = np.random.default_rng(2)
     x = latin_hypercube(40, 2, seed=5)
     y = np.sin(5 * x[:, 0]) + x[:, 1] + (0.05 * rng.standard_normal(40) if eval_noise else 0)
@@ -111,6 +150,13 @@ def test_correlation_matrix_is_smts(eval_noise):
     resid = m.correlation_matrix() @ ref - (ys - beta)
     assert np.linalg.norm(resid) <= 1e-6 * np.linalg.norm(ys - beta)
     xt = np.random.default_rng(3).random((200, 2))
-    assert np.max(np.abs(m.predict(xt) - m.predict_smt(xt))) <= 1e-8 * np.ptp(y)
+    d = np.abs(m.predict(xt) - m.predict_smt(xt))
+    bound = _roundoff_bound(m, xt)
+    assert np.all(d <= bound)
+    # sharp where R is well conditioned (with noise, |gamma| ~1e3): 1e-9 of the range
+    assert np.max(bound) <= (1e-9 if eval_noise else 1e-4) * np.ptp(y)
+    if eval_noise:  # there a 1e-9 relative change of theta breaks the bound (measured 72x)
+        d_bad = np.abs(_theta_scaled(m, 1.0 + 1e-9).predict(xt) - m.predict_smt(xt))
+        assert np.any(d_bad > bound)
     if eval_noise:  # smoothing: the model no longer passes through the noisy data
         assert np.max(np.abs(m.predict(x) - y)) > 1e-3
