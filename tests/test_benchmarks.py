@@ -33,3 +33,18 @@ def test_every_benchmark_imports(path):
     import runpy
 
     runpy.run_path(str(path), run_name="benchmark_import_check")
+
+
+def test_fidelity_speed_benchmark_runs_quick():
+    """bench_fidelity_speed's quick mode (the normal track on a 100 m curve): both models run
+    and their figures and differences come out finite (the acceptance itself is asserted in
+    tests/dynamics/test_quasi_static.py and measured on 1 km by the benchmark)."""
+    out = subprocess.run([sys.executable, str(ROOT / "benchmarks" / "bench_fidelity_speed.py"),
+                          "--quick", "--only", "normal"], capture_output=True, text=True,
+                         timeout=900, check=True)
+    res = json.loads(out.stdout.strip().splitlines()[-1])
+    (row,) = res["rows"]
+    assert row["scenario"] == "normal" and res["track"] == "track_heavy_rail"
+    for k in ("total", "max_Y_over_Q", "max_sum_Y_2m_kN", "max_Q_kN", "real_time_factor"):
+        assert row["reference"][k] > 0 and row["quasi_static"][k] > 0, k
+    assert row["dt_quasi_static_s"] > row["dt_reference_s"]

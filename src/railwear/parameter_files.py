@@ -22,6 +22,7 @@ import dataclasses
 import math
 import re
 import tomllib
+from collections.abc import Mapping
 from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
@@ -143,7 +144,16 @@ def override_parameter_text(text: str, values: dict[str, float], *,
     return "\n".join(lines) + "\n"
 
 
-def check_value(name: str, v: float, allow_zero: frozenset[str]) -> None:
+def check_value(name: str, v: float, allow_zero: frozenset[str],
+                ranges: Mapping[str, tuple[float, float]] | None = None) -> None:
+    """Refuse ``v`` outside the range of the entry ``name``: its own closed range in
+    ``ranges`` if it has one, else the range of its unit suffix (angles (0, 1.4) rad, ratios
+    (0, 1]), else positive (non-negative for ``allow_zero`` and the zero-admitting names)."""
+    if ranges and name in ranges:
+        lo, hi = ranges[name]
+        if not lo <= v <= hi:
+            raise InputError(f"{name}: {v:g} is outside the allowed range [{lo:g}, {hi:g}]")
+        return
     if name.endswith("angle_rad"):
         ok, rng = 0.0 < v < 1.4, "(0, 1.4) rad"
     elif name.endswith("ratio"):
@@ -161,22 +171,27 @@ def _zero_ok(name: str) -> bool:
     return any(w in name for w in ("damping", "clearance", "preload", "offset"))
 
 
-def build_dataclass(cls, path: Path, allow_zero: frozenset[str]):
+def build_dataclass(cls, path: Path, allow_zero: frozenset[str],
+                    ranges: Mapping[str, tuple[float, float]] | None = None):
     """A frozen dataclass ``cls`` (fields = the file's entries, plus name, path, sources,
     estimates) from the parameter file ``path``; missing, unknown or out-of-range entries are
-    refused with the field named."""
+    refused with the field named. A field with a default may be left out of the file (it
+    keeps its default, recorded as the source "default"); ``ranges`` gives fields their own
+    closed ranges (``check_value``)."""
     meta, entries = read_parameter_file(path)
-    names = [f.name for f in dataclasses.fields(cls) if f.init and f.name not in
-             ("name", "sources", "estimates", "path")]
+    fields = [f for f in dataclasses.fields(cls) if f.init and f.name not in
+              ("name", "sources", "estimates", "path")]
+    names = [f.name for f in fields if f.name in entries or f.default is dataclasses.MISSING]
+    known = [f.name for f in fields]
     missing = [n for n in names if n not in entries]
-    unknown = [n for n in entries if n not in names]
+    unknown = [n for n in entries if n not in known]
     if missing:
         raise InputError(f"{path.name}: missing parameter(s) {', '.join(missing)}")
     if unknown:
         raise InputError(f"{path.name}: unknown parameter(s) {', '.join(unknown)}; valid: "
-                         f"{', '.join(names)}")
+                         f"{', '.join(known)}")
     for n in names:
-        check_value(n, entries[n].value, allow_zero)
+        check_value(n, entries[n].value, allow_zero, ranges)
     return cls(
         name=meta.get("name", path.stem),
         path=str(path),

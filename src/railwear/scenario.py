@@ -65,10 +65,14 @@ IRREGULARITY_KEYWORDS = ("erri-low", "erri-high", "none")
 CREEP_MODES = ("fastsim", "fastrip", "polach", "linear", "fast")
 CURVE_DIRECTIONS = ("left", "right")
 MEASURED_ZONES = ("curve", "all")
+#: how the wheelsets' spin is modelled: solved from the torque balance about each axle
+#: ("quasi-static", an unbraked, undriven wagon: the spin settles in ~0.2 ms) or integrated
+#: with its inertia ("dynamic", the reference model of railwear <= 0.3)
+WHEELSET_SPINS = ("quasi-static", "dynamic")
 #: Shortest circular curve [m] a scenario accepts: shorter than any bogie vehicle (the Sgnss
 #: spans 16 m between its outer wheelsets; the simulation also checks the vehicle's own span).
 MIN_CURVE_LENGTH_M = 10.0
-BUNDLED_TRACKS = ("track_flexible", "rigid")
+BUNDLED_TRACKS = ("track_flexible", "track_heavy_rail", "track_massless_rail", "rigid")
 
 
 
@@ -131,8 +135,14 @@ class Scenario:
       spikes and kinks of a measured profile: "refuse" (default), "smooth" or "accept"
       (:mod:`railwear.profiles.sanity`).
     - ``friction_coefficient`` mu [-] wheel-rail (study Table 1: 0.35).
-    - ``track`` flexible-track parameter set: ``"track_flexible"`` (study Table 1, co-moving
-      rail and sleeper masses), ``"rigid"``, or a TOML path.
+    - ``track`` flexible-track parameter set: ``"track_flexible"`` (study Table 1 with co-moving
+      rail masses, the reference model), ``"track_heavy_rail"`` (the same, rail mass x 8: with
+      the quasi-static spin the fast model, 0.5 ms steps), ``"track_massless_rail"`` (the
+      massless rail of Table 1 solved in the right-hand side, the exact limit; 50 us steps),
+      ``"rigid"``, or a TOML path (its ``[rail] comoving_mass_ratio``: 0 massless, 1 the
+      co-moving estimate, up to 16; docs/vehicle-track.md 4.4).
+    - ``wheelset_spin`` ``"dynamic"`` (integrated with its inertia, the reference and default)
+      or ``"quasi-static"`` (solved from the torque balance about the axle).
     - ``measured_zone`` where the wear number is averaged: ``"curve"`` (the circular curve) or
       ``"all"`` (the whole simulated track, as the study's eq. 11 divides by s_t).
     """
@@ -163,6 +173,7 @@ class Scenario:
     irregularity_max_wavelength_m: float = 150.0
     measured_zone: str = "curve"
     track: str = "track_flexible"
+    wheelset_spin: str = "dynamic"
 
     # ------------------------------------------------------------------ validation
     def __post_init__(self) -> None:
@@ -254,12 +265,13 @@ class Scenario:
 
     def _check_choices(self) -> None:
         """creep (stored by its canonical name), profile_unit, profile_outliers,
-        curve_direction, measured_zone: one of their keywords."""
+        curve_direction, measured_zone, wheelset_spin: one of their keywords."""
         self._put("creep", canonical_creep_model(self.creep))
         require_choice("profile_unit", self.profile_unit, ("", "mm", "m"))
         require_choice("profile_outliers", self.profile_outliers, ("refuse", "smooth", "accept"))
         require_choice("curve_direction", self.curve_direction, CURVE_DIRECTIONS)
         require_choice("measured_zone", self.measured_zone, MEASURED_ZONES)
+        require_choice("wheelset_spin", self.wheelset_spin, WHEELSET_SPINS)
 
     def _check_names_and_files(self) -> None:
         """wheel, rail, vehicle, irregularities, track: non-empty strings; irregularities,

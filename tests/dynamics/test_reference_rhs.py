@@ -62,7 +62,7 @@ STATES = ("trajectory", "static", "two_point")
 def _scenario(vehicle: str) -> Scenario:
     return Scenario(vehicle=vehicle, creep="polach", irregularities="erri-low", radius_m=375.0,
                     superelevation_m=0.080, lead_in_m=50.0, transition_length_m=60.0,
-                    gauge_m=1.450, straight_gauge_m=1.435, seed=1)
+                    gauge_m=1.450, straight_gauge_m=1.435, seed=1, wheelset_spin="dynamic")
 
 
 def _kernel(t, x, args, L):

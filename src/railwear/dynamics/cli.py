@@ -36,7 +36,9 @@ def register(sub: argparse._SubParsersAction) -> None:
                        type=(lambda v, t=typ: _parse(v, t)),
                        help=f"scenario field {name}")
     p.add_argument("--dt-s", type=float, default=None,
-                   help="integration step [s] (default 2e-4 at >= 50 km/h, less below)")
+                   help="integration step [s] (default by the model: 2e-4 at >= 50 km/h, "
+                        "5e-4 with --track track_heavy_rail --wheelset-spin quasi-static, "
+                        "5e-5 with track_massless_rail; less below)")
     p.add_argument("--plot", default=None, metavar="DIR", help="write history figures to DIR")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=run)

@@ -466,7 +466,7 @@ def steady_curving(scenario: Scenario | dict, *, path: str = "transition",
     if path not in PATHS:
         raise InputError(f"path: {path!r} is not one of {', '.join(PATHS)}")
     s = scenario.replace(irregularities="none")
-    b = build(s)
+    b = build(s, reference_model=True)  # same equilibria as the quasi-static model
     lay = b["layout"]
     args_full = b["args"]
     k_full = float(s.curvature_1pm)

@@ -62,11 +62,7 @@ import math
 import numpy as np
 from numba import njit
 
-from railwear.contact.fastrip import fastrip_forces
-from railwear.contact.fastsim import fastsim_forces
 from railwear.contact.geometry import F_ANGLE, F_GAP, F_RADIUS, F_S, F_X, F_Y
-from railwear.contact.kalker import linear_forces
-from railwear.contact.polach import polach_forces_kalker
 from railwear.contact.tables import (
     T_A1,
     T_B1,
@@ -79,6 +75,61 @@ from railwear.contact.tables import (
     taping_point,
 )
 from railwear.conventions import G_ACCEL
+from railwear.dynamics.wheelset_contact import (  # noqa: F401  (P_* re-exported: the P vector)
+    G_YGEO,
+    G_YR,
+    G_YS,
+    G_ZGEO,
+    G_ZREL0,
+    G_ZS,
+    G_ZSD,
+    NGEO,
+    NPAR,
+    NPR,
+    NQS,
+    P_CC,
+    P_CREEP,
+    P_FNX,
+    P_FNY,
+    P_GCANG,
+    P_GMOD,
+    P_GTAB,
+    P_MU,
+    P_NEXP,
+    P_NU,
+    P_R0,
+    P_RAIL_QS,
+    P_SPIN_QS,
+    P_V,
+    P_YTAPE,
+    QS_SCRATCH_ROWS,
+    QS_WARM,
+    R_A,
+    R_B,
+    R_ETA,
+    R_FN,
+    R_FX,
+    R_FY,
+    R_GAM,
+    R_MZ,
+    R_ON,
+    R_RVT,
+    R_RVX,
+    R_S,
+    R_SPIN,
+    R_XI,
+    R_YC,
+    W_ITERS,
+    W_JAC,
+    W_RZD,
+    W_SOLVES,
+    W_U,
+    W_VALID,
+    patch_load,
+    quasi_static_spin,
+    quasi_static_wheelset,
+    wheel_patches,
+)
 from railwear.track.flexible import comoving_track_forces
 from railwear.track.irregularities import rail_lookup
 from railwear.track.layout import track_lookup
@@ -91,6 +142,7 @@ from railwear.vehicle.assembly import (
     B_X,
     B_Y,
     B_Z,
+    CONTACT_SCRATCH,
     E_A,
     E_B,
     E_DIR,
@@ -104,6 +156,7 @@ from railwear.vehicle.assembly import (
     LAYOUT_FIELDS,
     NC,
     NPF,
+    QS_WARM_PER_WHEELSET,
     StateLayout,
 )
 from railwear.vehicle.elements import element_forces
@@ -120,10 +173,12 @@ NCAND_COLS = T_WEIGHT + 1  # columns of the contact-candidate scratch (fields, t
  L_NREC, L_NWORK) = range(30)
 assert len(LAYOUT_FIELDS) == 30 and LAYOUT_FIELDS[L_NWORK] == "nwork"
 
-# ---------------------------------------------------------------- global parameter vector P
-(P_V, P_R0, P_MU, P_CC, P_GMOD, P_NU, P_CREEP, P_FNX, P_FNY, P_GTAB, P_YTAPE, P_NEXP,
- P_GCANG) = range(13)
-NPAR = 13
+#: offset of the warm-start block in the contact stage's part of ``work`` (after rv, rd, the
+#: track forces, the patches, the solver's Jacobian and scratch, the geometry, the unknowns,
+#: the rails' vertical rates, the wheelset's state and the massless track's state and rates)
+CONTACT_WORK_FIXED = (15 + 2 * NC * NPR + NQS * NQS + QS_SCRATCH_ROWS * NQS + 2 * NGEO + NQS
+                      + 2 + 8 + 14)
+assert CONTACT_WORK_FIXED <= CONTACT_SCRATCH and QS_WARM == QS_WARM_PER_WHEELSET
 
 # per patch of the leading wheelset: 2 sides x NC slots x fields
 (PF_N, PF_TG, PF_ANG, PF_S, PF_A, PF_B, PF_XI, PF_ETA, PF_PHI, PF_FX, PF_FY, PF_TGX,
@@ -137,9 +192,11 @@ assert NPF == 14
 
 
 def scratch(layout: StateLayout) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """(dxdt, rec, work, cand) scratch arrays of the right-hand side for a layout."""
-    return (np.empty(layout.nstate), np.zeros(layout.nrec), np.empty(layout.nwork),
-            np.empty((NC, NCAND_COLS)))
+    """(dxdt, rec, work, cand) scratch arrays of the right-hand side for a layout (``work``
+    zeroed: its warm-start block of the quasi-static solve starts invalid; ``cand`` holds the
+    candidates of a wheelset's two wheels)."""
+    return (np.empty(layout.nstate), np.zeros(layout.nrec), np.zeros(layout.nwork),
+            np.empty((2 * NC, NCAND_COLS)))
 
 
 @njit(cache=True, inline="always")
@@ -268,26 +325,17 @@ def rhs(t, x, dxdt, P, L, mass, body_i, body_f, own_i, own_f, ws_i, elem_i, elem
     ``assembly.VehicleModel``, layout nodes, irregularity table, contact tables (left, right)
     with ``tab_geo`` = (y0, dy, roll0, droll) of each (2, 4), track parameters, ``s_start`` the
     carbody's distance at t = 0; when ``record`` is true the outputs are written to ``rec``.
-    ``work`` (nwork,) and ``cand`` (NC, NCAND_COLS) are scratch arrays (no allocation here).
+    ``work`` (nwork,) and ``cand`` (2 NC, NCAND_COLS) are scratch arrays (no allocation here).
     """
     V = P[P_V]
     nw = L[L_NW]
-    nb = L[L_NB]
     npos = L[L_NPOS]
     nvel = L[L_NVEL]
     nslot = L[L_NSLOT]
     spin0 = L[L_SPIN]
-    rec_y = L[L_REC_Y]
-    rec_q = L[L_REC_Q]
-    rec_ws = L[L_REC_WS]
-    rec_power = L[L_REC_POWER]
-    rec_creep = L[L_REC_CREEP]
     rec_fric = L[L_REC_FRIC]
     rec_guide = L[L_REC_GUIDE]
     rec_fu = L[L_REC_FU]
-    rec_tgw = L[L_REC_TGW]
-    rec_tgc = L[L_REC_TGC]
-    rec_patch = L[L_REC_PATCH]
     fric0 = L[L_FRIC]
     q = x[:npos]
     v = x[npos:2 * npos]
@@ -306,9 +354,6 @@ def rhs(t, x, dxdt, P, L, mass, body_i, body_f, own_i, own_f, ws_i, elem_i, elem
     for i in range(L[L_NREG]):
         reg[i] = 0.0
     o += L[L_NREG]
-    rv = work[o:o + 4]
-    rd = work[o + 4:o + 8]
-    trk_f = work[o + 8:o + 15]
     s_c = s_start + V * t
     r0 = P[P_R0]
     nexp = P[P_NEXP]
@@ -330,7 +375,7 @@ def rhs(t, x, dxdt, P, L, mass, body_i, body_f, own_i, own_f, ws_i, elem_i, elem
         f[own_i[sl, 1]] += m_ * (-G_ACCEL * math.cos(ph_) + V * V * kk[sl] * math.sin(ph_))
         f[own_i[sl, 2]] -= own_f[sl, 2] * V * V * dkk[sl]
         w = own_i[sl, 4]
-        if w >= 0:
+        if w >= 0 and P[P_SPIN_QS] <= 0.5:  # a solved spin: after the contact stage
             omega = V / r0 + x[spin0 + w]
             iph = ws_i[w, 2]
             ips = ws_i[w, 3]
@@ -426,234 +471,372 @@ def rhs(t, x, dxdt, P, L, mass, body_i, body_f, own_i, own_f, ws_i, elem_i, elem
         if record and elem_i[e, E_GUIDE_REC] >= 0:
             rec[rec_guide + elem_i[e, E_GUIDE_REC]] = out
     # -------- wheel-rail contact and track
-    p_vec = 0.0
-    p_tg = 0.0
-    p_tgs = 0.0
-    for w in range(nw):
-        iy_w = ws_i[w, 0]
-        iz_w = ws_i[w, 1]
-        iph_w = ws_i[w, 2]
-        ips_w = ws_i[w, 3]
-        ix_w = ws_i[w, 4]
-        ti0 = ws_i[w, 5]
-        sl = 1 + nb + w
-        s_w = s_c + own_f[sl, 0]
-        rail_lookup(s_w, irr_x0, irr_dx, irr_tab, rv, rd)
-        y_w = q[iy_w]
-        z_w = q[iz_w]
-        phi_w = q[iph_w]
-        psi_w = q[ips_w]
-        yd_w = v[iy_w]
-        zd_w = v[iz_w]
-        phid_w = v[iph_w]
-        psid_w = v[ips_w]
-        vx_w = v[ix_w]
-        kw = kk[sl]
-        omega = V / r0 + x[spin0 + w]
-        dg_half = 0.5 * (gg[sl] - P[P_GTAB])
-        fwy = 0.0
-        fwz = 0.0
-        for side in range(2):
-            sg = 1.0 if side == 0 else -1.0
-            # rail position: irregularity + deflection + gauge change (outward)
-            y_rail = rv[side] + q[ti0 + 2 * side] + sg * dg_half
-            z_rail = rv[2 + side] + q[ti0 + 2 * side + 1]
-            # rail surface velocity seen by the contact: deflection rate plus the geometric
-            # rate V d(irregularity)/dx (the contact runs along the irregular rail, so the
-            # slip is measured relative to the rail surface, not to a straight rail)
-            yd_rail = v[ti0 + 2 * side] + V * rd[side] + sg * 0.5 * V * dgg[sl]
-            zd_rail = v[ti0 + 2 * side + 1] + V * rd[2 + side]
-            y_loc = sg * (y_w - y_rail)
-            phi_loc = sg * phi_w
-            cph = math.cos(phi_w)
-            sph = math.sin(phi_w)
-            y_rel, z_rel = taping_point(y_loc, r0 + z_w - z_rail, phi_loc, P[P_YTAPE], r0)
-            if side == 0:
-                n = table_lookup_fields(tabL, cntL, tab_geo[0, 0], tab_geo[0, 1],
-                                        tab_geo[0, 2], tab_geo[0, 3], y_rel, phi_loc, cand,
-                                        DYN_FIELDS)
-            else:
-                n = table_lookup_fields(tabR, cntR, tab_geo[1, 0], tab_geo[1, 1],
-                                        tab_geo[1, 2], tab_geo[1, 3], y_rel, phi_loc, cand,
-                                        DYN_FIELDS)
-            if n < 0:
-                # outside the table: derailment-like state; stop the contact (flagged)
-                if record:
-                    rec[rec_power] = math.nan
-                n = 0
-            fqy = 0.0
-            fqz = 0.0
-            wn = 0.0
-            wxi = 0.0
-            weta = 0.0
-            wphi = 0.0
-            wtg = 0.0
-            wgc = 0.0
-            for k in range(n):
-                dv_ = -(cand[k, F_GAP] + z_rel)
-                gam = cand[k, F_ANGLE]
-                cg = math.cos(gam)
-                sgm = math.sin(gam)
-                dn = dv_ * cg
-                slot = rec_patch + (side * NC + k) * NPF
-                if dn <= 0.0:
-                    if record and w == 0:
-                        for qq in range(NPF):
-                            rec[slot + qq] = 0.0
-                        rec[slot + PF_ANG] = gam
-                        rec[slot + PF_S] = cand[k, F_S]
-                        rec[slot + PF_Y] = cand[k, F_Y]
-                    continue
-                nx_ = 0.0
-                ny_ = -sg * sgm
-                nz_ = cg
-                # contact point arm from the wheelset centre (track frame)
-                yw_ = sg * (P[P_YTAPE] + cand[k, F_S])
-                rc = cand[k, F_RADIUS]
-                d_y = yw_ * cph + rc * sph
-                d_z = yw_ * sph - rc * cph
-                # the table is tabulated without yaw: a yawed wheel touches its rail where its
-                # surface is parallel to the rail's, psi (sg r tan(gamma) - d_y) along the track
-                # from the table's point (the flange contact leads the axle; the wheel circle's
-                # lowest point is turned by the yaw about the wheelset centre)
-                d_x = cand[k, F_X] + psi_w * (sg * rc * math.tan(gam) - d_y)
-                # angular velocity of the wheelset: spin Omega about the axle, which is yawed
-                # by psi and rolled by phi: e_axle = (-sin psi cos phi, cos psi cos phi,
-                # sin phi); plus the roll rate and the yaw rate of wheelset and frame
-                wx = phid_w - omega * math.sin(psi_w) * cph
-                wy = omega * math.cos(psi_w) * cph
-                wz = psid_w + V * kw + omega * sph
-                vx = V * (1.0 - kw * y_w) + (wy * d_z - wz * d_y) + vx_w
-                vy = yd_w + (wz * d_x - wx * d_z)
-                vz = zd_w + (wx * d_y - wy * d_x)
-                # relative to the rail material point
-                rvx = vx
-                rvy = vy - yd_rail
-                rvz = vz - zd_rail
-                vn = rvx * nx_ + rvy * ny_ + rvz * nz_
-                fn = cand[k, T_KH] * dn ** 1.5 - P[P_CC] * vn
-                if fn < 0.0:
-                    fn = 0.0
-                a_ = cand[k, T_A1] * math.sqrt(dn)
-                b_ = cand[k, T_B1] * math.sqrt(dn)
-                # contact axes: t_x = e_x, t_y = n x e_x = (0, n_z, -n_y)
-                tyy = nz_
-                tyz = -ny_
-                xi = rvx / V
-                eta = (rvy * tyy + rvz * tyz) / V
-                spin = (wx * nx_ + wy * ny_ + wz * nz_) / V
-                if fn > 0.0:
-                    # creep model (P_CREEP): 0 Polach, 1 FASTSIM, 2 FaStrip, 3 Kalker linear
-                    if P[P_CREEP] < 0.5:
-                        fx, fy, mz = polach_forces_kalker(
-                            a_, b_, fn, P[P_GMOD], P[P_MU], xi, eta, spin, 1.0, 1.0,
-                            cand[k, T_C11], cand[k, T_C22], cand[k, T_C23])
-                    elif P[P_CREEP] < 1.5:
-                        fx, fy, mz = fastsim_forces(a_, b_, fn, P[P_GMOD], P[P_NU], P[P_MU],
-                                                    xi, eta, spin, int(P[P_FNX]),
-                                                    int(P[P_FNY]), False)
-                    elif P[P_CREEP] < 2.5:
-                        fx, fy, mz = fastrip_forces(a_, b_, fn, P[P_GMOD], P[P_NU], P[P_MU],
-                                                    xi, eta, spin, int(P[P_FNX]),
-                                                    int(P[P_FNY]))
-                    else:
-                        fx, fy, mz = linear_forces(a_, b_, P[P_GMOD], P[P_NU], xi, eta, spin)
-                else:
-                    fx = 0.0
-                    fy = 0.0
-                    mz = 0.0
-                # a contact fading in or out across a contact-jump cell of the table carries
-                # its weight of the forces (railwear.contact.tables.table_lookup_fields)
-                wk = cand[k, T_WEIGHT]
-                if wk != 1.0:
-                    fn *= wk
-                    fx *= wk
-                    fy *= wk
-                    mz *= wk
-                # force on the wheel (track frame)
-                Fx = fn * nx_ + fx
-                Fy = fn * ny_ + fy * tyy
-                Fz = fn * nz_ + fy * tyz
-                Mx = d_y * Fz - d_z * Fy + mz * nx_
-                My = d_z * Fx - d_x * Fz + mz * ny_
-                Mz = d_x * Fy - d_y * Fx + mz * nz_
-                f[iy_w] += Fy
-                f[iz_w] += Fz
-                f[iph_w] += Mx
-                f[ips_w] += Mz
-                f[npos + w] += My
-                f[ix_w] += Fx
-                f[ti0 + 2 * side] -= Fy
-                f[ti0 + 2 * side + 1] -= Fz
-                fqy += Fy
-                fqz += Fz
-                tg = abs(fx * xi) + abs(fy * eta)
-                if record:
-                    wn += fn
-                    wxi += fn * xi
-                    weta += fn * eta
-                    wphi += fn * spin
-                    wtg += tg
-                    if gam >= P[P_GCANG]:  # on the rail's gauge corner
-                        wgc += tg
-                    # dissipated power from the vectors: -(F . v_rel + M . w_rel)
-                    p_vec += -(fx * rvx + fy * (rvy * tyy + rvz * tyz) + mz * spin * V)
-                    p_tg += V * tg
-                    p_tgs += V * (tg + abs(mz * spin))
-                    if w == 0:
-                        rec[slot + PF_N] = fn
-                        rec[slot + PF_TG] = tg
-                        rec[slot + PF_ANG] = gam
-                        rec[slot + PF_S] = cand[k, F_S]
-                        rec[slot + PF_A] = a_
-                        rec[slot + PF_B] = b_
-                        rec[slot + PF_XI] = xi
-                        rec[slot + PF_ETA] = eta
-                        rec[slot + PF_PHI] = spin
-                        rec[slot + PF_FX] = fx
-                        rec[slot + PF_FY] = fy
-                        rec[slot + PF_TGX] = abs(fx * xi)
-                        rec[slot + PF_TGS] = abs(mz * spin)
-                        rec[slot + PF_Y] = cand[k, F_Y]
-            if record:
-                rec[rec_y + 2 * w + side] = fqy
-                rec[rec_q + 2 * w + side] = fqz
-                rec[rec_tgw + 2 * w + side] = wtg
-                rec[rec_tgc + 2 * w + side] = wgc
-                ic = rec_creep + 3 * (2 * w + side)
-                if wn > 0.0:
-                    rec[ic] = wxi / wn
-                    rec[ic + 1] = weta / wn
-                    rec[ic + 2] = wphi / wn
-                else:
-                    rec[ic] = 0.0
-                    rec[ic + 1] = 0.0
-                    rec[ic + 2] = 0.0
-                if w == 0:
-                    for k in range(n, NC):
-                        slot = rec_patch + (side * NC + k) * NPF
-                        for qq in range(NPF):
-                            rec[slot + qq] = 0.0
-            fwy += fqy
-            fwz += fqz
-        # track internal forces
-        comoving_track_forces(q[ti0:ti0 + 7], v[ti0:ti0 + 7], trk_par, trk_f)
-        for r in range(7):
-            f[ti0 + r] += trk_f[r]
-        if record:
-            rec[rec_ws + 2 * w] = y_w
-            rec[rec_ws + 2 * w + 1] = psi_w
-    if record:
-        rec[rec_power] = p_vec if not math.isnan(rec[rec_power]) else math.nan
-        rec[rec_power + 1] = p_tg
-        rec[rec_power + 2] = p_tgs
+    o_contact = o
+    _contact_stage(x, f, P, L, ws_i, own_f, kk, gg, dgg, irr_x0, irr_dx, irr_tab, tabL, cntL,
+                   tabR, cntR, tab_geo, trk_par, s_c, rec, record, work, o_contact, cand)
+    if P[P_SPIN_QS] > 0.5:
+        # gyroscopic terms of the solved spin (the contact stage's warm block)
+        warm_s = work[o_contact + CONTACT_WORK_FIXED:]
+        for sl in range(nslot):
+            w = own_i[sl, 4]
+            if w >= 0:
+                omega = warm_s[QS_WARM_PER_WHEELSET * w + W_U]
+                iph = ws_i[w, 2]
+                ips = ws_i[w, 3]
+                f[iph] += own_f[sl, 3] * omega * (v[ips] + V * kk[sl])
+                f[ips] -= own_f[sl, 3] * omega * v[iph]
     # -------- assemble
     for i in range(npos):
         dxdt[i] = v[i]
     for i in range(nvel):
         dxdt[npos + i] = f[i] / mass[i]
+    if P[P_RAIL_QS] > 0.5:
+        # massless rails: the lateral deflection moves at its solved rate, the rest is solved
+        warm = work[o_contact + CONTACT_WORK_FIXED:]
+        for w in range(nw):
+            ti0 = ws_i[w, 5]
+            for side in range(2):
+                dxdt[ti0 + 2 * side] = warm[QS_WARM_PER_WHEELSET * w + W_U + 3 + side]
+                dxdt[ti0 + 2 * side + 1] = 0.0
 
 
+
+
+@njit(cache=True)
+def _contact_stage(x, f, P, L, ws_i, own_f, kk, gg, dgg, irr_x0, irr_dx, irr_tab, tabL, cntL,
+                   tabR, cntR, tab_geo, trk_par, s_c, rec, record, work, o_work, cand):
+    """Wheel-rail contact of every wheelset and its co-moving track (the rhs's contact stage):
+    adds the contact and track forces to ``f``. Per wheelset: the candidates of both wheels
+    (``_wheel_candidates``), the patches at the state (dynamic rail and spin) or solved with
+    the quasi-static rail (``P_RAIL_QS``) or spin (``P_SPIN_QS``; ``_solve_wheelset``, whose
+    solution stays in the warm-start block of ``work``: ``rhs`` reads the massless rails'
+    lateral rates and the solved spin from there), their loads and records
+    (``_wheel_loads``) and the track's forces (``_track_rows``)."""
+    V = P[P_V]
+    r0 = P[P_R0]
+    nw = L[L_NW]
+    nb = L[L_NB]
+    npos = L[L_NPOS]
+    spin0 = L[L_SPIN]
+    q = x[:npos]
+    v = x[npos:2 * npos]
+    rec_ws = L[L_REC_WS]
+    rec_power = L[L_REC_POWER]
+    rail_qs = P[P_RAIL_QS] > 0.5
+    spin_qs = P[P_SPIN_QS] > 0.5
+    o = o_work
+    rv = work[o:o + 4]
+    rd = work[o + 4:o + 8]
+    trk_f = work[o + 8:o + 15]
+    o += 15
+    pr = work[o:o + 2 * NC * NPR].reshape((2 * NC, NPR))
+    o += 2 * NC * NPR
+    jac = work[o:o + NQS * NQS].reshape((NQS, NQS))
+    o += NQS * NQS
+    qscr = work[o:o + QS_SCRATCH_ROWS * NQS].reshape((QS_SCRATCH_ROWS, NQS))
+    o += QS_SCRATCH_ROWS * NQS
+    geo = work[o:o + 2 * NGEO].reshape((NGEO, 2))
+    o += 2 * NGEO
+    u = work[o:o + NQS]
+    o += NQS
+    rzd = work[o:o + 2]
+    o += 2
+    wst = work[o:o + 8]
+    o += 8
+    tr7 = work[o:o + 7]
+    tr7v = work[o + 7:o + 14]
+    o += 14
+    warm = work[o:o + QS_WARM_PER_WHEELSET * nw]
+    p_vec = 0.0
+    p_tg = 0.0
+    p_tgs = 0.0
+    for w in range(nw):
+        ti0 = ws_i[w, 5]
+        sl = 1 + nb + w
+        rail_lookup(s_c + own_f[sl, 0], irr_x0, irr_dx, irr_tab, rv, rd)
+        n0, n1 = _wheel_candidates(q, v, P, ws_i[w], kk[sl], gg[sl], dgg[sl], rv, rd, tabL,
+                                   cntL, tabR, cntR, tab_geo, trk_par[8], cand, geo, wst)
+        if n0 < 0 or n1 < 0:
+            # outside the table: derailment-like state; stop the contact (flagged)
+            if record:
+                rec[rec_power] = math.nan
+            n0 = max(n0, 0)
+            n1 = max(n1, 0)
+        # the unknowns at the state's values (dynamic rail and spin; else the cold start)
+        u[0] = V / r0 + x[spin0 + w]
+        for side in range(2):
+            u[1 + side] = q[ti0 + 2 * side + 1]
+            u[3 + side] = v[ti0 + 2 * side]
+            rzd[side] = v[ti0 + 2 * side + 1]
+        if rail_qs or spin_qs:
+            _solve_wheelset(cand, n0, n1, geo, wst, kk[sl], P, trk_par, u, rzd, pr, jac, qscr,
+                            spin_qs, rail_qs, warm, QS_WARM_PER_WHEELSET * w)
+        else:
+            for side in range(2):
+                o_ = side * NC
+                wheel_patches(cand[o_:o_ + NC], n0 if side == 0 else n1, 1.0 - 2.0 * side,
+                              geo[G_ZREL0, side] - u[1 + side], P[P_YTAPE],
+                              u[3 + side] + geo[G_YGEO, side], rzd[side] + geo[G_ZGEO, side],
+                              u[0], wst[0], wst[1], wst[2], wst[3], wst[4], wst[5], wst[6],
+                              wst[7], kk[sl], P, pr, o_)
+        dp_vec, dp_tg, dp_tgs = _wheel_loads(f, pr, n0, n1, w, ws_i[w], P, L, rec, record)
+        p_vec += dp_vec
+        p_tg += dp_tg
+        p_tgs += dp_tgs
+        _track_rows(f, q, v, ti0, trk_par, trk_f, tr7, tr7v, u, rzd, rail_qs)
+        if spin_qs:
+            f[npos + w] = 0.0  # the spin is solved, not integrated
+        if record:
+            rec[rec_ws + 2 * w] = q[ws_i[w, 0]]
+            rec[rec_ws + 2 * w + 1] = q[ws_i[w, 3]]
+    if record:
+        rec[rec_power] = p_vec if not math.isnan(rec[rec_power]) else math.nan
+        rec[rec_power + 1] = p_tg
+        rec[rec_power + 2] = p_tgs
+
+
+@njit(cache=True)
+def _wheel_candidates(q, v, P, wsi, kw, g_sl, dg_sl, rv, rd, tabL, cntL, tabR, cntR, tab_geo,
+                      b_seat, cand, geo, wst):
+    """Both wheels' contact candidates of one wheelset (indices ``wsi``, a row of ``ws_i``):
+    table lookups at the rails' lateral positions (irregularity ``rv``, deflection, gauge
+    change), written into ``cand`` (2 NC rows), the geometry block ``geo`` (``G_*``) and the
+    wheelset's state ``wst`` (y, roll, yaw and the rates of y, z, roll, yaw, x). Returns the
+    candidates per wheel (negative: outside its table)."""
+    V = P[P_V]
+    r0 = P[P_R0]
+    iy_w = wsi[0]
+    iz_w = wsi[1]
+    iph_w = wsi[2]
+    ti0 = wsi[5]
+    y_w = q[iy_w]
+    phi_w = q[iph_w]
+    dg_half = 0.5 * (g_sl - P[P_GTAB])
+    n0 = 0
+    n1 = 0
+    for side in range(2):
+        sg = 1.0 if side == 0 else -1.0
+        # rail position: irregularity + deflection + gauge change (outward)
+        y_rail = rv[side] + q[ti0 + 2 * side] + sg * dg_half
+        y_loc = sg * (y_w - y_rail)
+        phi_loc = sg * phi_w
+        # the rail's deflection enters the height z_rel linearly: z_rel0 is over the rail
+        # without it (irregularity only)
+        y_rel, z_rel0 = taping_point(y_loc, r0 + q[iz_w] - rv[2 + side], phi_loc, P[P_YTAPE],
+                                     r0)
+        if side == 0:
+            n0 = table_lookup_fields(tabL, cntL, tab_geo[0, 0], tab_geo[0, 1], tab_geo[0, 2],
+                                     tab_geo[0, 3], y_rel, phi_loc, cand[0:NC], DYN_FIELDS)
+        else:
+            n1 = table_lookup_fields(tabR, cntR, tab_geo[1, 0], tab_geo[1, 1], tab_geo[1, 2],
+                                     tab_geo[1, 3], y_rel, phi_loc, cand[NC:2 * NC],
+                                     DYN_FIELDS)
+        geo[G_ZREL0, side] = z_rel0
+        # the rail surface's geometric rates: V d(irregularity)/dx and the gauge change's (the
+        # contact runs along the irregular rail, so the slip is measured relative to the rail
+        # surface, not to a straight rail)
+        geo[G_YGEO, side] = V * rd[side] + sg * 0.5 * V * dg_sl
+        geo[G_ZGEO, side] = V * rd[2 + side]
+        geo[G_YR, side] = q[ti0 + 2 * side]
+        geo[G_ZS, side] = q[ti0 + 5] + sg * b_seat * q[ti0 + 6]
+        geo[G_ZSD, side] = v[ti0 + 5] + sg * b_seat * v[ti0 + 6]
+    geo[G_YS, 0] = q[ti0 + 4]
+    geo[G_YS, 1] = v[ti0 + 4]
+    wst[0] = y_w
+    wst[1] = phi_w
+    wst[2] = q[wsi[3]]
+    wst[3] = v[iy_w]
+    wst[4] = v[iz_w]
+    wst[5] = v[iph_w]
+    wst[6] = v[wsi[3]]
+    wst[7] = v[wsi[4]]
+    return n0, n1
+
+
+@njit(cache=True)
+def _solve_wheelset(cand, n0, n1, geo, wst, kw, P, trk_par, u, rzd, pr, jac, qscr, spin_qs,
+                    rail_qs, warm, wo):
+    """The quasi-static solve of one wheelset (``wheelset_contact.quasi_static_wheelset``)
+    from its warm-start block ``warm[wo:wo + QS_WARM]`` (the last solution and Jacobian, when
+    valid), which it then updates."""
+    warm_ok = warm[wo + W_VALID] > 0.5
+    if warm_ok:  # the last solution of this wheelset and its Jacobian, as the start
+        if spin_qs:
+            u[0] = warm[wo + W_U]
+        if rail_qs:
+            for i in range(1, NQS):
+                u[i] = warm[wo + W_U + i]
+            rzd[0] = warm[wo + W_RZD]
+            rzd[1] = warm[wo + W_RZD + 1]
+        for i in range(NQS):
+            for j in range(NQS):
+                jac[i, j] = warm[wo + W_JAC + NQS * i + j]
+    if rail_qs:
+        its = quasi_static_wheelset(cand, n0, n1, geo, wst, kw, P, trk_par, u, rzd, pr, jac,
+                                    qscr, spin_qs, rail_qs, warm_ok)
+    else:
+        its = quasi_static_spin(cand, n0, n1, geo, wst, kw, P, trk_par, u, rzd, pr, jac, qscr,
+                                warm_ok)
+    for i in range(NQS):
+        warm[wo + W_U + i] = u[i]
+        for j in range(NQS):
+            warm[wo + W_JAC + NQS * i + j] = jac[i, j]
+    warm[wo + W_RZD] = rzd[0]
+    warm[wo + W_RZD + 1] = rzd[1]
+    warm[wo + W_VALID] = 1.0
+    warm[wo + W_ITERS] += abs(its)
+    warm[wo + W_SOLVES] += 1.0
+
+
+@njit(cache=True)
+def _wheel_loads(f, pr, n0, n1, w, wsi, P, L, rec, record):
+    """The patches' loads on the wheelset ``w`` (indices ``wsi``) and on its rails' rows of
+    ``f``, and, when ``record``, the wheel forces, creepages, T-gamma and the leading
+    wheelset's patches into ``rec``. Returns the wheelset's dissipated power (from the force
+    and slip vectors), the T-gamma power and the T-gamma power with the spin part [W]."""
+    V = P[P_V]
+    npos = L[L_NPOS]
+    rec_y = L[L_REC_Y]
+    rec_q = L[L_REC_Q]
+    rec_creep = L[L_REC_CREEP]
+    rec_tgw = L[L_REC_TGW]
+    rec_tgc = L[L_REC_TGC]
+    rec_patch = L[L_REC_PATCH]
+    iy_w = wsi[0]
+    iz_w = wsi[1]
+    iph_w = wsi[2]
+    ips_w = wsi[3]
+    ix_w = wsi[4]
+    ti0 = wsi[5]
+    p_vec = 0.0
+    p_tg = 0.0
+    p_tgs = 0.0
+    for side in range(2):
+        sg = 1.0 - 2.0 * side
+        nside = n0 if side == 0 else n1
+        fqy = 0.0
+        fqz = 0.0
+        wn = 0.0
+        wxi = 0.0
+        weta = 0.0
+        wphi = 0.0
+        wtg = 0.0
+        wgc = 0.0
+        for k in range(nside):
+            r = side * NC + k
+            slot = rec_patch + r * NPF
+            if pr[r, R_ON] == 0.0:
+                if record and w == 0:
+                    for qq in range(NPF):
+                        rec[slot + qq] = 0.0
+                    rec[slot + PF_ANG] = pr[r, R_GAM]
+                    rec[slot + PF_S] = pr[r, R_S]
+                    rec[slot + PF_Y] = pr[r, R_YC]
+                continue
+            Fx, Fy, Fz, Mx, My, Mz = patch_load(pr, r, sg)
+            f[iy_w] += Fy
+            f[iz_w] += Fz
+            f[iph_w] += Mx
+            f[ips_w] += Mz
+            f[npos + w] += My
+            f[ix_w] += Fx
+            f[ti0 + 2 * side] -= Fy
+            f[ti0 + 2 * side + 1] -= Fz
+            fqy += Fy
+            fqz += Fz
+            if record:
+                fn = pr[r, R_FN]
+                fx = pr[r, R_FX]
+                fy = pr[r, R_FY]
+                mz = pr[r, R_MZ]
+                xi = pr[r, R_XI]
+                eta = pr[r, R_ETA]
+                spin = pr[r, R_SPIN]
+                tg = abs(fx * xi) + abs(fy * eta)
+                wn += fn
+                wxi += fn * xi
+                weta += fn * eta
+                wphi += fn * spin
+                wtg += tg
+                if pr[r, R_GAM] >= P[P_GCANG]:  # on the rail's gauge corner
+                    wgc += tg
+                # dissipated power from the vectors: -(F . v_rel + M . w_rel)
+                p_vec += -(fx * pr[r, R_RVX] + fy * pr[r, R_RVT] + mz * spin * V)
+                p_tg += V * tg
+                p_tgs += V * (tg + abs(mz * spin))
+                if w == 0:
+                    rec[slot + PF_N] = fn
+                    rec[slot + PF_TG] = tg
+                    rec[slot + PF_ANG] = pr[r, R_GAM]
+                    rec[slot + PF_S] = pr[r, R_S]
+                    rec[slot + PF_A] = pr[r, R_A]
+                    rec[slot + PF_B] = pr[r, R_B]
+                    rec[slot + PF_XI] = xi
+                    rec[slot + PF_ETA] = eta
+                    rec[slot + PF_PHI] = spin
+                    rec[slot + PF_FX] = fx
+                    rec[slot + PF_FY] = fy
+                    rec[slot + PF_TGX] = abs(fx * xi)
+                    rec[slot + PF_TGS] = abs(mz * spin)
+                    rec[slot + PF_Y] = pr[r, R_YC]
+        if record:
+            rec[rec_y + 2 * w + side] = fqy
+            rec[rec_q + 2 * w + side] = fqz
+            rec[rec_tgw + 2 * w + side] = wtg
+            rec[rec_tgc + 2 * w + side] = wgc
+            ic = rec_creep + 3 * (2 * w + side)
+            if wn > 0.0:
+                rec[ic] = wxi / wn
+                rec[ic + 1] = weta / wn
+                rec[ic + 2] = wphi / wn
+            else:
+                rec[ic] = 0.0
+                rec[ic + 1] = 0.0
+                rec[ic + 2] = 0.0
+            if w == 0:
+                for k in range(nside, NC):
+                    slot = rec_patch + (side * NC + k) * NPF
+                    for qq in range(NPF):
+                        rec[slot + qq] = 0.0
+    return p_vec, p_tg, p_tgs
+
+
+@njit(cache=True)
+def _track_rows(f, q, v, ti0, trk_par, trk_f, tr7, tr7v, u, rzd, rail_qs):
+    """The co-moving track's internal forces on its rows of ``f`` (offset ``ti0``); with
+    massless rails at their solved positions and rates ``u``, ``rzd``: the fastener and
+    ballast forces on the sleeper, the rails' own rows zero (their balance is solved)."""
+    if rail_qs:
+        # massless rails at their solved positions and rates: the fastener and ballast
+        # forces act on the sleeper; the rails' own rows balance the contact (solved)
+        for r_ in range(7):
+            tr7[r_] = q[ti0 + r_]
+            tr7v[r_] = v[ti0 + r_]
+        for side in range(2):
+            tr7[2 * side + 1] = u[1 + side]
+            tr7v[2 * side] = u[3 + side]
+            tr7v[2 * side + 1] = rzd[side]
+        comoving_track_forces(tr7, tr7v, trk_par, trk_f)
+        for side in range(2):
+            f[ti0 + 2 * side] = 0.0
+            f[ti0 + 2 * side + 1] = 0.0
+        for r_ in range(4, 7):
+            f[ti0 + r_] += trk_f[r_]
+    else:
+        comoving_track_forces(q[ti0:ti0 + 7], v[ti0:ti0 + 7], trk_par, trk_f)
+        for r_ in range(7):
+            f[ti0 + r_] += trk_f[r_]
+
+
+def quasi_static_block(work: np.ndarray, L) -> np.ndarray:
+    """The warm-start block of the quasi-static solves in a right-hand side's ``work`` after a
+    call (``L`` the model's StateLayout), (nw, QS_WARM): per wheelset the solved unknowns
+    (``W_U``: Omega [rad/s], rail z left/right [m], rail lateral rate left/right [m/s]), the
+    rails' vertical rates (``W_RZD``), the iterations and solves so far (``W_ITERS``,
+    ``W_SOLVES``)."""
+    o = int(L.nvel + 6 * L.nslot + L.nreg) + CONTACT_WORK_FIXED
+    nw = int(L.nw)
+    return work[o:o + QS_WARM_PER_WHEELSET * nw].reshape(nw, QS_WARM_PER_WHEELSET)
 
 
 @njit(cache=True)
@@ -678,8 +861,8 @@ def integrate_rk4(x0, dt, n_steps, rec_every, P, L, mass, body_i, body_f, own_i,
     times = np.zeros(n_rec)
     scr = np.zeros(nrec)
     dummy = np.empty(n)
-    work = np.empty(L[L_NWORK])
-    cand = np.empty((NC, NCAND_COLS))
+    work = np.zeros(L[L_NWORK])
+    cand = np.empty((2 * NC, NCAND_COLS))
     irec = 0
     rp = L[L_REC_POWER]
     for step in range(n_steps + 1):

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from functools import lru_cache
 
 import numpy as np
@@ -43,13 +43,48 @@ from railwear.vehicle.parameters import load_track, load_vehicle
 #: proportion to the speed, because the creep damping, the stiffest part of the model, grows
 #: like 1/V) and output rate [Hz].
 DEFAULT_DT_S = 2.0e-4
+#: Default step [s] of the quasi-static spin on the track_flexible rail (co-moving rail mass
+#: x 8) at and above 14 m/s: the spin's mode (-4 600 1/s) is solved away and the rail's stiff
+#: modes scale with its mass. On 1 km (docs/vehicle-track.md 4.4): 0.5 and 0.7 ms keep every
+#: figure of the reference (wear 0.03 %, maxima 0.4 %); 1 ms keeps the wear but not the maxima
+#: ((sum Y)_2m +31 % on the normal track: short bursts of the wheelset's lateral mode on the
+#: creep damping at its stability limit, |lambda| 2 781 1/s); 0.5 ms keeps a factor 2 to that.
+DEFAULT_DT_QS_S = 5.0e-4
+#: Default step [s] of the massless rail (track_massless_rail): its nodes are first-order
+#: systems, stiff in flange contact (Hertz laterally through the contact angle against the
+#: fastener damping); within 0.02 % of the reference at 50 us, -5 % at 0.2 ms
+DEFAULT_DT_MASSLESS_S = 5.0e-5
 DT_REFERENCE_SPEED_MS = 14.0
 OUTPUT_HZ = 250.0  # well above the 20 Hz low-pass of the EN 14363 evaluation
 
 
-def default_dt_s(speed_kmh: float) -> float:
-    """The default step for a speed: DEFAULT_DT_S above 14 m/s, proportionally smaller below."""
-    return DEFAULT_DT_S * min(1.0, speed_kmh / 3.6 / DT_REFERENCE_SPEED_MS)
+def default_dt_s(speed_kmh: float, wheelset_spin: str = "dynamic",
+                 rail_mass_ratio: float = 1.0) -> float:
+    """The default RK4 step [s] of a model at a speed (docs/vehicle-track.md 4.4).
+
+    Massless rail (``rail_mass_ratio`` 0): DEFAULT_DT_MASSLESS_S. Dynamic spin:
+    DEFAULT_DT_S (the spin and the unit rail mass on the creep damping hold it). Quasi-static
+    spin: 1.25e-4 s per unit of rail mass ratio, from DEFAULT_DT_S to DEFAULT_DT_QS_S (the
+    rail's mode on the creep damping, -C/m, sets it; from 4, or a rigid track, the cap
+    holds). All at and above 14 m/s, proportionally smaller below (the creep damping grows
+    like 1/V).
+    """
+    if rail_mass_ratio == 0.0:
+        base = DEFAULT_DT_MASSLESS_S
+    elif wheelset_spin != "quasi-static":
+        base = DEFAULT_DT_S
+    else:
+        base = min(DEFAULT_DT_QS_S, max(DEFAULT_DT_S, 1.25e-4 * rail_mass_ratio))
+    return base * min(1.0, speed_kmh / 3.6 / DT_REFERENCE_SPEED_MS)
+
+
+def scenario_dt_s(s: Scenario) -> float:
+    """``default_dt_s`` of a scenario's model (its spin and its track file's rail mass ratio;
+    a rigid track counts as a heavy rail)."""
+    ratio = math.inf if s.track == "rigid" else load_track(s.track).rail_comoving_mass_ratio
+    return default_dt_s(s.speed_kmh, s.wheelset_spin, ratio)
+
+
 #: A friction element counts as slipping while its slider moves faster than this [m/s; rad/s
 #: for the centre bowls]: 0.1 mm/s, far above the pre-sliding creep of a stuck element under
 #: the track's dither and far below the relative speeds of sliding (mm/s to cm/s).
@@ -264,7 +299,8 @@ class SimulationResult:
                          for k, v in self.extra.items()
                          if k in ("build_s", "integrate_s", "steps")}
         out["provenance"] = provenance(s.to_dict(), seed=s.seed, parameter_set=s.vehicle) | {
-            "creep_model": creep_model_name(s), "integrator": f"rk4 at {self.dt_s:g} s"}
+            "creep_model": creep_model_name(s), "integrator": f"rk4 at {self.dt_s:g} s",
+            "rail": self.extra.get("rail", ""), "wheelset_spin": s.wheelset_spin}
         return out
 
 
@@ -328,22 +364,37 @@ def _irregularities(s: Scenario):
     return irr
 
 
-def build(scenario: Scenario, dt_s: float | None = None):
-    """Everything the integrator needs, as a dict of arrays and floats."""
+def _track_model(s: Scenario, reference_model: bool) -> tuple[ComovingTrack, bool, str]:
+    """The co-moving track of a scenario (rail mass ratio 1 for the reference model), whether
+    it is rigid, and its description for the provenance."""
+    if s.track == "rigid":
+        return ComovingTrack.from_parameters(), True, "rigid track"
+    tp = load_track(s.track)
+    if reference_model:
+        tp = replace(tp, rail_comoving_mass_ratio=1.0)
+    rail = ("massless (quasi-static)" if tp.massless_rail else
+            f"co-moving rail masses x {tp.rail_comoving_mass_ratio:g}")
+    return ComovingTrack.from_parameters(tp), False, rail
+
+
+def build(scenario: Scenario, dt_s: float | None = None, *, reference_model: bool = False):
+    """Everything the integrator needs, as a dict of arrays and floats.
+
+    ``reference_model``: build the reference model whatever the scenario says: the co-moving
+    rail masses at ratio 1 and the dynamic spin. Its equilibria are those of the other models
+    (every rate zero, the same balances), so the steady-curving solver, the linear modes and
+    the stability analysis work on it with the eigenvalues of railwear <= 0.3."""
     s = scenario
+    if reference_model:
+        s = replace(s, wheelset_spin="dynamic")
     if dt_s is None:
-        dt_s = default_dt_s(s.speed_kmh)
+        dt_s = scenario_dt_s(s) if not reference_model else default_dt_s(s.speed_kmh)
     v = load_vehicle(s.vehicle)
     r0 = v.wheel_radius_m
     geo, tab_l, tab_r = contact_tables(s)
     lay = TrackLayout.from_scenario(s)
     irr = _irregularities(s)
-    if s.track == "rigid":
-        trk = ComovingTrack.from_parameters()
-        rigid_track = True
-    else:
-        trk = ComovingTrack.from_parameters(load_track(s.track))
-        rigid_track = False
+    trk, rigid_track, rail = _track_model(s, reference_model)
     V = s.speed_kmh / 3.6
     vm = v.model()
     lay_s = vm.layout
@@ -369,10 +420,17 @@ def build(scenario: Scenario, dt_s: float | None = None):
     # the rail's own slope at the 60E1 R80/R13 tangent plus the rail inclination
     P[m.P_GCANG] = geo.rail_inclination_rad + RAIL_GAUGE_CORNER_SLOPE_RAD
 
+    # the quasi-static rail and spin (railwear.dynamics.wheelset_contact): solved, not
+    # integrated; their state slots keep the static values as the solver's cold start
+    massless = (not rigid_track) and trk.massless_rail
+    P[m.P_RAIL_QS] = 1.0 if massless else 0.0
+    P[m.P_SPIN_QS] = 1.0 if (s.wheelset_spin == "quasi-static" and not reference_model) else 0.0
     mass = vm.mass.copy()
     nw = lay_s.nw
     for w in range(nw):
         mass[lay_s.tr + 7 * w:lay_s.tr + 7 * w + 7] = 1e30 if rigid_track else trk.mass
+        if massless:
+            mass[lay_s.tr + 7 * w:lay_s.tr + 7 * w + 4] = 1e30
 
     # ---------------- static equilibrium on straight track (fixed point: the rails deflect
     # laterally under the lateral component of the normal forces, which moves the wheels
@@ -444,7 +502,7 @@ def build(scenario: Scenario, dt_s: float | None = None):
             tab_l.data, tab_l.count, tab_r.data, tab_r.count, tab_geo, trk.params, s_start)
     return {"x0": x0, "dt": dt_s, "n_steps": n_steps, "rec_every": rec_every, "args": args,
             "layout": lay, "vehicle": v, "model": vm, "state": lay_s, "x_lead0": x_lead0,
-            "geometry": geo}
+            "geometry": geo, "rail": rail}
 
 
 def simulate(scenario: Scenario | dict, *, dt_s: float | None = None,
@@ -454,7 +512,7 @@ def simulate(scenario: Scenario | dict, *, dt_s: float | None = None,
     if isinstance(scenario, dict):
         scenario = Scenario.from_dict(scenario)
     if dt_s is None:
-        dt_s = default_dt_s(scenario.speed_kmh)
+        dt_s = scenario_dt_s(scenario)
     t0 = time.perf_counter()
     b = build(scenario, dt_s)
     n_steps = b["n_steps"]
@@ -467,6 +525,8 @@ def simulate(scenario: Scenario | dict, *, dt_s: float | None = None,
     extra["build_s"] = t1 - t0
     extra["integrate_s"] = wall - (t1 - t0)
     extra["steps"] = int(n_steps)
+    extra["massless_rail"] = bool(b["args"][0][m.P_RAIL_QS] > 0.5)
+    extra["rail"] = b["rail"]
     L = b["state"]
     nw = L.nw
     derailed = bool(np.isnan(recs[-1, L.rec_power])) or not np.all(

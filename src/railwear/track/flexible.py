@@ -82,8 +82,10 @@ class ComovingTrack:
         wheel load (1.7 MN/m laterally: 5 mm of rail deflection under 8 kN of guiding force).
         """
         p = load_track() if p is None else p
-        my = p.effective_rail_mass_kg("lateral")
-        mz = p.effective_rail_mass_kg("vertical")
+        # a massless rail (ratio 0) is solved quasi-statically by the right-hand side
+        # (railwear.dynamics.wheelset_contact): its mass entries are 0 here
+        my = p.effective_rail_mass_kg("lateral") * p.rail_comoving_mass_ratio
+        mz = p.effective_rail_mass_kg("vertical") * p.rail_comoving_mass_ratio
         ny = nz = 1.0
         if load_spreading:
             ny = max(1.0, p.rail_static_stiffness_N_per_m("lateral")
@@ -102,6 +104,8 @@ class ComovingTrack:
                            nz * p.ballast_vertical_damping_Ns_per_m,
                            seat_semispacing_m])
         note = f" (load spreading over {ny:.2f}/{nz:.2f} supports)" if load_spreading else ""
+        if p.massless_rail:
+            note += ", massless rail"
         return cls(mass, params, p.name + note)
 
     def matrices(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -115,8 +119,13 @@ class ComovingTrack:
         _, k, _ = self.matrices()
         return np.linalg.solve(k, np.asarray(f_ext, dtype=np.float64))
 
+    @property
+    def massless_rail(self) -> bool:
+        """True when the rails carry no mass (solved quasi-statically)."""
+        return bool(self.mass[0] == 0.0 and self.mass[1] == 0.0)
+
     def natural_frequencies_hz(self) -> np.ndarray:
-        """Undamped natural frequencies [Hz], ascending."""
+        """Undamped natural frequencies [Hz], ascending (of the masses the model carries)."""
         m, k, _ = self.matrices()
         w2 = np.linalg.eigvals(np.linalg.solve(m, k)).real
         return np.sort(np.sqrt(np.maximum(w2, 0.0))) / (2.0 * np.pi)

@@ -34,10 +34,23 @@ class TrackParameters:
     rail_mass_per_length_kg_per_m: float
     rail_vertical_bending_stiffness_Nm2: float
     rail_lateral_bending_stiffness_Nm2: float
+    #: factor on the co-moving rail mass (``effective_rail_mass_kg``) the model carries
+    #: (``RAIL_MASS_RATIO_RANGE``): 0 a massless rail solved quasi-statically in the
+    #: right-hand side (the study's Table 1 lists no rail mass;
+    #: railwear.dynamics.wheelset_contact), 1 the beam-on-foundation estimate (the reference
+    #: model of railwear <= 0.3), above 1 a heavier co-moving rail that moves the rail's stiff
+    #: modes below the integrator's step without changing the results (docs/vehicle-track.md
+    #: 4.4: wear within 0.02 % from 0.25 to 8). A file without the key gets 1.
+    rail_comoving_mass_ratio: float = 1.0
     name: str = ""
     path: str = ""
     sources: dict[str, str] = field(default_factory=dict, compare=False, hash=False, repr=False)
     estimates: frozenset[str] = field(default_factory=frozenset, compare=False, repr=False)
+
+    @property
+    def massless_rail(self) -> bool:
+        """True when the rail carries no mass (``rail_comoving_mass_ratio`` = 0)."""
+        return self.rail_comoving_mass_ratio == 0.0
 
     def support_stiffness_per_seat_N_per_m(self, direction: str) -> float:
         """Fastener and ballast in series per rail seat [N/m]: 1 / (1/k_f + 1/k_b)."""
@@ -80,9 +93,15 @@ class TrackParameters:
 
 
 _TRACK_ZERO_OK = frozenset()
+#: allowed factor on the co-moving rail mass: 0 (massless) to 16, twice track_flexible's 8;
+#: at 16 the rail's vertical mode on the Hertz spring is near 150 Hz, still an order above the
+#: wagon's body and bogie modes (docs/vehicle-track.md 4.4)
+RAIL_MASS_RATIO_RANGE = (0.0, 16.0)
+_TRACK_RANGES = {"rail_comoving_mass_ratio": RAIL_MASS_RATIO_RANGE}
 
 
 
 def load_track(name_or_path: str = "track_flexible") -> TrackParameters:
     """Load a flexible-track parameter set: bundled "track_flexible" (study Table 1) or a path."""
-    return build_dataclass(TrackParameters, data_path(name_or_path, "track"), _TRACK_ZERO_OK)
+    return build_dataclass(TrackParameters, data_path(name_or_path, "track"), _TRACK_ZERO_OK,
+                           _TRACK_RANGES)

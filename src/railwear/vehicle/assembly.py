@@ -222,6 +222,10 @@ LAYOUT_FIELDS = tuple(StateLayout.__dataclass_fields__)
 #: contact candidates per wheel and fields per recorded patch (dynamics.model uses the same)
 NC = 4
 NPF = 14
+#: scratch of the right-hand side's contact stage (dynamics.model.CONTACT_WORK_FIXED, checked
+#: there) and its warm start per wheelset (the quasi-static rail and spin)
+CONTACT_SCRATCH = 400
+QS_WARM_PER_WHEELSET = 35
 
 
 def make_layout(nb: int, nw: int, nab: int, nfric_states: int, nfric_elements: int,
@@ -251,7 +255,7 @@ def make_layout(nb: int, nw: int, nab: int, nfric_states: int, nfric_elements: i
     rec_tgc = rec_tgw + 2 * nw
     rec_patch = rec_tgc + 2 * nw
     nrec = rec_patch + 2 * NC * NPF
-    nwork = nvel + 6 * nslot + nreg + 8 + 7
+    nwork = nvel + 6 * nslot + nreg + CONTACT_SCRATCH + QS_WARM_PER_WHEELSET * nw
     return StateLayout(nw=nw, nb=nb, nab=nab, npos=npos, nvel=nvel, nstate=nstate, ws=ws, ab=ab,
                        tr=tr, wsx=wsx, spin=spin, fric=fric, nfric_states=nfric_states,
                        nfric_elements=nfric_elements, nguides=nguides, nslot=nslot, nreg=nreg,

@@ -1,0 +1,233 @@
+"""The quasi-static wheelset spin and massless rail (railwear.dynamics.wheelset_contact) held to
+the readable reference right-hand side, the heavy co-moving rail of track_heavy_rail held to the
+reference model, the step rule and the track files' rail mass ratio (issue 19 items 4 and 5).
+
+The reference of a quasi-static solve is its balance: put the solved spin (and the solved rail
+positions and rates) into the state of the dynamic model and evaluate the readable reference
+(``reference_rhs``, itself held to the kernel at 1e-9 by test_reference_rhs): the spin's and
+the rails' accelerations times their inertias are then the residual moments and forces, below
+the solver's tolerance ``QS_TOL_N`` (0.5 N, N m per wheel radius: 1e-5 of a wheel load), while
+every other row of the kernel's dx/dt agrees with the reference's within 1e-9 of its scale (the
+same round-off argument as test_reference_rhs). The unsolved state (the spin at its nominal
+value) leaves residual moments of hundreds of N m, so the check can fail.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from railwear.dynamics import model as m
+from railwear.dynamics import wheelset_contact as wc
+from railwear.dynamics.reference_rhs import reference_rhs
+from railwear.dynamics.simulate import (
+    DEFAULT_DT_MASSLESS_S,
+    DEFAULT_DT_QS_S,
+    DEFAULT_DT_S,
+    build,
+    default_dt_s,
+    scenario_dt_s,
+    simulate,
+)
+from railwear.errors import InputError
+from railwear.scenario import Scenario
+from railwear.track.parameters import load_track
+
+RTOL = 1e-9
+#: the carbody at 104.8 m: the leading wheelset in flange contact (as test_reference_rhs)
+T_FLANGE = 6.8
+
+
+def _scenario(**kw) -> Scenario:
+    return Scenario(creep="polach", radius_m=375.0, superelevation_m=0.080, lead_in_m=50.0,
+                    transition_length_m=60.0, gauge_m=1.450, straight_gauge_m=1.435, seed=1,
+                    **kw)
+
+
+def _state_at(b, t):
+    n = int(round(t / b["dt"]))
+    _, _, x = m.integrate_rk4(b["x0"], b["dt"], n, n + 1, *b["args"])
+    return n * b["dt"], x
+
+
+def _kernel(t, x, args, L):
+    dxdt, rec, work, cand = m.scratch(L)
+    rec[:] = 0.0
+    m.rhs(t, x, dxdt, *args, rec, True, work, cand)
+    return dxdt, work
+
+
+@pytest.fixture(scope="module")
+def spin_case():
+    b = build(_scenario(wheelset_spin="quasi-static"))
+    t, x = _state_at(b, T_FLANGE)
+    return b, t, x
+
+
+def test_quasi_static_spin_balances_each_axle(spin_case):
+    b, t, x = spin_case
+    L, args = b["state"], b["args"]
+    assert args[0][m.P_SPIN_QS] == 1.0 and args[0][m.P_RAIL_QS] == 0.0
+    dk, work = _kernel(t, x, args, L)
+    block = m.quasi_static_block(work, L)
+    assert np.all(block[:, wc.W_SOLVES] == 1.0)
+    V, r0 = args[0][m.P_V], args[0][m.P_R0]
+    xs = x.copy()
+    xs[L.spin:L.spin + L.nw] = block[:, wc.W_U] - V / r0
+    mass = args[2]
+    inertia = mass[L.spin - L.npos:L.spin - L.npos + L.nw]  # dx/dt[npos + i] = f[i] / mass[i]
+    dr, rr = reference_rhs(t, xs, args)
+    moment = dr[L.spin:L.spin + L.nw] * inertia
+    assert np.all(np.abs(moment) < wc.QS_TOL_N * r0 * 1.001), moment
+    # the unsolved spin (nominal rolling) is far from balanced: the check can fail
+    d0, _ = reference_rhs(t, x, args)
+    assert np.max(np.abs(d0[L.spin:L.spin + L.nw] * inertia)) > 100.0 * wc.QS_TOL_N
+    # every other row: the kernel at the solved spin is the reference there
+    rows = np.ones(L.nstate, dtype=bool)
+    rows[L.spin:L.spin + L.nw] = False
+    scale = rr["dxdt_scale"][rows]
+    dev = np.abs(dk[rows] - dr[rows]) / np.where(scale > 0, scale, 1.0)
+    assert dev.max() < RTOL, (int(np.argmax(dev)), dev.max())
+    assert np.all(dk[L.spin:L.spin + L.nw] == 0.0)
+
+
+def test_massless_rail_balances_its_nodes():
+    s = _scenario(wheelset_spin="quasi-static", track="track_massless_rail")
+    b = build(s, dt_s=DEFAULT_DT_MASSLESS_S)
+    L, args = b["state"], b["args"]
+    assert args[0][m.P_RAIL_QS] == 1.0
+    t, x = _state_at(b, 1.0)  # on the straight lead-in, every wheel on its tread
+    # a flange contact: the leading wheelset pushed 6.5 mm toward the left rail (a cold solve
+    # from the static rails: 25 iterations; 7.5 mm needs more than QS_MAX_ITER from there)
+    x[L.ws] += 6.5e-3
+    dk, work = _kernel(t, x, args, L)
+    block = m.quasi_static_block(work, L)
+    ref_args = build(s, reference_model=True)["args"]
+    V, r0 = args[0][m.P_V], args[0][m.P_R0]
+    xs = x.copy()
+    ws_i = args[7]
+    for w in range(L.nw):
+        ti0 = ws_i[w, 5]
+        xs[L.spin + w] = block[w, wc.W_U] - V / r0
+        for side in range(2):
+            xs[ti0 + 2 * side + 1] = block[w, wc.W_U + 1 + side]
+            xs[L.npos + ti0 + 2 * side] = block[w, wc.W_U + 3 + side]
+            xs[L.npos + ti0 + 2 * side + 1] = block[w, wc.W_RZD + side]
+    dr, rr = reference_rhs(t, xs, ref_args)
+    mass = ref_args[2]
+    for w in range(L.nw):
+        ti0 = ws_i[w, 5]
+        force = dr[L.npos + ti0:L.npos + ti0 + 4] * mass[ti0:ti0 + 4]
+        assert np.all(np.abs(force) < wc.QS_TOL_N * 1.001), (w, force)
+    # the leading wheelset's left wheel is on its flange root (0.40 rad): the solve had work
+    patches = rr["patches"]
+    assert np.abs(patches[:m.NC, 2]).max() > 0.3
+    # wheelsets and bodies: the same accelerations as the reference at the solved state
+    rows = np.zeros(L.nstate, dtype=bool)
+    rows[L.npos:L.npos + L.tr] = True
+    scale = rr["dxdt_scale"][rows]
+    dev = np.abs(dk[rows] - dr[rows]) / np.where(scale > 0, scale, 1.0)
+    assert dev.max() < RTOL, (int(np.argmax(dev)), dev.max())
+
+
+def _short(**kw) -> Scenario:
+    return Scenario(creep="polach", curve_length_m=40.0, lead_in_m=30.0, **kw)
+
+
+def _figures(r):
+    s = r.summary()
+    return s["wear_number_N"], s["max_Y_over_Q"], s["max_sum_Y_2m_kN"]
+
+
+def test_heavy_rail_and_solved_spin_hold_the_reference_model():
+    """track_heavy_rail (rail mass x 8) with the quasi-static spin at its 0.5 ms step against the
+    reference model (rail mass x 1, dynamic spin, 0.2 ms) on a short curve: wear per zone
+    within 1 % of the total, (Y/Q)_2m and (sum Y)_2m within 5 % (issue 19's acceptance;
+    measured on the ten 1 km scenarios of bench_fidelity_speed: docs/vehicle-track.md 4.4)."""
+    ref = simulate(_short())
+    new = simulate(_short(track="track_heavy_rail", wheelset_spin="quasi-static"))
+    assert new.dt_s == pytest.approx(DEFAULT_DT_QS_S)
+    assert ref.dt_s == pytest.approx(DEFAULT_DT_S)
+    (wr, qr, sr), (wn, qn, sn) = _figures(ref), _figures(new)
+    for z in ("inner_tread", "outer_tread", "outer_flange", "total"):
+        assert abs(wn[z] - wr[z]) <= 0.01 * wr["total"], (z, wr[z], wn[z])
+    assert qn == pytest.approx(qr, rel=0.05)
+    assert sn == pytest.approx(sr, rel=0.05)
+    assert not ref.derailed and not new.derailed
+    assert new.summary()["provenance"]["rail"] == "co-moving rail masses x 8"
+
+
+def test_step_halving_keeps_the_results():
+    """The default 0.5 ms step against 0.25 ms: the total wear within 0.5 %, the maxima within
+    2 %."""
+    s = _short(track="track_heavy_rail", wheelset_spin="quasi-static")
+    a, b = simulate(s), simulate(s, dt_s=0.5 * DEFAULT_DT_QS_S)
+    (wa, qa, sa), (wb, qb, sb) = _figures(a), _figures(b)
+    assert wa["total"] == pytest.approx(wb["total"], rel=0.005)
+    assert qa == pytest.approx(qb, rel=0.02)
+    assert sa == pytest.approx(sb, rel=0.02)
+
+
+def test_default_step_follows_the_model():
+    assert default_dt_s(51.0) == pytest.approx(DEFAULT_DT_S)
+    assert default_dt_s(51.0, "quasi-static", 8.0) == pytest.approx(DEFAULT_DT_QS_S)
+    assert default_dt_s(51.0, "quasi-static", 2.0) == pytest.approx(2.5e-4)
+    assert default_dt_s(51.0, "quasi-static", 1.0) == pytest.approx(DEFAULT_DT_S)
+    assert default_dt_s(51.0, "dynamic", 8.0) == pytest.approx(DEFAULT_DT_S)
+    assert default_dt_s(51.0, "quasi-static", 0.0) == pytest.approx(DEFAULT_DT_MASSLESS_S)
+    # below 14 m/s proportionally smaller
+    assert default_dt_s(25.2, "quasi-static", 8.0) == pytest.approx(0.5 * DEFAULT_DT_QS_S)
+    qs = "quasi-static"
+    assert scenario_dt_s(Scenario()) == pytest.approx(DEFAULT_DT_S)
+    assert scenario_dt_s(Scenario(track="track_heavy_rail", wheelset_spin=qs)) == \
+        pytest.approx(DEFAULT_DT_QS_S)
+    assert scenario_dt_s(Scenario(track="rigid", wheelset_spin=qs)) == \
+        pytest.approx(DEFAULT_DT_QS_S)
+    assert scenario_dt_s(Scenario(wheelset_spin=qs)) == pytest.approx(DEFAULT_DT_S)
+    assert scenario_dt_s(Scenario(track="track_massless_rail", wheelset_spin=qs)) == \
+        pytest.approx(DEFAULT_DT_MASSLESS_S)
+
+
+def test_bundled_tracks_carry_their_rail_mass_ratio():
+    assert load_track("track_heavy_rail").rail_comoving_mass_ratio == 8.0
+    assert load_track("track_flexible").rail_comoving_mass_ratio == 1.0
+    assert load_track("track_massless_rail").massless_rail
+
+
+def _track_file(tmp_path, ratio_line: str):
+    src = load_track("track_flexible").path
+    lines = [ln for ln in open(src).read().splitlines() if not ln.startswith("comoving_mass")]
+    if ratio_line:
+        lines.append(ratio_line)
+    p = tmp_path / "track.toml"
+    p.write_text("\n".join(lines) + "\n")
+    return str(p)
+
+
+@pytest.mark.parametrize("value", ["-1.0", "16.5", "1e300"])
+def test_rail_mass_ratio_outside_its_range_is_refused(tmp_path, value):
+    p = _track_file(tmp_path, f'comoving_mass_ratio = {{ value = {value}, source = "test" }}')
+    with pytest.raises(InputError, match=r"rail_comoving_mass_ratio: .* outside the allowed "
+                                         r"range \[0, 16\]"):
+        load_track(p)
+
+
+def test_a_track_file_without_the_ratio_keeps_the_reference_masses(tmp_path):
+    tp = load_track(_track_file(tmp_path, ""))
+    assert tp.rail_comoving_mass_ratio == 1.0
+    assert not math.isnan(tp.effective_rail_mass_kg("vertical"))
+
+
+def test_reference_model_build_is_the_old_model():
+    """build(reference_model=True) carries the unit rail masses and the dynamic spin whatever
+    the scenario says (what steady curving, modes and stability linearise)."""
+    s = _scenario(wheelset_spin="quasi-static")
+    s = replace(s, track="track_heavy_rail")
+    b_ref = build(s, reference_model=True)
+    b_old = build(replace(s, track="track_flexible", wheelset_spin="dynamic"))
+    assert b_ref["args"][0][m.P_SPIN_QS] == 0.0
+    assert np.array_equal(b_ref["args"][2], b_old["args"][2])
+    assert b_ref["dt"] == b_old["dt"]
