@@ -169,3 +169,44 @@ def test_curving_cli_json(capsys):
 def test_curving_cli_reports_bad_options(capsys):
     assert main(["curving", "--friction", "sticky"]) == 2
     assert "friction" in capsys.readouterr().err
+
+
+def _guide_variant(tmp_path, k_guide):
+    from importlib import resources
+
+    text = (resources.files("railwear") / "data" / "sgnss_y25.toml").read_text()
+    new = text.replace("stiffness_N_per_m = { value = 100.0e6",
+                       f"stiffness_N_per_m = {{ value = {k_guide!r}", 1)
+    assert new != text
+    f = tmp_path / f"guide_{k_guide:.0e}.toml"
+    f.write_text(new)
+    return str(f)
+
+
+@pytest.mark.parametrize("k_guide", [100.0e6, 5.0e6, 1.0e6, 0.5e6])
+def test_steady_solver_converges_from_the_stiff_guide_to_a_soft_one(tmp_path, k_guide):
+    """Issue 20 item 1: from the guided Y25's 100 MN/m steel face down to 0.5 MN/m, where the
+    coil shear carries a quarter of the pusher force and each box pitches by about 0.2 rad in
+    the static state (docs/vehicle-track.md 13.2), the steady solver reaches its 50 N tolerance
+    on the study's curve (friction released). Before the static rest balanced the coil shear
+    and the first increment had room to pitch the boxes, 5 MN/m stopped at 6.1 kN and 0.5 MN/m
+    at 97 kN. A softer guide lets the leading wheelset steer: less attack than the stiff one."""
+    s = Scenario(vehicle=_guide_variant(tmp_path, k_guide))
+    r = steady_curving(s, friction="released")
+    assert r.residual_N < 50.0
+    lead = r.wheelsets()[0]
+    assert 0.0 < lead["attack_outward_mrad"] < 4.5
+    if k_guide <= 5.0e6:
+        assert lead["attack_outward_mrad"] < 1.0
+
+
+def test_steady_solver_converges_with_the_studys_primary_stops():
+    """sgnss_y25_stops (the study's primary: clearance then stop, no pusher): the steady state
+    on the study's curve converges, with the leading wheelset steering (attack below 1 mrad,
+    outer Y below 10 kN: the guided Y25 needs 4.4 mrad and 24-28 kN, docs/vehicle-track.md 13)."""
+    r = steady_curving(Scenario(vehicle="sgnss_y25_stops"), friction="released")
+    assert r.residual_N < 50.0
+    lead = r.wheelsets()[0]
+    assert 0.0 < lead["attack_outward_mrad"] < 1.0
+    outer = next(wh for wh in lead["wheels"] if wh["side"] == "outer")
+    assert abs(outer["Y_N"]) < 10.0e3

@@ -1,6 +1,6 @@
 """The declarative vehicle: bodies, DOFs and element tables assembled from the vehicle files.
 
-Invariants checked on both bundled vehicles (Sgnss/Y25 and Manchester Vehicle 1): body count and
+Invariants checked on the bundled vehicles (Sgnss/Y25 guided and with stops, Manchester Vehicle 1): body count and
 positions, the generalised masses summing to the vehicle's mass, the static preloads balancing
 the weights they carry (exactly, rel 1e-12: they are computed from them), left-right mirror
 symmetry of the element points, and the validation of malformed structures.
@@ -18,7 +18,7 @@ from railwear.errors import InputError
 from railwear.vehicle.assembly import E_B, E_SAME, E_STATE
 from railwear.vehicle.parameters import load_vehicle
 
-VEHICLES = ("sgnss_y25", "manchester_v1")
+VEHICLES = ("sgnss_y25", "sgnss_y25_stops", "manchester_v1")
 
 
 @pytest.fixture(scope="module", params=VEHICLES)
@@ -80,6 +80,69 @@ def test_sgnss_element_counts_and_sliders():
     for name in ("lenoir", "axlebox_guide"):
         assert all(vm.bodies[int(vm.elem_i[r, E_B])].kind == "axlebox"
                    for r in vm.group(name).rows)
+
+
+def test_sgnss_with_stops_has_a_stop_in_place_of_the_guide():
+    """sgnss_y25_stops (issue 20 item 1): the study's primary, a longitudinal clearance and a
+    stop per axlebox; no pusher-held guide, so the wheelsets start on their nominal positions
+    and the state layout is the guided one's (a guide and a stop carry no slider state)."""
+    vm = load_vehicle("sgnss_y25_stops").model()
+    counts = {g.name: len(g.rows) for g in vm.groups}
+    assert counts == {"primary_spring_set": 16, "lenoir": 8, "primary_stop_longitudinal": 8,
+                      "primary_stop_lateral": 8, "primary_stop_vertical": 8,
+                      "side_bearer": 4, "centre_bowl": 2}
+    assert {g.type for g in vm.groups if g.name == "primary_stop_longitudinal"} == {"bump_stop"}
+    lay = vm.layout
+    assert (lay.npos, lay.nvel, lay.nfric_states, lay.nstate) == (71, 75, 22, 168)
+    np.testing.assert_array_equal(vm.wheelset_x0_m, 0.0)
+    stop = vm.elem_f[vm.group("primary_stop_longitudinal").rows[0], 3:7]
+    assert tuple(stop) == (0.002, 0.002, 20.0e6, stop[3])
+
+
+def _soft_guide(tmp_path, k_guide):
+    text = _text().replace("stiffness_N_per_m = { value = 100.0e6",
+                           f"stiffness_N_per_m = {{ value = {k_guide!r}", 1)
+    assert text != _text()
+    f = tmp_path / f"guide_{k_guide:.0e}.toml"
+    f.write_text(text)
+    return str(f)
+
+
+@pytest.mark.parametrize("k_guide", [100.0e6, 5.0e6, 1.0e6, 0.5e6])
+def test_guided_box_rests_in_balance_with_the_coil_shear(tmp_path, k_guide):
+    """The static rest of an axlebox on its guide (issue 20 item 1): the pusher N = share
+    tan(alpha) Q is balanced by the guide's reaction **and** the coil sets' longitudinal shear in
+    parallel, k_g ramp(p0) + k_sh p0 = N; the old rest p0 = ramp^-1(N / k_g) ignored the shear
+    (a 5.5 % excess force at 5 MN/m, 50 % at 0.5 MN/m). Checked to 1e-6 N: the balance is solved
+    by brentq to 1e-12 m, and the force is Lipschitz with k_g + k_sh < 1e8 N/m."""
+    from railwear.vehicle.assembly import E_A, E_REG_IN, E_REG_OUT, E_TYPE, T_NESTED_SPRING
+    from railwear.vehicle.force_elements import (
+        axlebox_guide_reference,
+        nested_springs_reference,
+        ramp_inverse,
+    )
+
+    vm = load_vehicle(_soft_guide(tmp_path, k_guide)).model()
+    guide_rows = vm.group("axlebox_guide").rows
+    for r in guide_rows:
+        p = vm.elem_f[r, 3:]
+        src = [rr for rr in range(vm.elem_i.shape[0])
+               if vm.elem_i[rr, E_REG_OUT] == vm.elem_i[r, E_REG_IN]]
+        n0 = p[6] * sum(vm.groups[0].static_force_N[vm.groups[0].rows.index(rr)] for rr in src)
+        box = {int(vm.elem_i[r, E_A]), int(vm.elem_i[r, E_B])}
+        k_sh = sum(nested_springs_reference(vm.elem_f[rr, 3 + 7], *vm.elem_f[rr, 3:9])[1]
+                   for rr in range(vm.elem_i.shape[0])
+                   if vm.elem_i[rr, E_TYPE] == T_NESTED_SPRING
+                   and {int(vm.elem_i[rr, E_A]), int(vm.elem_i[rr, E_B])} == box)
+        assert k_sh > 1e5  # two coil sets per box
+        body = vm.bodies[int(vm.elem_i[r, E_B])]
+        w = body.index // 2 if body.kind == "axlebox" else body.index
+        p0 = -p[7] * vm.wheelset_x0_m[w]  # x_box = -e_p p0
+        assert 0.0 < p0 < ramp_inverse(n0 / p[3], p[5])
+        guide = axlebox_guide_reference(-p0, 0.0, n0, p[2], p[3], p[4], p[5])
+        assert guide + k_sh * p0 == pytest.approx(0.0, abs=1e-6)
+    if k_guide <= 5.0e6:
+        assert k_sh * p0 > 0.05 * n0  # the shear's share the old rest ignored
 
 
 def test_manchester_has_no_friction_and_linear_elements():

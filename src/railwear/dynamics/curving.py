@@ -334,7 +334,11 @@ def _follow(x: np.ndarray, s_old: np.ndarray, args_at, memory_at, steps: int, to
     while True:
         ref = s_old if memory_at is None else memory_at(lam)
         mod = _Model(x, args_at(lam), ref, released)
-        z, nfev = _newton(mod, mod.pack(mod.x), tol)
+        # the first increment is the static state on the straight: its start (simulate.build)
+        # balances each box on its guide with the coil shear but not the box's pitch, which a
+        # soft guide leaves to the springs (about 0.1 rad at 1 MN/m): more capped steps there
+        z, nfev = _newton(mod, mod.pack(mod.x), tol, max_iter=STATIC_MAX_ITER if lam == 0.0
+                          else 8)
         iterations += nfev
         r = mod.residual(z)
         # the path's intermediate states only carry the friction memory forward: they are
@@ -363,6 +367,10 @@ def _follow(x: np.ndarray, s_old: np.ndarray, args_at, memory_at, steps: int, to
             dlam *= 0.5
             lam = lam_prev + dlam
 
+
+#: Newton iterations of the steady solver's first increment (the static state), each step capped
+#: at 2 mm or mrad (:func:`_newton`)
+STATIC_MAX_ITER = 200
 
 #: entry paths of the steady solver (module docstring)
 PATHS = ("transition", "uniform")

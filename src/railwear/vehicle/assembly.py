@@ -54,7 +54,12 @@ from scipy.optimize import brentq
 
 from railwear.conventions import G_ACCEL
 from railwear.errors import InputError
-from railwear.vehicle.force_elements import nested_springs, ramp_inverse
+from railwear.vehicle.elements import element_forces_reference
+from railwear.vehicle.force_elements import (
+    axlebox_guide_reference,
+    nested_springs,
+    ramp_inverse,
+)
 
 __all__ = [
     "ELEMENT_TYPES",
@@ -926,6 +931,52 @@ def _static_preloads(groups_tmp: list[dict], elem_i: np.ndarray, elem_f: np.ndar
     return static
 
 
+#: element types that act in parallel with a guide in its static balance (no slider states)
+_PARALLEL_STATIC = (T_SPRING_DAMPER, T_NESTED_SPRING, T_BUMP_STOP, T_TABLE_STOP)
+
+
+def _guide_rest_penetration(r: int, elem_i: np.ndarray, elem_f: np.ndarray, n0: float) -> float:
+    """The static penetration p0 [m] of guide row ``r`` into its face under the pusher force
+    ``n0`` [N], with every stateless element between the same two bodies acting in parallel.
+
+    The box (body B of the guide) rests at u = -p0 along e_p; its longitudinal balance along e_p
+    is (force_elements.axlebox_guide, elements.element_forces_reference)::
+
+        -N + k_g ramp(p0) + e_p F_par(p0) = 0
+
+    where F_par is the longitudinal force of the parallel elements on the box (the coil sets'
+    shear k_sh at their static compression, a spring-damper's k_x, a stop within its play).
+    Without them p0 = ramp^-1(N / k_g); with them p0 is smaller (the shear carries part of N),
+    which matters once k_g is not stiff against k_sh (a soft guide: issue 20). Solved by brentq
+    on [0, ramp^-1(N / k_g)], where the residual goes from -N to >= 0 for restoring elements."""
+    p = elem_f[r, 3:]
+    a_g, b_g = int(elem_i[r, E_A]), int(elem_i[r, E_B])
+    e_p = p[7]
+    p_hi = ramp_inverse(n0 / p[3], p[5])
+    parallel = [rr for rr in range(elem_i.shape[0]) if rr != r
+                and elem_i[rr, E_TYPE] in _PARALLEL_STATIC
+                and {int(elem_i[rr, E_A]), int(elem_i[rr, E_B])} == {a_g, b_g}]
+    if not parallel or n0 <= 0.0:
+        return p_hi
+    zero3 = (0.0, 0.0, 0.0)
+
+    def balance(pen: float) -> float:
+        x_box = -e_p * pen
+        f_box = 0.0
+        for rr in parallel:
+            box_is_a = int(elem_i[rr, E_A]) == b_g
+            d0 = x_box if box_is_a else -x_box
+            f = element_forces_reference(int(elem_i[rr, E_TYPE]), int(elem_i[rr, E_DIR]),
+                                         (d0, 0.0, 0.0), zero3, zero3, zero3, elem_f[rr, 3:],
+                                         0.0, 0.0, 0.0, 1.0)[0][0]
+            f_box += f if box_is_a else -f
+        return axlebox_guide_reference(-pen, 0.0, n0, p[2], p[3], p[4], p[5]) + e_p * f_box
+
+    if balance(p_hi) <= 0.0:
+        return p_hi
+    return brentq(balance, 0.0, p_hi, xtol=1e-12)
+
+
 def _normal_force_laws(elem_i: np.ndarray, elem_f: np.ndarray, bodies: list[Body],
                        static: dict[str, list[float]], nw: int) -> np.ndarray:
     """Friction faces and guides: their load register's static load -> coefficients (a face's
@@ -953,7 +1004,7 @@ def _normal_force_laws(elem_i: np.ndarray, elem_f: np.ndarray, bodies: list[Body
                             if elem_i[rr, E_REG_OUT] == elem_i[r, E_REG_IN]]
                 q_static = sum(static[str(rr)][0] for rr in src_rows)
                 n0 = share * math.tan(ang) * q_static
-                p0 = ramp_inverse(n0 / p[3], p[5])
+                p0 = _guide_rest_penetration(r, elem_i, elem_f, n0)
                 wb = bodies[elem_i[r, E_B]]
                 w = wb.index if wb.kind == "wheelset" else wb.index // 2
                 wheelset_x0[w] = -e_p * p0
