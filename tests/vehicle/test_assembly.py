@@ -113,7 +113,8 @@ def test_guided_box_rests_in_balance_with_the_coil_shear(tmp_path, k_guide):
     """The static rest of an axlebox on its guide (issue 20 item 1): the pusher N = share
     tan(alpha) Q is balanced by the guide's reaction **and** the coil sets' longitudinal shear in
     parallel, k_g ramp(p0) + k_sh p0 = N; the old rest p0 = ramp^-1(N / k_g) ignored the shear
-    (a 5.5 % excess force at 5 MN/m, 50 % at 0.5 MN/m). Checked to 1e-6 N: the balance is solved
+    (the shear carries 1 % of N at 100 MN/m, 15 % at 5 MN/m, 64 % at 0.5 MN/m, where the old rest
+    was 52 mm deep instead of 19 mm). Checked to 1e-6 N: the balance is solved
     by brentq to 1e-12 m, and the force is Lipschitz with k_g + k_sh < 1e8 N/m."""
     from railwear.vehicle.assembly import E_A, E_REG_IN, E_REG_OUT, E_TYPE, T_NESTED_SPRING
     from railwear.vehicle.force_elements import (
@@ -142,7 +143,7 @@ def test_guided_box_rests_in_balance_with_the_coil_shear(tmp_path, k_guide):
         guide = axlebox_guide_reference(-p0, 0.0, n0, p[2], p[3], p[4], p[5])
         assert guide + k_sh * p0 == pytest.approx(0.0, abs=1e-6)
     if k_guide <= 5.0e6:
-        assert k_sh * p0 > 0.05 * n0  # the shear's share the old rest ignored
+        assert k_sh * p0 > 0.1 * n0  # the shear's share the old rest ignored
 
 
 def test_manchester_has_no_friction_and_linear_elements():
