@@ -39,6 +39,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from railwear.contact.wear_zones import WearZoneRule
 from railwear.conventions import (  # noqa: F401 (G_ACCEL, CANT_BASE_M, parser re-exported)
     BUNDLED_VEHICLES,
     CANT_BASE_M,
@@ -145,6 +146,10 @@ class Scenario:
       or ``"quasi-static"`` (solved from the torque balance about the axle).
     - ``measured_zone`` where the wear number is averaged: ``"curve"`` (the circular curve) or
       ``"all"`` (the whole simulated track, as the study's eq. 11 divides by s_t).
+    - ``wear_zone_rule`` the tread/flange boundary of the wear zones: ``"contact_angle"``
+      (default), ``"wheel_coordinate"`` or ``"rail_region"`` (``railwear.contact.wear_zones``),
+      with ``wear_zone_boundary`` in the rule's unit (None: the rule's default: 0.2371 rad,
+      -0.026 m, 0.2311 rad). It changes only how the wear number is split into zones.
     """
 
     radius_m: float = 375.0
@@ -174,6 +179,8 @@ class Scenario:
     measured_zone: str = "curve"
     track: str = "track_flexible"
     wheelset_spin: str = "dynamic"
+    wear_zone_rule: str = "contact_angle"
+    wear_zone_boundary: float | None = None
 
     # ------------------------------------------------------------------ validation
     def __post_init__(self) -> None:
@@ -265,13 +272,20 @@ class Scenario:
 
     def _check_choices(self) -> None:
         """creep (stored by its canonical name), profile_unit, profile_outliers,
-        curve_direction, measured_zone, wheelset_spin: one of their keywords."""
+        curve_direction, measured_zone, wheelset_spin: one of their keywords; wear_zone_rule
+        one of its rules and wear_zone_boundary within the rule's range."""
         self._put("creep", canonical_creep_model(self.creep))
         require_choice("profile_unit", self.profile_unit, ("", "mm", "m"))
         require_choice("profile_outliers", self.profile_outliers, ("refuse", "smooth", "accept"))
         require_choice("curve_direction", self.curve_direction, CURVE_DIRECTIONS)
         require_choice("measured_zone", self.measured_zone, MEASURED_ZONES)
         require_choice("wheelset_spin", self.wheelset_spin, WHEELSET_SPINS)
+        WearZoneRule(self.wear_zone_rule, self.wear_zone_boundary)
+
+    @property
+    def wear_zone(self) -> WearZoneRule:
+        """The tread/flange rule of the wear zones with its boundary."""
+        return WearZoneRule(self.wear_zone_rule, self.wear_zone_boundary)
 
     def _check_names_and_files(self) -> None:
         """wheel, rail, vehicle, irregularities, track: non-empty strings; irregularities,

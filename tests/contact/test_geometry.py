@@ -178,3 +178,23 @@ def test_other_gauges_and_inclinations_work():
             rc = g.rigid_contact(0.002)
             assert rc.left.shape[0] >= 1 and rc.right.shape[0] >= 1
             assert rc.delta_r_m > 0
+
+
+def test_two_point_band_of_s1002_on_60e1():
+    """The outer wheel's rigid two-point band (tread + flange root within 0.05 mm of touching):
+    S1002 on 60E1 1:40 at G 1.440 from 7.05 to 7.55 mm of lateral displacement (the probe of
+    issue 20 found 7.0-7.6 mm); the gauge widened by 10 mm moves it 5 mm outward; mirror
+    symmetric; a larger gap tolerance widens it."""
+    from railwear.dynamics.simulate import contact_tables
+    from railwear.scenario import Scenario
+
+    geo = contact_tables(Scenario(gauge_m=1.440))[0]
+    right = geo.two_point_band_m(1)
+    np.testing.assert_allclose(right, (-7.05e-3, -7.55e-3), atol=6e-5)
+    left = geo.two_point_band_m(0)
+    np.testing.assert_allclose(left, (-right[0], -right[1]), atol=1e-12)
+    wide = geo.two_point_band_m(1, gap_tol_m=1e-4)
+    assert wide[0] > right[0] and wide[1] < right[1]
+    geo2 = contact_tables(Scenario(gauge_m=1.450))[0]
+    r2 = geo2.two_point_band_m(1)
+    np.testing.assert_allclose(np.subtract(r2, right), (-5e-3, -5e-3), atol=1e-4)

@@ -151,9 +151,15 @@ def test_zone_average_interpolates_zone_ends():
 
 
 def test_classify_zones_rule_and_bad_inputs():
-    # threshold: the S1002 slope at the tread/flange-root boundary S = -26 mm, atan(0.2234)
-    assert ev.DEFAULT_FLANGE_ANGLE_RAD == pytest.approx(np.arctan(0.2234), abs=2e-4)
-    ang = np.array([[0.0, 0.21, 0.23, -1.2]])
+    # threshold: the S1002 slope at the tread/flange-root boundary S = -26 mm (the tread
+    # polynomial's derivative there, [EN13715] coefficients: -0.241693; rounded to 1e-4 rad)
+    from railwear.profiles.standard import s1002_height_mm
+
+    h = 1e-4
+    slope = (s1002_height_mm(-26.0 + 2 * h) - s1002_height_mm(-26.0)) / (2 * h)
+    assert slope == pytest.approx(-0.241693, abs=1e-5)
+    assert ev.DEFAULT_FLANGE_ANGLE_RAD == pytest.approx(np.arctan(-slope), abs=1e-4)
+    ang = np.array([[0.0, 0.23, 0.24, -1.2]])
     side = np.array([1, 1, 1, 0])
     np.testing.assert_array_equal(ev.classify_zones(ang, side), [[1, 1, 2, 3]])
     with pytest.raises(InputError, match=r"patch_side: entries must be 0 \(left wheel\) or 1"):
@@ -176,3 +182,55 @@ def test_safety_bad_inputs():
     t2[5] += 1e-4
     with pytest.raises(InputError, match=r"t_s: samples must be equally spaced"):
         ev.safety_summary(t2, x, np.zeros((t.size, 2)), np.ones((t.size, 2)), 1e5)
+
+
+def test_zone_rules_side_by_side():
+    """The three tread/flange rules (railwear.contact.wear_zones) on the same patches: a
+    flange-root contact on the rail's gauge corner is a flange contact by all three; a root
+    contact on the rail's R80 shoulder (rail slope below 0.2311 rad) is a flange contact on the
+    wheel and a tread contact on the rail; the wheel coordinate reads S, not the angle; every
+    rule gives the same total."""
+    from railwear.contact.wear_zones import WEAR_ZONE_RULES, WearZoneRule
+
+    incl = 0.025
+    # per patch: tread (0.03 rad, S 0), root on the shoulder (0.245 rad: rail slope 0.220),
+    # root on the gauge corner (0.30 rad, S -29 mm), a tread patch at S = -27 mm with a small
+    # angle (a worn wheel: the coordinate says flange, the angle says tread)
+    ang = np.array([[0.03, 0.245, 0.30, 0.10]])
+    s_w = np.array([[0.0, -0.0265, -0.029, -0.027]])
+    side = np.array([1, 1, 1, 1])
+    codes = {name: ev.classify_zones(ang, side, "right", WearZoneRule(name), wheel_s_m=s_w,
+                                     rail_inclination_rad=incl)[0].tolist()
+             for name in WEAR_ZONE_RULES}
+    assert codes == {"contact_angle": [1, 2, 2, 1], "wheel_coordinate": [1, 2, 2, 2],
+                     "rail_region": [1, 1, 2, 1]}
+    # the boundary moves the split: at 0.40 rad the gauge-corner root is a tread contact
+    assert ev.classify_zones(ang, side, "right", WearZoneRule("contact_angle", 0.40))[0].tolist(
+        ) == [1, 1, 1, 1]
+    x = np.linspace(0.0, 10.0, 11)
+    tg = np.ones((11, 4)) * np.array([1.0, 2.0, 4.0, 8.0])
+    totals = {ev.wear_numbers(x, tg, np.repeat(ang, 11, 0), side, (0.0, 10.0), "right",
+                              WearZoneRule(n), wheel_s_m=np.repeat(s_w, 11, 0),
+                              rail_inclination_rad=incl)["total"] for n in WEAR_ZONE_RULES}
+    assert totals == {15.0}
+    w = ev.wear_numbers(x, tg, np.repeat(ang, 11, 0), side, (0.0, 10.0), "right",
+                        WearZoneRule("rail_region"), rail_inclination_rad=incl)
+    assert (w["outer_tread"], w["outer_flange"]) == (11.0, 4.0)
+    with pytest.raises(InputError, match="'wheel_coordinate' needs the patches' wheel"):
+        ev.classify_zones(ang, side, "right", WearZoneRule("wheel_coordinate"))
+
+
+@pytest.mark.parametrize("name, boundary, message", [
+    ("contact", None, r"wear_zone_rule: 'contact' is not one of 'contact_angle'"),
+    ("wheel_coordinate", 26.0, r"wear_zone_boundary: 26 m is outside the allowed range "
+                               r"\[-0.07, 0\] m"),
+    ("rail_region", 2.0, r"wear_zone_boundary: 2 rad is outside the allowed range"),
+])
+def test_zone_rule_inputs_are_checked(name, boundary, message):
+    from railwear.contact.wear_zones import WearZoneRule
+    from railwear.scenario import Scenario
+
+    with pytest.raises(InputError, match=message):
+        WearZoneRule(name, boundary)
+    with pytest.raises(InputError, match=message):
+        Scenario(wear_zone_rule=name, wear_zone_boundary=boundary)

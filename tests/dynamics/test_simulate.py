@@ -282,3 +282,36 @@ def test_mirror_symmetry_of_the_outward_attack():
     for zone in ("outer_gauge_corner", "outer_crown", "inner_crown", "total"):
         assert right["rail_wear_number_N"][zone] == pytest.approx(
             left["rail_wear_number_N"][zone], rel=5e-3, abs=0.5), zone
+
+
+def test_studys_primary_gives_two_point_contact_and_its_diagnostics():
+    """Issue 20: with the study's primary (sgnss_y25_stops: a longitudinal clearance and a stop
+    in place of the pusher-held guide) the leading wheelset steers and its outer wheel runs in
+    two-point contact, tread + flange root, as the study's Fig. 8 shows (measured on the 1 km
+    normal track, FASTSIM: 99.5 % of the time; here the 150 m curve, Polach). The diagnostics
+    count the contacts per wheel (two or more loaded patches = two-point contact; the count
+    agrees with the tread and flange patches found directly) and place the wheelset against the
+    outer wheel's rigid two-point band (7.05-7.55 mm at G 1.440, 1:40)."""
+    r = simulate(Scenario(vehicle="sgnss_y25_stops", **CURVE))
+    s = r.summary()
+    lead = s["wheelsets"][0]
+    outer, inner = lead["wheels"]
+    assert outer["contacts"]["two_point_share"] > 0.5
+    assert inner["contacts"]["two_point_share"] < 0.05
+    assert outer["contacts"]["no_contact_share"] == 0.0
+    flange, tread = _outer_contacts(r)
+    assert outer["contacts"]["two_point_share"] == pytest.approx((flange & tread).mean(),
+                                                                 abs=0.02)
+    band = lead["two_point_band"]
+    np.testing.assert_allclose(band["rigid_band_mm"], [-7.05, -7.55], atol=0.06)
+    assert 0.0 <= band["share_inside"] <= 1.0
+    # the outward displacement past the band's start, from the mean lateral displacement
+    assert band["mean_outward_mm_past_band_start"] == pytest.approx(
+        -lead["mean_lateral_mm"] - 7.0547, abs=0.01)
+    # the zone rules side by side: the same total, and here the same split (no loaded patch
+    # lies between the rules' boundaries, 0.2311 + 0.025 and 0.2371 rad)
+    by_rule = s["wear_number_by_zone_rule_N"]
+    assert set(by_rule) == {"contact_angle", "wheel_coordinate", "rail_region"}
+    totals = {round(v["total"], 9) for v in by_rule.values()}
+    assert len(totals) == 1
+    assert s["wear_zone_rule"]["rule"] == "contact_angle"

@@ -1,9 +1,10 @@
 """The declarative vehicle: bodies, DOFs and element tables assembled from the vehicle files.
 
-Invariants checked on the bundled vehicles (Sgnss/Y25 guided and with stops, Manchester Vehicle 1): body count and
-positions, the generalised masses summing to the vehicle's mass, the static preloads balancing
-the weights they carry (exactly, rel 1e-12: they are computed from them), left-right mirror
-symmetry of the element points, and the validation of malformed structures.
+Invariants checked on the bundled vehicles (Sgnss/Y25 guided and with stops, Manchester
+Vehicle 1): body count and positions, the generalised masses summing to the vehicle's mass, the
+static preloads balancing the weights they carry (exactly, rel 1e-12: they are computed from
+them), left-right mirror symmetry of the element points, the static rest of a guided box, and
+the validation of malformed structures.
 """
 
 from __future__ import annotations

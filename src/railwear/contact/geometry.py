@@ -539,6 +539,32 @@ class WheelsetOnTrack:
             faces.append(side.y_tape + s_face)
         return float(self.gauge_m - (faces[0] + faces[1]))
 
+    def two_point_band_m(self, side: int, *, gap_tol_m: float = 5e-5, step_m: float = 5e-5
+                         ) -> tuple[float, float] | None:
+        """The lateral displacements of the axle centre [m] over which wheel ``side`` (0 left,
+        1 right) has two rigid contact points within ``gap_tol_m`` of touching (the two-point
+        band), at zero yaw, as (closest to centre, farthest) in the track frame's sign; None if
+        there is none before the flange climbs.
+
+        Scanned from half the flangeway play less 4 mm to half the play plus 4 mm toward
+        ``side``'s rail in ``step_m`` steps (:meth:`rigid_contact`); the default tolerance,
+        0.05 mm, is the order of the Hertz approach difference between a tread and a root patch
+        under a wheel load (docs/vehicle-track.md 13.4)."""
+        half = 0.5 * self.flangeway_play_m()
+        sign = 1.0 if side == 0 else -1.0
+        ys = np.arange(max(half - 4e-3, 0.0), half + 4e-3 + 0.5 * step_m, step_m)
+        inside = []
+        for y in ys:
+            try:
+                rc = self.rigid_contact(sign * float(y), gap_tol_m=gap_tol_m)
+            except InputError:
+                break
+            if (rc.left if side == 0 else rc.right).shape[0] >= 2:
+                inside.append(sign * float(y))
+        if not inside:
+            return None
+        return (min(inside, key=abs), max(inside, key=abs))
+
     def candidates(self, side: int, y_m: float, z_m: float, roll_rad: float,
                    yaw_rad: float = 0.0, *, max_candidates: int = 4, prominence_m: float = 5e-6,
                    window_m: float = 1e-3) -> np.ndarray:

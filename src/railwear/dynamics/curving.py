@@ -49,6 +49,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.optimize import least_squares
 
+from railwear.conventions import parse_rail_inclination
 from railwear.dynamics import model as m
 from railwear.dynamics.evaluation import GUIDE_SIGN, attack_outward_sign, wear_numbers
 from railwear.dynamics.simulate import build, creep_model_name
@@ -122,14 +123,19 @@ class CurvingResult:
     def wear_numbers(self) -> dict[str, float]:
         """The leading wheelset's wear number per zone [N] in the steady state (its T-gamma
         per contact, zoned by contact angle as in the time-domain evaluation,
-        ``railwear.dynamics.evaluation.wear_numbers``): {inner_tread, outer_tread,
+        ``railwear.dynamics.evaluation.wear_numbers``, the scenario's ``wear_zone_rule``):
+        {inner_tread, outer_tread,
         outer_flange, inner_flange, total}."""
         rp = self.layout.rec_patch
         patch = self.record[rp:rp + 2 * m.NC * m.NPF].reshape(2 * m.NC, m.NPF)
         tg = np.repeat(patch[None, :, m.PF_TG], 2, axis=0)
         ang = np.repeat(patch[None, :, m.PF_ANG], 2, axis=0)
+        s_w = np.repeat(patch[None, :, m.PF_S], 2, axis=0)
         side = np.array([0] * m.NC + [1] * m.NC)
-        return wear_numbers(np.array([0.0, 1.0]), tg, ang, side, (0.0, 1.0), self.outer_side)
+        return wear_numbers(np.array([0.0, 1.0]), tg, ang, side, (0.0, 1.0), self.outer_side,
+                            self.scenario.wear_zone, wheel_s_m=s_w,
+                            rail_inclination_rad=parse_rail_inclination(
+                                self.scenario.rail_inclination))
 
     def to_dict(self) -> dict:
         s = self.scenario

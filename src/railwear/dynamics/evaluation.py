@@ -34,14 +34,14 @@ printed ``(1/s_t) int T-gamma dt`` is dimensionally ``int T-gamma ds / s_t`` wit
 over the measured zone [x0, x1] (trapezoid rule in x, the zone ends interpolated). Per contact
 zone the sum runs over the patches classified in that zone at each instant.
 
-Zone rule (documented choice; the study's Figure 1 regions A "wheel tread - rail head" and B
-"wheel flange - gauge corner"): a patch is a **flange** patch when its contact angle |delta| >=
-``flange_angle_rad``, otherwise a **tread** patch. The default 0.2197 rad (12.6 deg) is the
-slope of S1002 where its definition passes from the tread polynomial (section B) to the flange
-root (section C), at S = -26 mm: contacts on the flange root against the rail's gauge corner
-(the two-point tread + flange-root contact of a leading wheelset in a 375 m curve, |delta| =
-0.25-0.35 rad) are flange contacts, tread contacts on the rail crown (|delta| < 0.12 rad) are
-not.
+Zone rule: a patch is a **flange** patch or a **tread** patch by a selectable tread/flange rule
+(``railwear.contact.wear_zones``: by the contact angle, the default, |delta| >= 0.2371 rad, the
+slope of S1002 at its tread/flange-root breakpoint S = -26 mm; by the wheel profile coordinate
+S < -26 mm; or by the rail region, the rail's gauge corner); the study's Figure 1 regions A
+"wheel tread - rail head" and B "wheel flange - gauge corner". Contacts on the flange root
+against the rail's gauge corner (the two-point tread + flange-root contact of a leading
+wheelset in a 375 m curve, |delta| = 0.25-0.35 rad) are flange contacts by every rule, tread
+contacts on the rail crown (|delta| < 0.12 rad) by none.
 With the outer side from the layout (the right wheel on a curve to the left): zones
 ``inner_tread``, ``outer_tread``, ``outer_flange`` and ``inner_flange`` (rare: back-of-flange or
 cant-excess contact; counted in ``total`` only in the summary, as the study has no such zone).
@@ -69,6 +69,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.signal import butter, sosfiltfilt
 
+from railwear.contact.wear_zones import WEAR_ZONE_RULES, WearZoneRule, flange_mask
 from railwear.errors import InputError
 
 __all__ = [
@@ -84,7 +85,8 @@ __all__ = [
 
 #: Zone codes returned by :func:`classify_zones`.
 ZONES = ("inner_tread", "outer_tread", "outer_flange", "inner_flange")
-DEFAULT_FLANGE_ANGLE_RAD = 0.2197  # atan of the S1002 slope at S = -26 mm (tread/root)
+#: the default rule's boundary: atan of the S1002 slope at S = -26 mm (tread/root)
+DEFAULT_FLANGE_ANGLE_RAD = WEAR_ZONE_RULES["contact_angle"].default
 #: Rail contact zones of :func:`rail_wear_numbers`.
 RAIL_ZONES = ("inner_crown", "outer_crown", "outer_gauge_corner", "inner_gauge_corner")
 #: The rail's own surface slope [rad] from which a contact is on its gauge corner: that of 60E1
@@ -259,14 +261,17 @@ def safety_summary(t_s: np.ndarray, x_m: np.ndarray, lateral_force_N: np.ndarray
 
 # ---------------------------------------------------------------------- wear number
 def classify_zones(contact_angle_rad: np.ndarray, patch_side: np.ndarray,
-                   outer_side: str = "right",
-                   flange_angle_rad: float = DEFAULT_FLANGE_ANGLE_RAD) -> np.ndarray:
+                   outer_side: str = "right", rule: WearZoneRule | None = None, *,
+                   wheel_s_m: np.ndarray | None = None,
+                   rail_inclination_rad: float = 0.0) -> np.ndarray:
     """Zone code (index into :data:`ZONES`) of every patch sample (module docstring rule).
 
-    ``contact_angle_rad`` (n_t, n_patch) (sign ignored); ``patch_side`` (n_patch,) 0 = left
-    wheel, 1 = right wheel; ``outer_side`` "right" (curve to the left) or "left".
+    ``contact_angle_rad`` (n_t, n_patch) signed (> 0 toward the wheel's flange side);
+    ``patch_side`` (n_patch,) 0 = left wheel, 1 = right wheel; ``outer_side`` "right" (curve to
+    the left) or "left"; ``rule`` the tread/flange rule (default: contact angle >= 0.2371 rad),
+    with ``wheel_s_m`` (n_t, n_patch) and ``rail_inclination_rad`` where the rule needs them.
     """
-    ang = np.abs(np.asarray(contact_angle_rad, dtype=np.float64))
+    ang = np.asarray(contact_angle_rad, dtype=np.float64)
     side = np.asarray(patch_side)
     if side.ndim != 1 or ang.ndim != 2 or ang.shape[1] != side.size:
         raise InputError(f"patch_side: expected shape (n_patch,) matching contact_angle_rad "
@@ -276,7 +281,7 @@ def classify_zones(contact_angle_rad: np.ndarray, patch_side: np.ndarray,
     if outer_side not in ("left", "right"):
         raise InputError(f"outer_side: {outer_side!r} is not one of 'left', 'right'")
     outer = side == (1 if outer_side == "right" else 0)
-    flange = ang >= flange_angle_rad
+    flange = flange_mask(rule or WearZoneRule(), ang, wheel_s_m, rail_inclination_rad)
     code = np.where(outer, np.where(flange, 2, 1), np.where(flange, 3, 0))
     return code.astype(np.int64)
 
@@ -302,14 +307,16 @@ def zone_average(x_m: np.ndarray, values: np.ndarray, zone_m: tuple[float, float
 
 def wear_numbers(x_m: np.ndarray, tgamma_N: np.ndarray, contact_angle_rad: np.ndarray,
                  patch_side: np.ndarray, zone_m: tuple[float, float], outer_side: str = "right",
-                 flange_angle_rad: float = DEFAULT_FLANGE_ANGLE_RAD) -> dict[str, float]:
+                 rule: WearZoneRule | None = None, *, wheel_s_m: np.ndarray | None = None,
+                 rail_inclination_rad: float = 0.0) -> dict[str, float]:
     """Wear number f_wear [N] per zone and total (study eq. 11, module docstring).
 
     ``tgamma_N`` (n_t, n_patch) T-gamma of each patch slot of the leading wheelset [N] (0 when
     the slot has no contact), ``contact_angle_rad`` (n_t, n_patch), ``patch_side`` (n_patch,);
-    ``zone_m`` the measured zone [m]. Returns {"inner_tread", "outer_tread", "outer_flange",
-    "inner_flange", "total"}; ``total`` is the zone-independent average of the sum over all
-    patches (equal to the sum of the four zones).
+    ``zone_m`` the measured zone [m]; ``rule``, ``wheel_s_m``, ``rail_inclination_rad`` the
+    tread/flange rule and what it reads (:func:`classify_zones`). Returns {"inner_tread",
+    "outer_tread", "outer_flange", "inner_flange", "total"}; ``total`` is the zone-independent
+    average of the sum over all patches (equal to the sum of the four zones).
     """
     tg = np.asarray(tgamma_N, dtype=np.float64)
     if tg.shape != np.shape(contact_angle_rad):
@@ -319,7 +326,8 @@ def wear_numbers(x_m: np.ndarray, tgamma_N: np.ndarray, contact_angle_rad: np.nd
         raise InputError(f"tgamma_N: {tg.shape[0]} samples but x_m has {len(x_m)}")
     if np.any(tg < -1e-9 * max(1.0, float(np.max(np.abs(tg))))):
         raise InputError("tgamma_N: T-gamma must be >= 0 (creep forces oppose the creepages)")
-    code = classify_zones(contact_angle_rad, patch_side, outer_side, flange_angle_rad)
+    code = classify_zones(contact_angle_rad, patch_side, outer_side, rule, wheel_s_m=wheel_s_m,
+                          rail_inclination_rad=rail_inclination_rad)
     per_zone = np.stack([np.where(code == z, tg, 0.0).sum(axis=1) for z in range(len(ZONES))],
                         axis=1)
     means = zone_average(x_m, per_zone, zone_m)

@@ -19,6 +19,7 @@ import numpy as np
 from railwear.contact.geometry import F_ANGLE, F_GAP, WheelsetOnTrack, parse_rail_inclination
 from railwear.contact.table_cache import wheelset_tables
 from railwear.contact.tables import T_KH
+from railwear.contact.wear_zones import WEAR_ZONE_RULES, WearZoneRule
 from railwear.conventions import shear_modulus_pa
 from railwear.dynamics import model as m
 from railwear.dynamics.evaluation import (
@@ -155,12 +156,10 @@ class SimulationResult:
         """Every zone's wear number split into its longitudinal |Fx xi|, lateral |Fy eta| and
         spin |Mz phi| parts [N]; the wear number of the study (eq. 10) is longitudinal +
         lateral, the spin part is reported beside it, not added."""
-        side = np.array([0] * m.NC + [1] * m.NC)
         tgx = self.patches["tgamma_x_N"]
         parts = {"longitudinal": tgx, "lateral": np.maximum(self.patches["tgamma_N"] - tgx, 0.0),
                  "spin": self.patches["spin_work_N"]}
-        per = {k: wear_numbers(self.x_m, v, self.patches["angle_rad"], side, self.measured_m,
-                               self.outer_side) for k, v in parts.items()}
+        per = {k: self._wear_of(v, self.scenario.wear_zone) for k, v in parts.items()}
         zones = ("inner_tread", "outer_tread", "outer_flange", "total")
         return {z: {k: per[k][z] for k in parts} for z in zones}
 
@@ -169,7 +168,11 @@ class SimulationResult:
         range of the lateral displacement [mm] and of the angle of attack [mrad] (positive when
         the leading end points to the outer rail), per wheel (inner/outer) the mean creepages,
         the fraction of time each friction element slips (slider speed above
-        ``SLIP_SPEED_THRESHOLD`` m/s, rad/s for the bowls) and each axlebox is off its guide."""
+        ``SLIP_SPEED_THRESHOLD`` m/s, rad/s for the bowls) and each axlebox is off its guide;
+        for the leading wheelset's wheels the contact counts (:meth:`_contact_counts`) and its
+        place against the outer wheel's rigid two-point band (``two_point_band``: the band
+        [mm, track-frame sign], the share of time inside it, the mean outward displacement past
+        its start [mm]; ``WheelsetOnTrack.two_point_band_m``)."""
         inside = self._inside()
         if not inside.any():
             inside = np.ones_like(self.x_m, dtype=bool)
@@ -190,6 +193,8 @@ class SimulationResult:
                 # guiding force (toward the track centre), as Y in Y/Q
                 entry["mean_Y_N"] = float(GUIDE_SIGN[side] * self.Y_N[inside, w, side].mean())
                 entry["mean_Q_N"] = float(self.Q_N[inside, w, side].mean())
+                if w == 0:
+                    entry["contacts"] = self._contact_counts(inside, side)
                 wheels.append(entry)
             wheelsets.append({
                 "index": w,
@@ -198,6 +203,17 @@ class SimulationResult:
                 "mean_attack_outward_mrad": float(att[:, w].mean()),
                 "attack_range_outward_mrad": [float(att[:, w].min()), float(att[:, w].max())],
                 "wheels": wheels})
+        band = self.extra.get("two_point_band_m")
+        if band is not None:
+            lo, hi = sorted(band)
+            y0 = self.wheelset_y_m[inside, 0]
+            # outward displacement (toward the outer rail) against the band's outward limits
+            out_mm = self.outward_lateral_sign * ys[:, 0]
+            wheelsets[0]["two_point_band"] = {
+                "rigid_band_mm": [band[0] * 1e3, band[1] * 1e3],
+                "share_inside": float(((y0 >= lo) & (y0 <= hi)).mean()),
+                "mean_outward_mm_past_band_start": float(out_mm.mean() - abs(band[0]) * 1e3),
+                "band_width_mm": abs(band[1] - band[0]) * 1e3}
         out: dict = {"wheelsets": wheelsets}
         if self.friction_rate is not None and self.friction_groups:
             slip = (self.friction_rate[inside] > SLIP_SPEED_THRESHOLD).mean(axis=0)
@@ -207,6 +223,24 @@ class SimulationResult:
             out["axlebox_off_guide_fraction"] = (
                 (self.guide_u_m[inside] > 0.0).mean(axis=0).round(4).tolist())
         return out
+
+    @property
+    def outward_lateral_sign(self) -> float:
+        """+1 where a lateral displacement y > 0 moves a wheelset toward the outer rail (a
+        curve to the right: outer = left), -1 on a curve to the left."""
+        return 1.0 if self.outer_side == "left" else -1.0
+
+    def _contact_counts(self, inside: np.ndarray, side: int) -> dict[str, float]:
+        """The leading wheelset's contacts on wheel ``side`` over the samples ``inside``: the
+        mean number of patches carrying load, the share of time with two or more (two-point
+        contact) and with none (the wheel unloaded or lifted)."""
+        fn = self.patches["normal_N"][inside, side * m.NC:(side + 1) * m.NC]
+        n = (fn > 0.0).sum(axis=1)
+        if n.size == 0:
+            return {"mean_count": math.nan, "two_point_share": math.nan, "no_contact_share":
+                    math.nan}
+        return {"mean_count": float(n.mean()), "two_point_share": float((n >= 2).mean()),
+                "no_contact_share": float((n == 0).mean())}
 
     def histories(self) -> dict[str, np.ndarray]:
         """The time histories as flat columns (all of length n): ``t_s``, ``x_m``; per
@@ -233,10 +267,23 @@ class SimulationResult:
 
         return to_dataframe(self.histories())
 
-    def wear(self) -> dict[str, float]:
+    def _wear_of(self, tgamma_N: np.ndarray, rule: WearZoneRule) -> dict[str, float]:
         side = np.array([0] * m.NC + [1] * m.NC)
-        return wear_numbers(self.x_m, self.patches["tgamma_N"], self.patches["angle_rad"],
-                            side, self.measured_m, self.outer_side)
+        return wear_numbers(self.x_m, tgamma_N, self.patches["angle_rad"], side,
+                            self.measured_m, self.outer_side, rule,
+                            wheel_s_m=self.patches["wheel_s_m"],
+                            rail_inclination_rad=self.rail_inclination_rad)
+
+    def wear(self, rule: WearZoneRule | None = None) -> dict[str, float]:
+        """The leading wheelset's wear number per zone and total [N], zoned by ``rule``
+        (default: the scenario's ``wear_zone_rule``; ``railwear.contact.wear_zones``)."""
+        return self._wear_of(self.patches["tgamma_N"], rule or self.scenario.wear_zone)
+
+    def wear_by_zone_rule(self) -> dict[str, dict[str, float]]:
+        """The wear numbers under every tread/flange rule at its default boundary, side by
+        side (issue 20 item 3): {rule: {inner_tread, outer_tread, outer_flange, inner_flange,
+        total}}; the total is the same under every rule."""
+        return {name: self.wear(WearZoneRule(name)) for name in WEAR_ZONE_RULES}
 
     def rail_wear(self) -> dict[str, float]:
         """Rail wear numbers [N] per rail zone and total: every wheelset's T-gamma on the
@@ -261,6 +308,13 @@ class SimulationResult:
         s = self.scenario
         try:
             out = wear_summary(self.wear())
+            out["wear_zone_rule"] = {"rule": s.wear_zone.name,
+                                     "boundary": s.wear_zone.boundary,
+                                     "unit": s.wear_zone.spec.unit,
+                                     "flange_when": s.wear_zone.label()}
+            out["wear_number_by_zone_rule_N"] = {
+                name: {k: w[k] for k in ("inner_tread", "outer_tread", "outer_flange", "total")}
+                for name, w in self.wear_by_zone_rule().items()}
             if self.tgamma_wheel_N is not None:
                 rw = self.rail_wear()
                 out["rail_wear_number_N"] = {k: rw[k] for k in ("outer_gauge_corner",
@@ -527,6 +581,8 @@ def simulate(scenario: Scenario | dict, *, dt_s: float | None = None,
     extra["steps"] = int(n_steps)
     extra["massless_rail"] = bool(b["args"][0][m.P_RAIL_QS] > 0.5)
     extra["rail"] = b["rail"]
+    outer_i = 1 if b["layout"].outer_side == "right" else 0
+    extra["two_point_band_m"] = b["geometry"].two_point_band_m(outer_i)
     L = b["state"]
     nw = L.nw
     derailed = bool(np.isnan(recs[-1, L.rec_power])) or not np.all(
