@@ -276,3 +276,14 @@ def test_crosscheck_against_the_full_grid(adaptive_run, tmp_path):
     run_study(other, tmp_path / "other", runner=SerialRunner(other.evaluator), progress=False)
     with pytest.raises(InputError, match="speed_kmh"):
         crosscheck(out, tmp_path / "other")
+    # another evaluator (issue 21 item 1: a single-vehicle study against a mixed-traffic one
+    # compared "within 28.67 %"): refused, naming the difference; --force compares and says
+    constrained = loads_study(grid_text.replace('evaluator = "branin"',
+                                                'evaluator = "branin-constrained"'))
+    run_study(constrained, tmp_path / "constrained",
+              runner=SerialRunner(constrained.evaluator), progress=False)
+    with pytest.raises(InputError, match=r"another problem: it differs in evaluator evaluator"):
+        crosscheck(out, tmp_path / "constrained")
+    forced = crosscheck(out, tmp_path / "constrained", force=True)
+    assert forced["differences"] == ["evaluator evaluator", "evaluator options.axle_load_kN"]
+    assert res["differences"] == []

@@ -164,3 +164,30 @@ def test_mixed_traffic_study_with_the_simulation(tmp_path):
     assert all(m["limits_ok"] for m in s["traffic"])
     assert set(t["tare51"]["limits"]) == {"max_Y_over_Q", "max_sum_Y_2m_kN",
                                           "cant_deficiency_mm", "cant_excess_mm"}
+
+
+def test_a_members_vehicle_file_is_part_of_every_case_key(tmp_path):
+    """Issue 21 item 1: a traffic member's vehicle file is hashed by content, not by its path:
+    editing it (the tare mass doubled) gives every case a new key, and the planned cases name
+    the changed member's file as stale; the laden member, which runs the study's vehicle, and
+    the scenario's own files are listed too."""
+    from importlib import resources
+
+    from railwear.study.pipeline import build_plan, stale_entries
+
+    tare = tmp_path / "tare.toml"
+    text = (resources.files("railwear") / "data" / "sgnss_y25_tare.toml").read_text()
+    tare.write_text(text)
+    study = BASE.replace('vehicle = "sgnss_y25_tare"', f'vehicle = "{tare}"')
+    plan = build_plan(loads_study(study))
+    assert {"vehicle", "vehicle@tare51"} <= set(plan[0].inputs)
+    assert "vehicle@laden40" not in plan[0].inputs  # it runs the scenario's vehicle
+    assert stale_entries(plan) == []
+    edited = text.replace("value = 9500.0", "value = 19000.0", 1)
+    assert edited != text
+    tare.write_text(edited)
+    plan2 = build_plan(loads_study(study))
+    assert {e.key for e in plan}.isdisjoint({e.key for e in plan2})
+    stale = stale_entries(plan)
+    assert len(stale) == len(plan)
+    assert all(changed == [f"vehicle@tare51 ({tare})"] for _e, changed in stale)

@@ -66,6 +66,9 @@ def register(subparsers: Any) -> None:
     x.add_argument("--against", required=True, help="study folder whose cases are the truth")
     x.add_argument("--response", action="append", default=None,
                    help="response to check (repeatable; default: the objective)")
+    x.add_argument("--force", action="store_true",
+                   help="compare even when the studies' evaluators or input files differ "
+                   "(the differences are listed)")
     x.add_argument("--json", action="store_true", help="print one JSON object")
     x.set_defaults(func=cmd_crosscheck)
 
@@ -223,10 +226,12 @@ def cmd_crosscheck(args: argparse.Namespace) -> int:
     for d in (args.dir, args.against):
         if not (Path(d) / "study.json").is_file():
             raise InputError(f"study folder {d!r}: no study.json (not a study folder)")
-    res = crosscheck(args.dir, args.against, args.response)
+    res = crosscheck(args.dir, args.against, args.response, force=args.force)
     if args.json:
         print(json.dumps(res, indent=1))
         return 0
+    for d in res["differences"]:
+        print(f"warning: {args.against} differs in {d}")
     for level, rs in res["by_level"].items():
         for r, q in rs.items():
             b = q["best_simulated"]

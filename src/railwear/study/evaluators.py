@@ -96,6 +96,14 @@ class Evaluator:
         """What, besides the case, decides the numbers (part of the case hash)."""
         return {"evaluator": self.name, "options": self.options}
 
+    def case_inputs(self, case: dict[str, Any]) -> dict[str, dict[str, str]]:
+        """{name: {"path", "sha256"}} of every file the evaluator reads for ``case`` (part of
+        the case hash, and what ``study status`` checks for staleness): by default the
+        scenario's own files (:meth:`railwear.scenario.Scenario.input_hashes`)."""
+        from railwear.scenario import Scenario
+
+        return Scenario.from_dict(case).input_hashes()
+
     def __call__(self, case: dict[str, Any], want_history: bool = False) -> dict[str, Any]:
         raise NotImplementedError
 

@@ -69,18 +69,11 @@ KRIGING_SEED = 41
 def _entry(spec: StudySpec, role: str, level: dict[str, Any], values: dict[str, Any],
            name: str = "") -> PlannedCase:
     case = full_case({**spec.scenario, **level, **values})
-    inputs = case_inputs(case)
+    inputs = spec.evaluator.case_inputs(case)
     return PlannedCase(key=case_key(case, spec.evaluator.identity(), inputs), role=role,
                        level=level_label(level), factor=dict(level),
                        values={k: values[k] for k in spec.variable_names if k in values},
                        name=name, case=case, inputs=inputs)
-
-
-def case_inputs(case: dict[str, Any]) -> dict[str, dict[str, str]]:
-    """The content hashes of the files a case reads (:meth:`Scenario.input_hashes`)."""
-    from railwear.scenario import Scenario
-
-    return Scenario.from_dict(case).input_hashes()
 
 
 def stale_entries(plan: list[PlannedCase]) -> list[tuple[PlannedCase, list[str]]]:
@@ -904,8 +897,55 @@ def load_summary(folder: str | Path) -> StudySummary:
     return StudySummary.from_dict(read_summary(folder))
 
 
+def _read_spec(folder: str | Path):
+    """The study specification recorded in ``folder``'s study.json."""
+    from railwear.study.studyfile import study_from_dict
+
+    meta = json.loads((Path(folder) / STUDY_NAME).read_text())
+    return study_from_dict(meta["study"], base_dir=meta.get("base_dir", "."),
+                           quick=bool(meta.get("quick")))
+
+
+def _identity_differences(a: dict[str, Any], b: dict[str, Any], prefix: str = "") -> list[str]:
+    """The keys (dotted) whose values differ between two evaluator identities."""
+    out = []
+    for k in sorted(set(a) | set(b)):
+        va, vb = a.get(k), b.get(k)
+        if isinstance(va, dict) and isinstance(vb, dict):
+            out += _identity_differences(va, vb, f"{prefix}{k}.")
+        elif va != vb:
+            out.append(f"{prefix}{k}")
+    return out
+
+
+def _input_hashes_by_field(plan: list[PlannedCase]) -> dict[str, set[str]]:
+    """{input field: the content hashes its planned cases read}."""
+    out: dict[str, set[str]] = {}
+    for e in plan:
+        for k, v in e.inputs.items():
+            out.setdefault(k, set()).add(v["sha256"])
+    return out
+
+
+def study_differences(folder: str | Path, against: str | Path) -> list[str]:
+    """What makes the study in ``against`` another problem than the one in ``folder``, beyond
+    the design variables: a different evaluator identity (its name, options, traffic members)
+    or input files of different content (the vehicle, track, profiles, a member's vehicle), as
+    one phrase each (issue 21 item 1)."""
+    mine, other = _read_spec(folder), _read_spec(against)
+    out = [f"evaluator {k}" for k in _identity_differences(mine.evaluator.identity(),
+                                                           other.evaluator.identity())]
+    a = _input_hashes_by_field(read_planned_cases(folder))
+    b = _input_hashes_by_field(read_planned_cases(against))
+    for k in sorted(set(a) | set(b)):
+        if a.get(k) != b.get(k):
+            out.append(f"input file {k} (" + ("absent" if k not in a else "content differs")
+                       + (" in " + str(against) if k not in b else "") + ")")
+    return out
+
+
 def crosscheck(folder: str | Path, against: str | Path,
-               responses: list[str] | None = None) -> dict[str, Any]:
+               responses: list[str] | None = None, *, force: bool = False) -> dict[str, Any]:
     """The surrogates of the study in ``folder``, refitted from its finished sample cases,
     against every finished sample case of the study in ``against`` (e.g. an adaptive study
     against the full grid of the same scenario): per factor level and response the number of
@@ -913,12 +953,14 @@ def crosscheck(folder: str | Path, against: str | Path,
     the best layout of ``against`` beside the surrogate's value there. Only layouts of the same
     factor levels and inside the design space count; a case of ``against`` whose scenario
     differs from the study's (other than the design variables and factors) is refused, since
-    its responses belong to another problem."""
-    from railwear.study.studyfile import study_from_dict
-
-    meta = json.loads((Path(folder) / STUDY_NAME).read_text())
-    spec = study_from_dict(meta["study"], base_dir=meta.get("base_dir", "."),
-                           quick=bool(meta.get("quick")))
+    its responses belong to another problem, and so is a study with another evaluator identity
+    or input files of other content (:func:`study_differences`), unless ``force``: the result
+    then lists them under ``differences``."""
+    diffs = study_differences(folder, against)
+    if diffs and not force:
+        raise InputError(f"crosscheck: {against} is another problem: it differs in "
+                         f"{'; '.join(diffs[:6])} (--force compares anyway)")
+    spec = _read_spec(folder)
     plan = read_planned_cases(folder)
     with CaseStore(folder, readonly=True) as st:
         rows = st.finished(e.key for e in plan)
@@ -927,7 +969,8 @@ def crosscheck(folder: str | Path, against: str | Path,
     with CaseStore(against, readonly=True) as st:
         orows = st.finished(e.key for e in other)
     vn = spec.variable_names
-    out: dict[str, Any] = {"study": spec.name, "against": str(against), "by_level": {}}
+    out: dict[str, Any] = {"study": spec.name, "against": str(against), "by_level": {},
+                           "differences": diffs}
     for lf in fits:
         cases = [(e, orows[e.key]) for e in other if e.role == "sample" and e.level == lf.label
                  and e.key in orows and orows[e.key].done]

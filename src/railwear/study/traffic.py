@@ -106,14 +106,32 @@ class TrafficEvaluator(Evaluator):
     def check_available(self) -> None:
         getattr(self.inner, "check_available", lambda: None)()
 
+    def member_case(self, case: dict[str, Any], m: TrafficMember) -> dict[str, Any]:
+        """The case as member ``m`` runs it: its speed, its vehicle (if it names one)."""
+        sub = dict(case, speed_kmh=m.speed_kmh)
+        if m.vehicle is not None:
+            sub["vehicle"] = m.vehicle
+        return sub
+
+    def case_inputs(self, case: dict[str, Any]) -> dict[str, dict[str, str]]:
+        """The case's own files and, per member with its own vehicle, that vehicle file's
+        content hash (``vehicle@<member>``): editing a member's vehicle makes every case new
+        and ``study status`` names it (issue 21 item 1)."""
+        from railwear.scenario import Scenario
+
+        out = self.inner.case_inputs(case)
+        for m in self.members:
+            if m.vehicle is not None:
+                member = Scenario.from_dict(self.member_case(case, m)).input_hashes()
+                out[f"vehicle@{m.name}"] = member["vehicle"]
+        return out
+
     def __call__(self, case: dict[str, Any], want_history: bool = False) -> dict[str, Any]:
         w = weights(self.members)
         out: dict[str, Any] = {r: 0.0 for r in WEIGHTED}
         lead = max(self.members, key=lambda m: m.share)
         for m in self.members:
-            sub = dict(case, speed_kmh=m.speed_kmh)
-            if m.vehicle is not None:
-                sub["vehicle"] = m.vehicle
+            sub = self.member_case(case, m)
             try:
                 res = self.inner(sub, want_history=want_history and m is lead)
             except Exception as exc:  # noqa: BLE001 - re-raised with the member named
