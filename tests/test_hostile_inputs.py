@@ -34,9 +34,42 @@ def files(tmp_path_factory) -> dict[str, str]:
     (d / "folder").mkdir()
     (d / "a_file").write_text("x")
     (d / "empty_study").mkdir()
+    # vehicle files (issue 21 item 2)
+    from importlib import resources
+
+    veh = (resources.files("railwear") / "data" / "sgnss_y25.toml").read_text()
+    (d / "deep.toml").write_text("a = " + "[" * 3000 + "]" * 3000 + "\n")
+    (d / "huge.toml").write_text("# padding\n" * 300_000)
+    (d / "dir.toml").mkdir()
+    os.symlink("/dev/zero", d / "zero.toml")
+    (d / "negated.toml").write_text(veh.replace(
+        'k_outer = "primary.outer_vertical_stiffness_N_per_m"',
+        'k_outer = "-primary.outer_vertical_stiffness_N_per_m"', 1))
+    (d / "feather.toml").write_text(veh.replace("value = 1121.0", "value = 1e-300"))
+    (d / "tall.toml").write_text(veh.replace("cog_height_m = { value = 1.80",
+                                             "cog_height_m = { value = 1800.0"))
+    (d / "stiff.toml").write_text(veh.replace("value = 100.0e6", "value = 1e30", 1))
+    # a study and a calibration whose vehicle is broken: refused before the first case
+    (d / "broken_study.toml").write_text(
+        f'[study]\nname = "b"\nevaluator = "simulation"\n[scenario]\nvehicle = '
+        f'"{d / "feather.toml"}"\ncurve_length_m = 30.0\n[variables.superelevation_m]\n'
+        'min = 0.04\nmax = 0.12\nlevels = 2\n[variables.gauge_m]\nmin = 1.44\n'
+        'max = 1.46\nlevels = 2\n')
+    from pathlib import Path
+
+    cal = Path(__file__).resolve().parents[1] / "examples" / "calibrate_sgnss_y25.toml"
+    text = cal.read_text().replace(
+            '[[parameter]]\npath = "axlebox_guide.clearance_m"',
+            '[[parameter]]\npath = "carbody.mass_kg"\nbounds = [40000.0, 500000.0]\n'
+            'range_source = "test"\n\n[[parameter]]\npath = "axlebox_guide.clearance_m"', 1)
+    assert "carbody.mass_kg" in text
+    (d / "broken_calibration.toml").write_text(text)
     return {k: str(d / k) for k in ("wheel.txt", "spiked.txt", "canted.txt", "empty.txt",
                                     "binary.prw", "binary.toml", "folder", "a_file",
-                                    "empty_study")} | {"dir": str(d)}
+                                    "empty_study", "deep.toml", "huge.toml", "dir.toml",
+                                    "zero.toml", "negated.toml", "feather.toml", "tall.toml",
+                                    "stiff.toml", "broken_study.toml",
+                                    "broken_calibration.toml")} | {"dir": str(d)}
 
 
 CASES = [
@@ -78,6 +111,25 @@ CASES = [
     (["study", "crosscheck", "{folder}", "--against", "{dir}"], "not a study folder"),
     (["calibrate", "no_such_calibration.toml", "--out", "{dir}/o5"], "not found"),
     (["calibrate", "{binary.toml}", "--out", "{dir}/o6"], "not valid TOML"),
+    # vehicle files checked like every other input (issue 21 item 2)
+    (["simulate", "--vehicle", "{binary.toml}"], "not UTF-8 text (a binary file?)"),
+    (["simulate", "--vehicle", "{deep.toml}"], "nested too deeply"),
+    (["simulate", "--vehicle", "{huge.toml}"], "larger than 2 MB"),
+    (["simulate", "--vehicle", "{dir.toml}"], "exists but is a directory, not a regular file"),
+    (["simulate", "--vehicle", "{zero.toml}"], "exists but is a FIFO or device, not a regular"),
+    (["simulate", "--vehicle", "{negated.toml}"], "a force-law parameter is not negative"),
+    (["simulate", "--vehicle", "{feather.toml}"], "wheelset_mass_kg: 1e-300 kg is outside"),
+    (["simulate", "--vehicle", "{tall.toml}"], "carbody_cog_height_m: 1800 m is outside"),
+    (["simulate", "--vehicle", "{stiff.toml}"], "1e+30 N/m is outside the range"),
+    (["curving", "--vehicle", "{tall.toml}"], "carbody_cog_height_m: 1800 m is outside"),
+    (["simulate", "--track", "{binary.toml}"], "not UTF-8 text (a binary file?)"),
+    (["study", "run", "{broken_study.toml}", "--out", "{dir}/o7"],
+     "wheelset_mass_kg: 1e-300 kg is outside"),
+    (["calibrate", "{broken_calibration.toml}", "--out", "{dir}/o8"],
+     "with carbody.mass_kg at its upper bound 500000: carbody_mass_kg: 500000 kg is outside"),
+    (["simulate", "--wear-zone-rule", "wheel"], "wear_zone_rule: 'wheel' is not one of"),
+    (["simulate", "--wear-zone-rule", "wheel_coordinate", "--wear-zone-boundary", "26"],
+     "wear_zone_boundary: 26 m is outside the allowed range"),
 ]
 
 

@@ -30,11 +30,35 @@ from typing import Any
 
 from railwear.errors import InputError
 
-__all__ = ["UNIT_SUFFIXES", "Entry", "build_dataclass", "check_value", "data_path", "load_toml",
-           "override_parameter_text", "read_parameter_file"]
+__all__ = ["UNIT_RANGES", "UNIT_SUFFIXES", "Entry", "build_dataclass", "check_value",
+           "data_path", "load_toml", "override_parameter_text", "read_parameter_file", "unit_of"]
 
 UNIT_SUFFIXES = ("kgm2", "kg_per_m", "kg", "Nm_per_rad", "Ns_per_m", "N_per_m", "Nm2", "N",
                  "rad", "ratio", "m")
+
+#: The magnitude range of every value of a unit (issue 21 item 2), declared once: what a
+#: railway vehicle or track can hold, a few orders of magnitude around the bundled sets (masses
+#: 152 kg - 70 t, inertias 2 - 2.4e6 kg m^2, lengths 0.2 mm - 19 m, stiffnesses 0.16 - 280
+#: MN/m, dampings up to 94 kN s/m, torsional stiffnesses up to 50 MN m/rad, EI up to 6.4 MN m^2,
+#: preloads 20 - 25 kN), so that a unit slip (mm entered as m, t as kg) or an absurd number is
+#: refused with the range in the message. Angles and ratios keep their own rules
+#: (:func:`check_value`); a file's own ``ranges`` override these.
+UNIT_RANGES: dict[str, tuple[float, float]] = {
+    "kg": (1.0, 2.0e5),
+    "kgm2": (1.0e-2, 1.0e8),
+    "kg_per_m": (1.0, 500.0),
+    "m": (0.0, 100.0),
+    "N": (0.0, 1.0e7),
+    "N_per_m": (0.0, 1.0e10),
+    "Ns_per_m": (0.0, 1.0e8),
+    "Nm_per_rad": (0.0, 1.0e10),
+    "Nm2": (0.0, 1.0e9),
+}
+
+
+def unit_of(name: str) -> str:
+    """The unit suffix of an entry name (``section_key``), the longest that matches."""
+    return next((u for u in UNIT_SUFFIXES if name == u or name.endswith("_" + u)), "")
 
 @dataclass(frozen=True)
 class Entry:
@@ -47,14 +71,39 @@ class Entry:
     calibrated: str = ""
 
 
+#: the largest parameter file read [bytes] (the bundled ones are 10-20 kB)
+MAX_PARAMETER_FILE_BYTES = 2_000_000
+
+
 def load_toml(p: Path) -> dict[str, Any]:
+    """A parameter file's TOML, refused in one line when it is not a regular file (a directory,
+    FIFO or device), larger than :data:`MAX_PARAMETER_FILE_BYTES`, not UTF-8 text (a binary
+    file), not TOML, or nested too deeply to parse (issue 21 item 2)."""
+    p = Path(p)
+    if not p.exists():
+        raise InputError(f"parameter file: {str(p)!r} not found")
+    if not p.is_file():
+        raise InputError(f"parameter file {str(p)!r}: not a regular file (a directory, FIFO or "
+                         "device)")
     try:
         with p.open("rb") as fh:
-            return tomllib.load(fh)
-    except FileNotFoundError:
-        raise InputError(f"parameter file: {str(p)!r} not found") from None
+            data = fh.read(MAX_PARAMETER_FILE_BYTES + 1)
+    except OSError as exc:
+        raise InputError(f"parameter file {str(p)!r}: cannot be read ({exc.strerror})") from None
+    if len(data) > MAX_PARAMETER_FILE_BYTES:
+        raise InputError(f"parameter file {str(p)!r}: larger than "
+                         f"{MAX_PARAMETER_FILE_BYTES // 1_000_000} MB (not a parameter file)")
+    try:
+        text = data.decode("utf-8")
+    except UnicodeDecodeError:
+        raise InputError(f"parameter file {str(p)!r}: not UTF-8 text (a binary file?)") from None
+    try:
+        return tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise InputError(f"parameter file {str(p)!r}: not valid TOML ({exc})") from None
+    except RecursionError:
+        raise InputError(f"parameter file {str(p)!r}: nested too deeply to be a parameter "
+                         "file") from None
 
 
 def read_parameter_file(path: str | Path, skip: tuple[str, ...] = ("structure", "element")
@@ -164,6 +213,13 @@ def check_value(name: str, v: float, allow_zero: frozenset[str],
         ok, rng = v > 0.0, "(0, inf)"
     if not ok:
         raise InputError(f"{name}: {v:g} is outside the allowed range {rng}")
+    unit = unit_of(name)
+    if unit in UNIT_RANGES:
+        lo, hi = UNIT_RANGES[unit]
+        if not lo <= abs(v) <= hi:
+            raise InputError(f"{name}: {v:g} {unit.replace('_per_', '/')} is outside the "
+                             f"range of a {unit} value [{lo:g}, {hi:g}] (a unit slip, or not a "
+                             "railway vehicle or track)")
 
 
 def _zero_ok(name: str) -> bool:

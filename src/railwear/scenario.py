@@ -294,6 +294,9 @@ class Scenario:
             v = getattr(self, name)
             if not isinstance(v, str) or not v.strip():
                 raise InputError(f"{name}: expected a non-empty name or path, got {v!r}")
+            if Path(v).exists() and not Path(v).is_file():
+                kind = "a directory" if Path(v).is_dir() else "a FIFO or device"
+                raise InputError(f"{name}: {v!r} exists but is {kind}, not a regular file")
         if self.irregularities not in IRREGULARITY_KEYWORDS and not Path(
             self.irregularities
         ).is_file():

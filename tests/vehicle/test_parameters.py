@@ -118,6 +118,19 @@ def _bundled_text() -> str:
             "[primary_stops]\n", '[primary_stops]\nlongitudinal_clearance_m = { value = 0.004, '
             'source = "old" }\n'),
          r"primary_stops_longitudinal_clearance_m was replaced by the \[axlebox_guide\]"),
+        # issue 21 item 2: magnitudes by unit, negated force-law parameters, positions
+        (lambda s: s.replace("value = 1121.0", "value = 1e-300"),
+         r"wheelset_mass_kg: 1e-300 kg is outside the range of a kg value \[1, 200000\]"),
+        (lambda s: s.replace("cog_height_m = { value = 1.80", "cog_height_m = { value = 1800.0"),
+         r"carbody_cog_height_m: 1800 m is outside the range of a m value \[0, 100\]"),
+        (lambda s: s.replace("value = 100.0e6", "value = 1e30", 1),
+         r"stiffness_N_per_m: 1e\+30 N/m is outside the range of a N_per_m value"),
+        (lambda s: s.replace('k_outer = "primary.outer_vertical_stiffness_N_per_m"',
+                             'k_outer = "-primary.outer_vertical_stiffness_N_per_m"', 1),
+         r"parameters\.k_outer: -\d+ \(from '-primary\.outer_vertical_stiffness_N_per_m'\) is "
+         r"outside the allowed range \[0, inf\)"),
+        (lambda s: s.replace('z_m = "geometry.primary_spring_top_height_m"', "z_m = 1.0e6", 1),
+         r"z_m: 1e\+06 m is outside the allowed range \[-50, 50\] m"),
     ],
 )
 def test_bad_parameter_files(tmp_path, edit, message):

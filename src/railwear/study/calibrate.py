@@ -487,6 +487,30 @@ def _variant_file(base_file: str, base_sha: str, values: dict[str, float]) -> st
     return str(path)
 
 
+def check_parameter_sets(spec: CalibrationSpec, base: dict[str, float]) -> None:
+    """Before the first case (issue 21 item 2): the base vehicle file and its variant with each
+    parameter at each of its bounds loaded and assembled (ranges, structure, static preloads),
+    and the scenario's track file loaded; a set that fails is an :class:`InputError` naming the
+    parameter and the bound."""
+    from railwear.scenario import Scenario
+    from railwear.vehicle.parameters import load_track, load_vehicle
+
+    sets = [("the base set", dict(base))]
+    for p in spec.parameters:
+        for label, v in (("lower", p.lo), ("upper", p.hi)):
+            sets.append((f"{p.path} at its {label} bound {v:g}", {**base, p.path: v}))
+    for label, values in sets:
+        try:
+            load_vehicle(_variant_file(spec.vehicle_file, spec.vehicle_sha256, values)).model()
+        except InputError as exc:
+            raise InputError(f"calibration vehicle {spec.vehicle_file!r} with {label}: "
+                             f"{exc}") from None
+    for scen in (spec.scenario, {**spec.scenario, **spec.confirm_scenario}):
+        track = Scenario.from_dict(dict(scen)).track
+        if track != "rigid":
+            load_track(track)
+
+
 def _shares(out: dict[str, float]) -> None:
     tot = out.get("wear_number_N", 0.0)
     for zone in ("inner_tread", "outer_tread", "outer_flange"):
@@ -890,10 +914,11 @@ def run_calibration(spec: CalibrationSpec, out_dir: str | Path, *, workers: int 
     out = Path(out_dir)
     if out.exists() and not out.is_dir():
         raise InputError(f"--out: {str(out)!r} exists and is not a folder")
-    out.mkdir(parents=True, exist_ok=True)
     t_start = time.perf_counter()
     fit = spec.fit_targets
     base = {p.path: p.base for p in spec.parameters}
+    check_parameter_sets(spec, base)
+    out.mkdir(parents=True, exist_ok=True)
     stages: dict[str, Any] = {}
     with CaseStore(out, lock=True) as store:
         run = _Run(spec, store, out, store.start_run(command), workers, progress)

@@ -104,6 +104,10 @@ class Evaluator:
 
         return Scenario.from_dict(case).input_hashes()
 
+    def check_inputs(self, cases: list[dict[str, Any]]) -> None:
+        """Validate, before the first case runs, every parameter file the ``cases`` read;
+        raise :class:`InputError` naming the file (override; by default nothing to check)."""
+
     def __call__(self, case: dict[str, Any], want_history: bool = False) -> dict[str, Any]:
         raise NotImplementedError
 
@@ -273,6 +277,28 @@ class SimulationEvaluator(Evaluator):
     responses = SIMULATION_RESPONSES + RAIL_RESPONSES
     inputs = None
     option_defaults: dict[str, Any] = {}
+
+    def check_inputs(self, cases: list[dict[str, Any]]) -> None:
+        """Every distinct vehicle and track file of the cases loaded and assembled once (its
+        ranges, structure and static preloads, issue 21 item 2), so that a broken file stops
+        the study before its first case instead of failing every case."""
+        from railwear.scenario import Scenario
+        from railwear.vehicle.parameters import load_track, load_vehicle
+
+        seen: set[tuple[str, str]] = set()
+        for case in cases:
+            sc = Scenario.from_dict(case)
+            for kind, name in (("vehicle", sc.vehicle), ("track", sc.track)):
+                if (kind, name) in seen or (kind == "track" and name == "rigid"):
+                    continue
+                seen.add((kind, name))
+                try:
+                    if kind == "vehicle":
+                        load_vehicle(name).model()
+                    else:
+                        load_track(name)
+                except InputError as exc:
+                    raise InputError(f"{kind} {name!r}: {exc}") from None
 
     def __call__(self, case: dict[str, Any], want_history: bool = False) -> dict[str, Any]:
         from railwear.dynamics.simulate import simulate

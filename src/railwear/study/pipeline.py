@@ -180,6 +180,7 @@ def run_study(spec: StudySpec, out: str | Path, *, workers: int | None = None,
     ev = spec.evaluator
     ev.check_available()
     plan = build_plan(spec)
+    ev.check_inputs([e.case for e in plan])
     runner = runner or make_runner(ev, workers=workers, scheduler=scheduler)
     if hasattr(runner, "check"):
         runner.check()  # e.g. an unreachable Dask scheduler, before anything is written

@@ -113,6 +113,11 @@ class TrafficEvaluator(Evaluator):
             sub["vehicle"] = m.vehicle
         return sub
 
+    def check_inputs(self, cases: list[dict[str, Any]]) -> None:
+        """The inner evaluator's check over every member's version of the cases (each
+        member's vehicle file included)."""
+        self.inner.check_inputs([self.member_case(c, m) for c in cases for m in self.members])
+
     def case_inputs(self, case: dict[str, Any]) -> dict[str, dict[str, str]]:
         """The case's own files and, per member with its own vehicle, that vehicle file's
         content hash (``vehicle@<member>``): editing a member's vehicle makes every case new

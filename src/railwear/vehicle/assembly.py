@@ -637,10 +637,22 @@ def _group_points(item: dict, refs: _Refs, w_el: str
     ys = item.get("y_m", 0.0)
     xs = xs if isinstance(xs, list) else [xs]
     ys = ys if isinstance(ys, list) else [ys]
-    xv = [refs.value(x, f"{w_el} x_m", True) for x in xs]
-    yv = [refs.value(y, f"{w_el} y_m", True) for y in ys]
-    zv = refs.value(item.get("z_m", 0.0), f"{w_el} z_m", True)
+    xv = [_position(refs.value(x, f"{w_el} x_m", True), f"{w_el} x_m") for x in xs]
+    yv = [_position(refs.value(y, f"{w_el} y_m", True), f"{w_el} y_m") for y in ys]
+    zv = _position(refs.value(item.get("z_m", 0.0), f"{w_el} z_m", True), f"{w_el} z_m")
     return xv, yv, zv
+
+
+#: the largest attachment coordinate of an element [m] (a vehicle is at most about 30 m long)
+MAX_POSITION_M = 50.0
+
+
+def _position(v: float, what: str) -> float:
+    """An element's attachment coordinate [m], within +-:data:`MAX_POSITION_M`."""
+    if abs(v) > MAX_POSITION_M:
+        raise InputError(f"{what}: {v:g} m is outside the allowed range [-{MAX_POSITION_M:g}, "
+                         f"{MAX_POSITION_M:g}] m (a vehicle's attachment point; mm for m?)")
+    return v
 
 
 def _group_parameters(item: dict, typ: str, spec: dict[str, Any], refs: _Refs, w_el: str
@@ -659,7 +671,14 @@ def _group_parameters(item: dict, typ: str, spec: dict[str, Any], refs: _Refs, w
     pv = []
     for p, req, default in spec["params"]:
         if p in prm:
-            pv.append(refs.value(prm[p], f"{w_el} parameters.{p}"))
+            v = refs.value(prm[p], f"{w_el} parameters.{p}")
+            if v < 0.0:
+                # a force law's stiffness, damping, clearance, friction, angle or preload is
+                # never negative: a negated entry ('-section.key') is for positions only
+                raise InputError(f"{w_el} parameters.{p}: {v:g} (from {prm[p]!r}) is outside "
+                                 "the allowed range [0, inf): a force-law parameter is not "
+                                 "negative ('-section.key' negates positions only)")
+            pv.append(v)
         elif req:
             raise InputError(f"{w_el}: parameter {p!r} is missing (type {typ!r} needs "
                              f"{', '.join(q for q, r, _ in spec['params'] if r)})")
