@@ -11,7 +11,9 @@ from __future__ import annotations
 import argparse
 import importlib
 import re
+import signal
 import sys
+import threading
 
 from railwear import __version__
 from railwear.errors import InputError, SolverError
@@ -64,8 +66,16 @@ def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     argv = list(sys.argv[1:] if argv is None else argv)
     args = parser.parse_args(_join_negative_values(argv))
+    old_term = None
+    if threading.current_thread() is threading.main_thread():
+        # SIGTERM ends a command as Ctrl-C does: one line, exit 130 (the study commands install
+        # their own stop handlers on top; a simulation defers both to a safe point)
+        old_term = signal.signal(signal.SIGTERM, signal.default_int_handler)
     try:
         return int(args.func(args) or 0)
+    except KeyboardInterrupt:
+        print(f"railwear {args.command}: interrupted", file=sys.stderr)
+        return 130
     except InputError as exc:
         print(f"railwear {args.command}: error: {exc}", file=sys.stderr)
         return 2
@@ -75,6 +85,9 @@ def main(argv: list[str] | None = None) -> int:
     except FileNotFoundError as exc:
         print(f"railwear {args.command}: error: file not found: {exc.filename}", file=sys.stderr)
         return 2
+    finally:
+        if old_term is not None:
+            signal.signal(signal.SIGTERM, old_term)
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -12,6 +12,7 @@ import math
 import numpy as np
 import pytest
 
+from railwear.dynamics import model as m
 from railwear.dynamics.evaluation import DEFAULT_FLANGE_ANGLE_RAD
 from railwear.dynamics.simulate import simulate
 from railwear.errors import InputError
@@ -315,3 +316,59 @@ def test_studys_primary_gives_two_point_contact_and_its_diagnostics():
     totals = {round(v["total"], 9) for v in by_rule.values()}
     assert len(totals) == 1
     assert s["wear_zone_rule"]["rule"] == "contact_angle"
+
+
+@pytest.mark.parametrize("spin", ["dynamic", "quasi-static"])
+def test_a_run_in_spans_gives_the_numbers_of_one_span(monkeypatch, spin):
+    """The simulation integrates in spans (progress and interrupts between them,
+    simulate.SPAN_S): with the right-hand side's scratch (the quasi-static solves' warm starts)
+    carried across, a run cut into 0.05 s spans records exactly what one span records, and
+    the progress callback sees the distance grow to the total."""
+    import importlib
+
+    sim = importlib.import_module("railwear.dynamics.simulate")
+    s = Scenario(curve_length_m=30.0, creep="polach", wheelset_spin=spin,
+                 track="track_heavy_rail" if spin == "quasi-static" else "track_flexible")
+    b = sim.build(s)
+    n = int(0.3 / b["dt"])
+    t1, r1, x1 = m.integrate_rk4(b["x0"], b["dt"], n, b["rec_every"], *b["args"])
+    monkeypatch.setattr(sim, "SPAN_S", 0.05)
+    seen = []
+    t2, r2, x2 = sim._integrate(b, n, lambda x, tot: seen.append((x, tot)))
+    np.testing.assert_array_equal(t1, t2)
+    np.testing.assert_array_equal(r1, r2)
+    np.testing.assert_array_equal(x1, x2)
+    assert len(seen) == 6 and seen[-1][0] == pytest.approx(seen[-1][1], rel=1e-12)
+    assert all(a[0] < b_[0] for a, b_ in zip(seen, seen[1:], strict=False))
+
+
+@pytest.mark.parametrize("sig", ["SIGINT", "SIGTERM"])
+def test_an_interrupt_stops_the_simulation_at_a_span_boundary(monkeypatch, capsys, sig):
+    """Issue 21 item 3: Ctrl-C (or SIGTERM) during `railwear simulate` segfaulted (exit 139):
+    the signal met the compiled integrator. Now it is held until the span ends, the run stops
+    there, and the command exits 130 with one line. The signal is sent from the progress
+    callback, i.e. while the integration is under way, after its first span."""
+    import importlib
+    import os
+    import signal
+
+    from railwear.cli import main
+
+    sim = importlib.import_module("railwear.dynamics.simulate")
+    cli = importlib.import_module("railwear.dynamics.cli")
+    monkeypatch.setattr(sim, "SPAN_S", 0.05)
+    calls = []
+
+    def kill(self, x_m, total_m):
+        calls.append(x_m)
+        if len(calls) == 1:
+            os.kill(os.getpid(), getattr(signal, sig))
+
+    monkeypatch.setattr(cli._DistanceProgress, "__call__", kill)
+    before = signal.getsignal(signal.SIGINT)
+    code = main(["simulate", "--curve-length-m", "30", "--creep", "polach", "--json"])
+    out, err = capsys.readouterr()
+    assert code == 130
+    assert err.strip() == "railwear simulate: interrupted" and out == ""
+    assert len(calls) == 1  # stopped at the first span boundary
+    assert signal.getsignal(signal.SIGINT) is before  # the handlers are restored

@@ -14,6 +14,7 @@ import argparse
 import json
 import math
 import sys
+import time
 from pathlib import Path
 
 from railwear.errors import InputError
@@ -113,11 +114,40 @@ def run_curving(args: argparse.Namespace) -> int:
     return 0
 
 
+class _DistanceProgress:
+    """The distance a simulation has covered, redrawn in place on a terminal (stderr); silent
+    when stderr is not a terminal (a log, a pipe, the tests)."""
+
+    def __init__(self, stream=None) -> None:
+        self.stream = stream if stream is not None else sys.stderr
+        self.on = bool(getattr(self.stream, "isatty", lambda: False)())
+        self.t0 = time.perf_counter()
+
+    def __call__(self, x_m: float, total_m: float) -> None:
+        if not self.on:
+            return
+        el = time.perf_counter() - self.t0
+        frac = x_m / total_m if total_m > 0 else 1.0
+        left = el * (1.0 - frac) / frac if frac > 0 else float("nan")
+        self.stream.write(f"\rsimulate: {x_m:7.0f} / {total_m:.0f} m ({100 * frac:3.0f} %), "
+                          f"{el:5.0f} s, about {left:4.0f} s left ")
+        self.stream.flush()
+
+    def close(self) -> None:
+        if self.on:
+            self.stream.write("\n")
+            self.stream.flush()
+
+
 def run(args: argparse.Namespace) -> int:
     from railwear.dynamics.simulate import simulate
 
     scenario = _scenario(args)
-    result = simulate(scenario, dt_s=args.dt_s)
+    bar = _DistanceProgress()
+    try:
+        result = simulate(scenario, dt_s=args.dt_s, progress=bar)
+    finally:
+        bar.close()
     summary = result.summary()
     if args.plot:
         from railwear.dynamics.plots import plot_histories

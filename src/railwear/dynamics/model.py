@@ -840,34 +840,37 @@ def quasi_static_block(work: np.ndarray, L) -> np.ndarray:
 
 
 @njit(cache=True)
-def integrate_rk4(x0, dt, n_steps, rec_every, P, L, mass, body_i, body_f, own_i, own_f, ws_i,
-                  elem_i, elem_f, lay_x, lay_k, lay_s, lay_g, cant_sign, irr_x0, irr_dx,
-                  irr_tab, tabL, cntL, tabR, cntR, tab_geo, trk_par, s_start):
-    """Classical fixed-step Runge-Kutta 4; returns (times, records, final state).
-
-    Outputs are recorded every ``rec_every`` steps by an extra evaluation of the right-hand
-    side at the recorded state (it does not influence the solution).
-    """
-    n = x0.size
+def rk4_advance(x, step0, step1, n_steps, dt, rec_every, recs, times, irec, work, cand, P, L,
+                mass,
+                body_i, body_f, own_i, own_f, ws_i, elem_i, elem_f, lay_x, lay_k, lay_s, lay_g,
+                cant_sign, irr_x0, irr_dx, irr_tab, tabL, cntL, tabR, cntR, tab_geo, trk_par,
+                s_start):
+    """Classical fixed-step Runge-Kutta 4 from step ``step0`` to ``step1`` (t = step dt) of a
+    run of ``n_steps``, in place on ``x``; the outputs of every ``rec_every``-th step are
+    written to ``recs``/``times`` from row ``irec`` on (by an extra evaluation of the
+    right-hand side at the recorded state, which does not influence the solution; step
+    ``step1`` is recorded only when it is the run's last, so that consecutive spans record each
+    step once). Returns (the next free row, True if the run stopped: a NaN power record, the
+    wheel off its contact table). :func:`integrate_rk4` is one span over the whole run; the
+    simulation calls it in spans to show progress and take interrupts between them.
+    ``work`` and ``cand`` are the right-hand side's scratch (:func:`scratch`), carried from span
+    to span: they hold the quasi-static solves' warm starts, so that a run in spans gives the
+    numbers of a run in one span exactly."""
+    n = x.size
     nrec = L[L_NREC]
-    x = x0.copy()
+    n_rec = recs.shape[0]
     k1 = np.empty(n)
     k2 = np.empty(n)
     k3 = np.empty(n)
     k4 = np.empty(n)
     xt = np.empty(n)
-    n_rec = n_steps // rec_every + 1
-    recs = np.zeros((n_rec, nrec))
-    times = np.zeros(n_rec)
     scr = np.zeros(nrec)
     dummy = np.empty(n)
-    work = np.zeros(L[L_NWORK])
-    cand = np.empty((2 * NC, NCAND_COLS))
-    irec = 0
     rp = L[L_REC_POWER]
-    for step in range(n_steps + 1):
+    for step in range(step0, step1 + 1):
         t = step * dt
-        if step % rec_every == 0 and irec < n_rec:
+        if (step % rec_every == 0 and irec < n_rec
+                and (step < step1 or step1 == n_steps)):
             for i in range(nrec):
                 scr[i] = 0.0
             rhs(t, x, dummy, P, L, mass, body_i, body_f, own_i, own_f, ws_i, elem_i, elem_f,
@@ -878,8 +881,8 @@ def integrate_rk4(x0, dt, n_steps, rec_every, P, L, mass, body_i, body_f, own_i,
             times[irec] = t
             irec += 1
             if math.isnan(scr[rp]):
-                return times[:irec], recs[:irec], x
-        if step == n_steps:
+                return irec, True
+        if step == step1:
             break
         rhs(t, x, k1, P, L, mass, body_i, body_f, own_i, own_f, ws_i, elem_i, elem_f, lay_x,
             lay_k, lay_s, lay_g, cant_sign, irr_x0, irr_dx, irr_tab, tabL, cntL, tabR, cntR,
@@ -901,4 +904,23 @@ def integrate_rk4(x0, dt, n_steps, rec_every, P, L, mass, body_i, body_f, own_i,
             cntR, tab_geo, trk_par, s_start, scr, False, work, cand)
         for i in range(n):
             x[i] += dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
+    return irec, False
+
+
+@njit(cache=True)
+def integrate_rk4(x0, dt, n_steps, rec_every, P, L, mass, body_i, body_f, own_i, own_f, ws_i,
+                  elem_i, elem_f, lay_x, lay_k, lay_s, lay_g, cant_sign, irr_x0, irr_dx,
+                  irr_tab, tabL, cntL, tabR, cntR, tab_geo, trk_par, s_start):
+    """Classical fixed-step Runge-Kutta 4 over the whole run (:func:`rk4_advance` in one
+    span); returns (times, records, final state)."""
+    x = x0.copy()
+    n_rec = n_steps // rec_every + 1
+    recs = np.zeros((n_rec, L[L_NREC]))
+    times = np.zeros(n_rec)
+    work = np.zeros(L[L_NWORK])
+    cand = np.empty((2 * NC, NCAND_COLS))
+    irec, _stopped = rk4_advance(x, 0, n_steps, n_steps, dt, rec_every, recs, times, 0, work,
+                                 cand, P, L, mass, body_i, body_f, own_i, own_f, ws_i, elem_i, elem_f,
+                                 lay_x, lay_k, lay_s, lay_g, cant_sign, irr_x0, irr_dx,
+                                 irr_tab, tabL, cntL, tabR, cntR, tab_geo, trk_par, s_start)
     return times[:irec], recs[:irec], x

@@ -10,7 +10,10 @@ integrates it with fixed-step RK4 and evaluates the outputs with
 from __future__ import annotations
 
 import math
+import signal
+import threading
 import time
+from contextlib import contextmanager
 from dataclasses import dataclass, field, replace
 from functools import lru_cache
 
@@ -559,10 +562,80 @@ def build(scenario: Scenario, dt_s: float | None = None, *, reference_model: boo
             "geometry": geo, "rail": rail}
 
 
+#: simulated time per span of the integration [s]: between spans the run reports its progress
+#: and takes an interrupt (about 0.3-1 s of wall time per span on the reference model)
+SPAN_S = 2.0
+
+
+@contextmanager
+def _deferred_interrupts():
+    """SIGINT and SIGTERM held while compiled code runs and delivered at the next span boundary.
+
+    A signal that arrives inside a numba function is otherwise turned into a KeyboardInterrupt
+    at whatever point the function next touches the Python C API (the boxing of its results),
+    which crashed the process (a segfault, issue 21 item 3). Here the handler only records the
+    signal; :func:`_deliver` hands it to the handler that was installed before (the study's
+    stop request, Python's KeyboardInterrupt) or raises KeyboardInterrupt. Outside the main
+    thread (a Dask worker) signals are not ours to take: nothing is changed."""
+    pending: list[int] = []
+    if threading.current_thread() is not threading.main_thread():
+        yield pending
+        return
+    old = {}
+
+    def hold(signum, _frame):
+        pending.append(signum)
+
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        old[sig] = signal.signal(sig, hold)
+    try:
+        yield pending
+    finally:
+        for sig, handler in old.items():
+            signal.signal(sig, handler)
+        if pending:
+            _deliver(pending[0], old.get(pending[0]))
+
+
+def _deliver(signum: int, handler) -> None:
+    """Hand a held signal to the handler it would have met (raise KeyboardInterrupt if none)."""
+    if callable(handler):
+        handler(signum, None)
+    raise KeyboardInterrupt
+
+
+def _integrate(b: dict, n_steps: int, progress=None):
+    """The run's RK4 integration in spans of :data:`SPAN_S` (``model.rk4_advance``; the same
+    numbers as one span, tests/dynamics/test_simulate.py), with ``progress(x_m, total_m)``
+    called after each span and SIGINT/SIGTERM taken between spans."""
+    dt, every = b["dt"], b["rec_every"]
+    x = b["x0"].copy()
+    n_rec = n_steps // every + 1
+    recs = np.zeros((n_rec, b["state"].nrec))
+    times = np.zeros(n_rec)
+    span = max(1, int(round(SPAN_S / dt)))
+    V = float(b["args"][0][m.P_V])
+    total = n_steps * dt * V
+    _dxdt, _rec, work, cand = m.scratch(b["state"])
+    irec, step = 0, 0
+    with _deferred_interrupts() as pending:
+        while step < n_steps and not pending:
+            nxt = min(step + span, n_steps)
+            irec, stopped = m.rk4_advance(x, step, nxt, n_steps, dt, every, recs, times, irec,
+                                          work, cand, *b["args"])
+            step = nxt
+            if progress is not None:
+                progress(step * dt * V, total)
+            if stopped:
+                break
+    return times[:irec], recs[:irec], x
+
+
 def simulate(scenario: Scenario | dict, *, dt_s: float | None = None,
-             max_time_s: float | None = None) -> SimulationResult:
+             max_time_s: float | None = None, progress=None) -> SimulationResult:
     """Run one scenario; see the module docstring. ``dt_s`` defaults to
-    :func:`default_dt_s`; ``max_time_s`` truncates the run (tests)."""
+    :func:`default_dt_s`; ``max_time_s`` truncates the run (tests); ``progress(x_m, total_m)``,
+    if given, is called every :data:`SPAN_S` of simulated time with the distance covered."""
     if isinstance(scenario, dict):
         scenario = Scenario.from_dict(scenario)
     if dt_s is None:
@@ -574,7 +647,7 @@ def simulate(scenario: Scenario | dict, *, dt_s: float | None = None,
         n_steps = min(n_steps, int(math.ceil(max_time_s / dt_s)))
     t1 = time.perf_counter()
     extra: dict = {}
-    times, recs, _xf = m.integrate_rk4(b["x0"], b["dt"], n_steps, b["rec_every"], *b["args"])
+    times, recs, _xf = _integrate(b, n_steps, progress)
     wall = time.perf_counter() - t0
     extra["build_s"] = t1 - t0
     extra["integrate_s"] = wall - (t1 - t0)
