@@ -920,7 +920,7 @@ def integrate_rk4(x0, dt, n_steps, rec_every, P, L, mass, body_i, body_f, own_i,
     work = np.zeros(L[L_NWORK])
     cand = np.empty((2 * NC, NCAND_COLS))
     irec, _stopped = rk4_advance(x, 0, n_steps, n_steps, dt, rec_every, recs, times, 0, work,
-                                 cand, P, L, mass, body_i, body_f, own_i, own_f, ws_i, elem_i, elem_f,
-                                 lay_x, lay_k, lay_s, lay_g, cant_sign, irr_x0, irr_dx,
+                                 cand, P, L, mass, body_i, body_f, own_i, own_f, ws_i, elem_i,
+                                 elem_f, lay_x, lay_k, lay_s, lay_g, cant_sign, irr_x0, irr_dx,
                                  irr_tab, tabL, cntL, tabR, cntR, tab_geo, trk_par, s_start)
     return times[:irec], recs[:irec], x
