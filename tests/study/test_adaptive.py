@@ -242,6 +242,13 @@ def test_adaptive_options_are_checked():
         loads_study(ADAPTIVE.replace("batch = 2", "batch = 0"))
     with pytest.raises(InputError, match=r"sampling\.n_start: only the adaptive plan"):
         loads_study(ADAPTIVE.replace('plan = "adaptive"', 'plan = "lhs"\nn = 9'))
+    # and the other way round (issue 21 item 5): the grid's levels and the LHS's n
+    with pytest.raises(InputError, match=r"sampling\.n: only the uniform and lhs plans use it "
+                                         r"\(plan is 'adaptive'\)"):
+        loads_study(ADAPTIVE.replace('plan = "adaptive"', 'plan = "adaptive"\nn = 9'))
+    with pytest.raises(InputError, match=r"variables\.superelevation_m\.levels: only the grid "
+                                         r"plan uses it \(plan is 'adaptive'\)"):
+        loads_study(ADAPTIVE.replace("max = 0.120\n", "max = 0.120\nlevels = 5\n", 1))
 
 
 def test_crosscheck_against_the_full_grid(adaptive_run, tmp_path):

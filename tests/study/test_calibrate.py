@@ -71,7 +71,7 @@ scale = "log"
 TARGET = """
 [[target]]
 name = "a"
-case = { superelevation_m = 0.080 }
+case = { superelevation_m = 0.080, gauge_m = 1.440, rail_inclination = "1:40" }
 response = "wear_number_N"
 value = 128.0
 source = "test"
@@ -92,9 +92,30 @@ source = "test"
     (HEAD + PARAM + TARGET.replace("0.080", "80.0"), "superelevation"),
     (HEAD + PARAM + TARGET + TARGET, "used twice"),
     (HEAD.replace('"steady"', '"fem"') + PARAM + TARGET, "calibration.model"),
-    (HEAD + PARAM + TARGET.replace('response = "wear_number_N"',
-                                   'response = "wear_number_N"\nkind = "optimum"\n'
-                                   'variable = "gauge_m"'), "range"),
+    (HEAD + PARAM + TARGET.replace("gauge_m = 1.440, ", "").replace(
+        'response = "wear_number_N"', 'response = "wear_number_N"\nkind = "optimum"\n'
+        'variable = "gauge_m"'), "range"),
+    # issue 21 item 5: bounds in the unit's range, the target's sign, a complete layout
+    (HEAD + PARAM.replace("axlebox_guide.stiffness_N_per_m", "lenoir.friction_coefficient_ratio")
+     .replace("[30.0e6, 300.0e6]", "[0.3, 4.0]"),
+     r"parameter\[0\]\.bounds\[1\]: lenoir_friction_coefficient_ratio: 4 is outside the "
+     r"allowed range \(0, 1\]"),
+    (HEAD + PARAM.replace("[30.0e6, 300.0e6]", "[30.0e6, 3.0e12]"),
+     r"bounds\[1\]: axlebox_guide_stiffness_N_per_m: 3e\+12 N/m is outside the range"),
+    (HEAD + PARAM + TARGET.replace("value = 128.0", "value = -128.0"),
+     r"target\[0\]\.value: -128 is outside the allowed range \(0, inf\]"),
+    (HEAD + PARAM + TARGET.replace("value = 128.0", "value = 1.5").replace(
+        "wear_number_N", "wear_share_outer_flange"),
+     r"target\[0\]\.value: 1\.5 is outside the allowed range \(0, 1\]"),
+    (HEAD + PARAM + TARGET.replace('superelevation_m = 0.080, ', ''),
+     r"target\[0\]\.case: superelevation_m missing"),
+    (HEAD + PARAM + TARGET.replace(', rail_inclination = "1:40"', ''),
+     r"target\[0\]\.case: rail_inclination missing"),
+    (HEAD + PARAM + TARGET.replace("superelevation_m = 0.080, ", "").replace(
+        'response = "wear_number_N"', 'response = "wear_number_N"\nkind = "optimum"\n'
+        'variable = "superelevation_m"\nrange = [0.04, 0.12]\npoints = 5').replace(
+        "value = 128.0", "value = 0.2"),
+     r"target\[0\]\.value: 0\.2 is outside the target's range \[0\.04, 0\.12\]"),
 ])
 def test_bad_calibration_files_name_the_field(tmp_path, body, message):
     with pytest.raises(InputError, match=message):
@@ -137,8 +158,8 @@ def test_bad_settings_name_the_field_and_range(tmp_path, extra, message):
      "target\\[0\\].kind: 'best' is not 'response' or 'optimum'"),
     ("value = 128.0", 'value = 128.0\nweight = 0',
      "target\\[0\\].weight: 0 is outside the allowed range \\(0, 1e\\+06\\]"),
-    ("value = 128.0", 'value = 128.0\nkind = "optimum"\nvariable = "gauge_m"\n'
-     'range = [1.43, 1.45]\npoints = 2',
+    ("value = 128.0", 'value = 128.0\nkind = "optimum"\nvariable = "speed_kmh"\n'
+     'range = [40.0, 60.0]\npoints = 2',
      "target\\[0\\].points: 2 is outside the allowed range \\[3, 101\\]"),
     ('response = "wear_number_N"', 'response = "max_Y_over_Q"', "needs model = 'simulation'"),
 ])
@@ -205,6 +226,7 @@ kind = "optimum"
 response = "wear_number_N"
 value = 0.07
 variable = "superelevation_m"
+case = { gauge_m = 1.440, rail_inclination = "1:40" }
 range = ["a", "b"]
 points = 5
 source = "test"
@@ -245,27 +267,27 @@ def test_calibration_recovers_a_known_parameter(tmp_path):
         return ev({"parameters": true, "scenario": scen, "model": "steady",
                    "vehicle_file": vfile, "vehicle_sha256": sha})[response]
 
-    fit_case = {"superelevation_m": 0.080}
-    hold_case = {"superelevation_m": 0.040, "gauge_m": 1.450}
+    fit_case = {"superelevation_m": 0.080, "gauge_m": 1.440, "rail_inclination": "1:40"}
+    hold_case = {"superelevation_m": 0.040, "gauge_m": 1.450, "rail_inclination": "1:40"}
     y_fit = model_value(fit_case, "wear_number_N")
     y_flange = model_value(fit_case, "wear_outer_flange_N")
     y_hold = model_value(hold_case, "wear_number_N")
     body = HEAD + PARAM + f"""
 [[target]]
 name = "fit_total"
-case = {{ superelevation_m = 0.080 }}
+case = {{ superelevation_m = 0.080, gauge_m = 1.440, rail_inclination = "1:40" }}
 response = "wear_number_N"
 value = {y_fit!r}
 source = "synthetic: the model at 60 MN/m"
 [[target]]
 name = "fit_flange"
-case = {{ superelevation_m = 0.080 }}
+case = {{ superelevation_m = 0.080, gauge_m = 1.440, rail_inclination = "1:40" }}
 response = "wear_outer_flange_N"
 value = {y_flange!r}
 source = "synthetic: the model at 60 MN/m"
 [[target]]
 name = "held_out"
-case = {{ superelevation_m = 0.040, gauge_m = 1.450 }}
+case = {{ superelevation_m = 0.040, gauge_m = 1.450, rail_inclination = "1:40" }}
 response = "wear_number_N"
 value = {y_hold!r}
 source = "synthetic: the model at 60 MN/m"

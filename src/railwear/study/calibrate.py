@@ -64,6 +64,7 @@ import numpy as np
 
 from railwear import __version__
 from railwear.errors import InputError, require_range
+from railwear.parameter_files import check_value
 from railwear.provenance import provenance
 from railwear.study.evaluators import Evaluator, flatten_summary
 from railwear.study.options import SEED_MAX, Option, read_options
@@ -344,6 +345,13 @@ def _read_parameter(item: Any, where: str, vfile: Path, entries: dict[str, Any],
     _unknown(item, _PARAMETER_KEYS, where)
     ppath = _parameter_path(item, where, vfile, entries, seen)
     lo, hi = _bounds(item, where)
+    # both bounds inside the range of the entry's unit (a _ratio in (0, 1], an angle in
+    # (0, 1.4) rad, a mass in [1, 2e5] kg, ...: parameter_files.check_value)
+    for label, v in (("bounds[0]", lo), ("bounds[1]", hi)):
+        try:
+            check_value(ppath.replace(".", "_"), v, frozenset())
+        except InputError as exc:
+            raise InputError(f"{where}.{label}: {exc}") from None
     scale_ = _either(item, "scale", where, "linear", "log")
     return Parameter(ppath, lo, hi, entries[ppath.replace(".", "_")].value,
                      _str(item, "range_source", where), scale_ == "log")
@@ -390,6 +398,20 @@ def _optimum_fields(item: dict[str, Any], where: str, case: dict[str, Any]) -> d
     return {"variable": var, "range": (float(rg[0]), float(rg[1])), "points": pts}
 
 
+#: the layout fields every target's case gives (issue 21 item 5)
+LAYOUT_FIELDS = ("superelevation_m", "gauge_m", "rail_inclination")
+
+
+def _check_target_value(resp: str, value: float, where: str) -> None:
+    """A published value of ``resp`` with the sign and range it can have: wear numbers and the
+    safety maxima > 0, a zone's share of the total in (0, 1]; the attack angle and lateral
+    displacement any sign."""
+    if resp.startswith("wear_share_"):
+        require_range(where, value, 0.0, 1.0, lo_open=True)
+    elif resp.endswith(("_N", "_kN")) or resp == "max_Y_over_Q":
+        require_range(where, value, 0.0, None, lo_open=True)
+
+
 def _read_target(item: Any, where: str, model: str, scen: dict[str, Any],
                  names: set[str]) -> Target:
     """One [[target]]: name (used once, added to ``names``), role, response, nonzero value,
@@ -407,12 +429,23 @@ def _read_target(item: Any, where: str, model: str, scen: dict[str, Any],
     value = _num(item, "value", where)
     if value == 0.0:
         raise InputError(f"{where}.value: 0 (the misfit uses relative errors)")
+    kind = _either(item, "kind", where, "response", "optimum")
+    if kind == "response":
+        _check_target_value(resp, value, f"{where}.value")
     case = dict(_table(item.get("case", {}), f"{where}.case"))
+    missing = [k for k in LAYOUT_FIELDS if k not in case
+               and not (kind == "optimum" and item.get("variable") == k)]
+    if missing:
+        raise InputError(f"{where}.case: {', '.join(missing)} missing (a target names its "
+                         "whole layout: superelevation_m, gauge_m and rail_inclination; the "
+                         "scenario's defaults would silently stand in)")
     Scenario.from_dict({**scen, **case})
     weight = _num(item, "weight", where) if "weight" in item else 1.0
     require_range(f"{where}.weight", weight, 0.0, 1e6, lo_open=True)
-    kind = _either(item, "kind", where, "response", "optimum")
     extra = _optimum_fields(item, where, case) if kind == "optimum" else {}
+    if kind == "optimum" and not extra["range"][0] <= value <= extra["range"][1]:
+        raise InputError(f"{where}.value: {value:g} is outside the target's range "
+                         f"[{extra['range'][0]:g}, {extra['range'][1]:g}] of {extra['variable']}")
     return Target(tname, role, resp, value, _str(item, "source", where), case, weight, kind,
                   **extra)
 

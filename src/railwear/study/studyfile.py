@@ -498,6 +498,18 @@ def _read_sampling(data: dict[str, Any], variables: list[Variable], seed: int
                              "(tables of the design variables)")
         sampling["points"] = [_point(f"sampling.points[{i}]", pt, variables, {},
                                      require_all=True) for i, pt in enumerate(pts)]
+    # keys of another plan are refused in one line (issue 21 item 5: an adaptive plan took
+    # the grid's levels and the LHS's n without a word)
+    raw_sp = _table(data, "sampling")
+    if "n" in raw_sp and plan not in ("uniform", "lhs"):
+        raise InputError(f"sampling.n: only the uniform and lhs plans use it (plan is {plan!r})")
+    if "points" in raw_sp and plan != "list":
+        raise InputError(f"sampling.points: only the list plan uses it (plan is {plan!r})")
+    if plan != "grid":
+        with_levels = [v.name for v in variables if v.levels is not None]
+        if with_levels:
+            raise InputError(f"variables.{with_levels[0]}.levels: only the grid plan uses it "
+                             f"(plan is {plan!r})")
     return sampling
 
 
