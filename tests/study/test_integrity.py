@@ -224,3 +224,78 @@ def test_interrupting_a_serial_sweep_records_no_failure(tmp_path, sig):
     con = sqlite3.connect(out / "cases.sqlite")
     assert con.execute("SELECT count(*) FROM cases WHERE status = 'failed'").fetchone()[0] == 0
     con.close()
+
+
+@pytest.fixture(scope="module")
+def branin_folder(tmp_path_factory):
+    out = tmp_path_factory.mktemp("branin") / "out"
+    assert main(["study", "run", "--problem", "branin", "--quick", "--out", str(out),
+                 "--workers", "1", "--no-progress"]) == 0
+    return out
+
+
+def _tamper_summary(edit):
+    def do(folder: Path) -> None:
+        doc = json.loads((folder / "summary.json").read_text())
+        edit(doc)
+        (folder / "summary.json").write_text(json.dumps(doc))
+    return do
+
+
+def _object_npz(folder: Path) -> None:
+    maps = json.loads((folder / "summary.json").read_text())["maps"][0]["file"]
+    np.savez(folder / maps, wear_number_N=np.array([object(), 1], dtype=object))
+
+
+def _bad_row(folder: Path) -> None:
+    con = sqlite3.connect(folder / "cases.sqlite")
+    key = con.execute("SELECT key FROM cases LIMIT 1").fetchone()[0]
+    con.execute("UPDATE cases SET responses_json = '{not json' WHERE key = ?", (key,))
+    con.commit()
+    con.close()
+
+
+TAMPER = [
+    ("report", _object_npz, "not a plain numeric .npz"),
+    ("report", lambda f: (f / "summary.json").write_text("{garbage"), "not valid JSON"),
+    ("report", lambda f: (f / "summary.json").write_text("[1, 2]"),
+     "expected a JSON object, got list"),
+    ("report", lambda f: (f / "summary.json").write_text(""), "not valid JSON"),
+    ("report", _tamper_summary(lambda d: d.update(maps="x")), "maps is a str, expected a list"),
+    ("report", _tamper_summary(lambda d: d.update(variables=[3])),
+     "variables[0] is not a table with a name"),
+    ("report", _tamper_summary(lambda d: d["maps"][0].update(file="/etc/passwd")),
+     "'/etc/passwd' is outside the study folder"),
+    ("report", _tamper_summary(lambda d: d["optimum"].update(history_file="../../x.npz")),
+     "optimum.history_file: '../../x.npz' is outside the study folder"),
+    ("report", _bad_row, "has a damaged responses_json (not JSON)"),
+    ("status", _bad_row, "has a damaged responses_json (not JSON)"),
+    ("crosscheck", lambda f: (f / "study.json").write_text("{garbage"), "not valid JSON"),
+    ("crosscheck", lambda f: (f / "study.json").write_text("[]"), "expected a JSON object"),
+    ("crosscheck", lambda f: (f / "study.json").write_text('{"study": 3}'),
+     "study is not a table"),
+]
+
+
+@pytest.mark.parametrize("command, tamper, message", TAMPER,
+                         ids=[f"{c}-{m[:30]}" for c, _t, m in TAMPER])
+def test_a_tampered_folder_is_refused_in_one_line(branin_folder, tmp_path, capsys, command,
+                                                  tamper, message):
+    """Issue 21 item 4: a study folder is untrusted data. Damaged or planted files (an object
+    array in a map, a bad or mistyped summary.json or study.json, a damaged cases.sqlite row, a
+    path out of the folder) are refused with exit 2 and one line, never a traceback, and the
+    report writes nothing before it has read everything."""
+    folder = tmp_path / "copy"
+    shutil.copytree(branin_folder, folder)
+    shutil.rmtree(folder / "report", ignore_errors=True)
+    tamper(folder)
+    argv = {"report": ["study", "report", str(folder)],
+            "status": ["study", "status", str(folder)],
+            "crosscheck": ["study", "crosscheck", str(folder), "--against",
+                           str(branin_folder)]}[command]
+    capsys.readouterr()
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert message in err, err
+    assert "Traceback" not in err and len(err.strip().splitlines()) == 1
+    assert not (folder / "report").exists()

@@ -198,8 +198,10 @@ def _write_study_file(spec: StudySpec, out: Path) -> None:
     if prev.is_file():
         try:
             old = json.loads(prev.read_text())
-        except ValueError:
+        except (OSError, UnicodeDecodeError, ValueError, RecursionError):
             old = {}
+        if not isinstance(old, dict):
+            old = {}  # a damaged study.json is rewritten below
         if old.get("study_hash") not in (None, spec.study_hash()):
             print(f"note: {out} held another study ({old.get('name')!r}, hash "
                   f"{old.get('study_hash')}); finished cases identical to this study's are "
@@ -886,11 +888,13 @@ def _provenance(spec: StudySpec) -> dict[str, Any]:
 
 def read_summary(folder: str | Path) -> dict[str, Any]:
     """``summary.json`` of a study folder as its JSON document (keys: docs/study.md)."""
+    from railwear.study.folder_data import check_summary, read_json_table
+
     p = Path(folder) / SUMMARY_NAME
     if not p.is_file():
         raise InputError(f"study folder {str(folder)!r}: no {SUMMARY_NAME}; run "
                          "'railwear study run STUDY.toml --out DIR' first")
-    return json.loads(p.read_text())
+    return check_summary(read_json_table(p, f"{p}"), f"{p}")
 
 
 def load_summary(folder: str | Path) -> StudySummary:
@@ -900,11 +904,19 @@ def load_summary(folder: str | Path) -> StudySummary:
 
 def _read_spec(folder: str | Path):
     """The study specification recorded in ``folder``'s study.json."""
+    from railwear.study.folder_data import read_json_table
     from railwear.study.studyfile import study_from_dict
 
-    meta = json.loads((Path(folder) / STUDY_NAME).read_text())
-    return study_from_dict(meta["study"], base_dir=meta.get("base_dir", "."),
-                           quick=bool(meta.get("quick")))
+    p = Path(folder) / STUDY_NAME
+    if not p.is_file():
+        raise InputError(f"study folder {str(folder)!r}: no {STUDY_NAME} (not a study folder)")
+    meta = read_json_table(p, str(p))
+    if not isinstance(meta.get("study"), dict):
+        raise InputError(f"{p}: study is not a table (not written by railwear)")
+    base_dir = meta.get("base_dir", ".")
+    if not isinstance(base_dir, str):
+        raise InputError(f"{p}: base_dir is not a path")
+    return study_from_dict(meta["study"], base_dir=base_dir, quick=bool(meta.get("quick")))
 
 
 def _identity_differences(a: dict[str, Any], b: dict[str, Any], prefix: str = "") -> list[str]:

@@ -24,6 +24,7 @@ from typing import Any
 import numpy as np
 
 from railwear.errors import InputError
+from railwear.study.folder_data import inside_folder, load_numeric_npz
 from railwear.study.history import read_history
 from railwear.study.pipeline import load_summary
 from railwear.study.records import StudySummary
@@ -444,20 +445,31 @@ def write_report(folder: str | Path) -> Path:
     """Write ``DIR/report/index.html`` (figures embedded) and the PNGs beside it."""
     folder = Path(folder)
     s = load_summary(folder)
+    # everything the report reads is read and checked before anything is written (a damaged
+    # or planted folder fails here in one line: railwear.study.folder_data)
+    maps = [load_numeric_npz(inside_folder(folder, m["file"], f"summary.json maps[{i}].file"),
+                             f"summary.json maps[{i}].file {m['file']!r}")
+            for i, m in enumerate(s.maps)]
+    hist_files = _history_files(s, folder)
+    runs = None
+    if (folder / STORE_NAME).is_file():
+        with CaseStore(folder, readonly=True) as store:
+            runs = store.runs()
+            store.rows()  # every row parsed: a damaged one is refused now
     out = folder / "report"
     out.mkdir(exist_ok=True)
     title = f"railwear layout study: {s.study}" + (" (quick)" if s.quick else "")
     parts = [f"<h1>{html.escape(title)}</h1>", *_overview(s), *_surrogate_section(s)]
-    for m in s.maps:
-        parts += _level_section(s, m, folder, out)
+    for m, arrs in zip(s.maps, maps, strict=True):
+        parts += _level_section(s, m, arrs, out)
     parts += _optimum_section(s)
     parts += _traffic_section(s)
     parts += _pareto_section(s, out)
     parts += _validation_section(s)
     parts += _comparison_section(s)
-    parts += _wear_distribution_section(s, folder, out)
+    parts += _wear_distribution_section(hist_files, out)
     parts += _failures_section(s)
-    parts += _provenance_section(s, folder)
+    parts += _provenance_section(s, runs)
     page = (f"<!doctype html><html><head><meta charset='utf-8'><title>{html.escape(title)}"
             f"</title><style>{_CSS}</style></head><body>{''.join(parts)}</body></html>")
     index = out / "index.html"
@@ -499,14 +511,14 @@ def _surrogate_section(s: StudySummary) -> list[str]:
                     "validation max |rel. error|", "theta", "fit time [s]"], rows, 2)]
 
 
-def _level_section(s: StudySummary, m: dict[str, Any], folder: Path, out: Path) -> list[str]:
+def _level_section(s: StudySummary, m: dict[str, Any], arrs: dict[str, np.ndarray],
+                   out: Path) -> list[str]:
     """One factor level: the response maps (Fig. 10/11), the objective's RMSE (Fig. 12), the
     optimal line and region (Fig. 13), the region's size and the optimal line's table."""
     variables = s.variable_names
     obj = s.objective
     lv = m["level"]
-    arrs = dict(np.load(folder / m["file"]))
-    idx = m["file"].split("_")[1].split(".")[0]
+    idx = Path(m["file"]).stem.split("_")[-1]
     f1 = plot_maps(arrs, s.responses, variables, f"surrogate maps, {lv}", out / f"maps_{idx}.png")
     f2 = plot_rmse(arrs, obj, variables, f"RMSE of the {obj} surrogate, {lv}",
                    out / f"rmse_{idx}.png")
@@ -607,16 +619,24 @@ def _comparison_section(s: StudySummary) -> list[str]:
             _table(header, rows, 1)]
 
 
-def _wear_distribution_section(s: StudySummary, folder: Path, out: Path) -> list[str]:
+def _history_files(s: StudySummary, folder: Path) -> dict[str, Path]:
+    """The stored patch histories of the comparison cases and the re-simulated optimum, each
+    resolved inside the folder (a path out of it is refused: folder_data.inside_folder)."""
+    hist_cases: dict[str, Path] = {}
+    named = [(str(c.get("name", f"comparison[{i}]")), c.get("history_file"),
+              f"summary.json comparison[{i}].history_file") for i, c in enumerate(s.comparison)]
+    named.append(("optimum", s.optimum.get("history_file"), "summary.json optimum.history_file"))
+    for name, rel, what in named:
+        if rel:
+            p = inside_folder(folder, rel, what)
+            if p.is_file():
+                hist_cases[name] = p
+    return hist_cases
+
+
+def _wear_distribution_section(hist_cases: dict[str, Path], out: Path) -> list[str]:
     """The study's Fig. 14 from the stored patch histories of the comparison cases and the
     re-simulated optimum (a history that is not plain data is refused, and said so)."""
-    hist_cases: dict[str, Path] = {}
-    for c in s.comparison:
-        if c.get("history_file") and (folder / c["history_file"]).is_file():
-            hist_cases[c["name"]] = folder / c["history_file"]
-    o = s.optimum
-    if o.get("history_file") and (folder / o["history_file"]).is_file():
-        hist_cases["optimum"] = folder / o["history_file"]
     parts = ["<h3>Wear distribution over the wheel profile (study Fig. 14)</h3>"]
     if not hist_cases:
         parts.append("<p class='note'>Not available: the comparison cases carry no "
@@ -650,14 +670,12 @@ def _failures_section(s: StudySummary) -> list[str]:
                                              5)]
 
 
-def _provenance_section(s: StudySummary, folder: Path) -> list[str]:
+def _provenance_section(s: StudySummary, runs: list[dict[str, Any]] | None) -> list[str]:
     """Provenance and timings as tables, with the runs recorded in the case store."""
     parts = ["<h2>Provenance</h2>", _table(["item", "value"], provenance_rows(s.provenance), 2),
              "<h2>Timings</h2>", f"<p>Runner: {html.escape(_runner_text(s.runner))}.</p>",
              _table(["stage", "wall time [s]"], timing_rows(s.timings_s))]
-    if (folder / STORE_NAME).is_file():
-        with CaseStore(folder, readonly=True) as store:
-            runs = store.runs()
+    if runs is not None:
         parts.append(_table(["run", "started (UTC)", "command", "cases computed"],
                             [[r["run_id"], r["started_utc"], r["command"], r["n_computed"]]
                              for r in runs], 3))

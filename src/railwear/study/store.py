@@ -275,12 +275,31 @@ class CaseStore:
                 for r in cur.fetchall()]
 
 
+def _json_field(r: tuple, i: int, name: str, kind: type) -> Any:
+    """Column ``i`` of a cases row parsed as JSON of ``kind`` (a damaged row is an
+    :class:`InputError` naming the case, issue 21 item 4)."""
+    try:
+        v = json.loads(r[i])
+    except (TypeError, ValueError, RecursionError):
+        raise InputError(f"cases.sqlite: case {r[0]!r} has a damaged {name} (not JSON); "
+                         "delete the row or the store and rerun") from None
+    if not isinstance(v, kind):
+        raise InputError(f"cases.sqlite: case {r[0]!r}: {name} is a {type(v).__name__}, "
+                         f"expected a {kind.__name__}")
+    return v
+
+
 def _row(r: tuple) -> dict[str, Any]:
+    if r[1] not in ("done", "failed"):
+        raise InputError(f"cases.sqlite: case {r[0]!r} has status {r[1]!r}")
+    hist = r[9]
+    if hist is not None and not isinstance(hist, str):
+        raise InputError(f"cases.sqlite: case {r[0]!r}: history_file is not a file name")
     return {
-        "key": r[0], "status": r[1], "case": json.loads(r[2]),
-        "responses": None if r[3] is None else json.loads(r[3]), "error": r[4],
-        "wall_s": r[5], "run_id": r[6], "finished_utc": r[7], "railwear_version": r[8],
-        "history_file": r[9],
+        "key": r[0], "status": r[1], "case": _json_field(r, 2, "case_json", dict),
+        "responses": None if r[3] is None else _json_field(r, 3, "responses_json", dict),
+        "error": r[4], "wall_s": r[5], "run_id": r[6], "finished_utc": r[7],
+        "railwear_version": r[8], "history_file": hist,
     }
 
 
