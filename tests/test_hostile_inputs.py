@@ -60,16 +60,19 @@ def files(tmp_path_factory) -> dict[str, str]:
     cal = Path(__file__).resolve().parents[1] / "examples" / "calibrate_sgnss_y25.toml"
     text = cal.read_text().replace(
             '[[parameter]]\npath = "axlebox_guide.clearance_m"',
-            '[[parameter]]\npath = "carbody.mass_kg"\nbounds = [40000.0, 500000.0]\n'
+            '[[parameter]]\npath = "secondary.side_bearer_preload_N"\nbounds = [20000.0, 9.0e6]\n'
             'range_source = "test"\n\n[[parameter]]\npath = "axlebox_guide.clearance_m"', 1)
-    assert "carbody.mass_kg" in text
+    assert "side_bearer_preload_N" in text
     (d / "broken_calibration.toml").write_text(text)
-    return {k: str(d / k) for k in ("wheel.txt", "spiked.txt", "canted.txt", "empty.txt",
+    (d / "bad_bound_calibration.toml").write_text(text.replace("bounds = [20000.0, 9.0e6]",
+                                                               "bounds = [20000.0, 9.0e7]"))
+    return ({k: str(d / k) for k in ("wheel.txt", "spiked.txt", "canted.txt", "empty.txt",
                                     "binary.prw", "binary.toml", "folder", "a_file",
                                     "empty_study", "deep.toml", "huge.toml", "dir.toml",
                                     "zero.toml", "negated.toml", "feather.toml", "tall.toml",
                                     "stiff.toml", "broken_study.toml",
-                                    "broken_calibration.toml")} | {"dir": str(d)}
+                                    "broken_calibration.toml", "bad_bound_calibration.toml")}
+            | {"dir": str(d)})
 
 
 CASES = [
@@ -126,7 +129,9 @@ CASES = [
     (["study", "run", "{broken_study.toml}", "--out", "{dir}/o7"],
      "wheelset_mass_kg: 1e-300 kg is outside"),
     (["calibrate", "{broken_calibration.toml}", "--out", "{dir}/o8"],
-     "with carbody.mass_kg at its upper bound 500000: carbody_mass_kg: 500000 kg is outside"),
+     "with secondary.side_bearer_preload_N at its upper bound 9e+06: "),
+    (["calibrate", "{bad_bound_calibration.toml}", "--out", "{dir}/o9"],
+     "parameter[0].bounds[1]: secondary_side_bearer_preload_N: 9e+07 N is outside the range"),
     (["simulate", "--wear-zone-rule", "wheel"], "wear_zone_rule: 'wheel' is not one of"),
     (["simulate", "--wear-zone-rule", "wheel_coordinate", "--wear-zone-boundary", "26"],
      "wear_zone_boundary: 26 m is outside the allowed range"),

@@ -68,3 +68,9 @@ def _plain(obj: Any) -> Any:
     if hasattr(obj, "tolist"):  # numpy scalars and arrays
         return _plain(obj.tolist())
     return obj
+
+
+def plain(obj: Any) -> Any:
+    """``obj`` as plain JSON data (dataclasses as tables, tuples as lists, nan and inf as the
+    strings "nan" and "inf"), e.g. to echo a run's inputs in its results."""
+    return _plain(obj)

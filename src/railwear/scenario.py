@@ -477,6 +477,13 @@ class Scenario:
             out["irregularities"] = Path(self.irregularities)
         return out
 
+    def echo(self) -> dict[str, Any]:
+        """The inputs a result echoes (issue 22): every scenario field as plain JSON and the
+        files it read with their content hashes (:meth:`input_hashes`)."""
+        from railwear.provenance import plain
+
+        return {"scenario": plain(self.to_dict()), "files": self.input_hashes()}
+
     def input_hashes(self) -> dict[str, dict[str, str]]:
         """{field: {"path", "sha256"}} of :meth:`input_files`: part of a case's identity, so a
         changed input file is a new case (a file that cannot be read is an InputError)."""

@@ -151,6 +151,11 @@ def test_curving_cli_json(capsys):
     assert set(w0["wheels"][0]) >= {"side", "Y_N", "Q_N", "creepages", "tgamma_N"}
     assert set(w0["wheels"][0]["creepages"]) == {"xi", "eta", "spin_per_m"}
     assert "released" in doc["provenance"]["method"]
+    # the inputs it ran, echoed (issue 22): every scenario field and the files by content
+    assert doc["inputs"]["scenario"]["radius_m"] == 1500.0
+    assert doc["inputs"]["scenario"]["creep"] == "polach"
+    assert set(doc["inputs"]["files"]) >= {"vehicle", "track"}
+    assert len(doc["inputs"]["files"]["vehicle"]["sha256"]) == 64
     # the wheel loads (normal to the track plane) carry the wagon's weight and centrifugal
     # force resolved on that normal: M (g cos(phi) + V^2/R sin(phi)), phi = asin(S / 1.5 m);
     # within 0.5 % (Q is the vertical contact force in the track frame, which the flange
@@ -210,3 +215,13 @@ def test_steady_solver_converges_with_the_studys_primary_stops():
     assert 0.0 < lead["attack_outward_mrad"] < 1.0
     outer = next(wh for wh in lead["wheels"] if wh["side"] == "outer")
     assert abs(outer["Y_N"]) < 10.0e3
+
+
+def test_results_print_as_one_line():
+    """Issue 22: `railwear.steady_curving(...)` at the prompt printed hundreds of lines of
+    arrays; a result's repr is now one line naming the case and its main numbers."""
+    r = steady_curving(Scenario(creep="fast", radius_m=1500.0, superelevation_m=0.02),
+                       friction="released")
+    text = repr(r)
+    assert "\n" not in text and len(text) < 300
+    assert text.startswith("CurvingResult(R 1500 m, 51 km/h") and "wear" in text

@@ -372,3 +372,21 @@ def test_an_interrupt_stops_the_simulation_at_a_span_boundary(monkeypatch, capsy
     assert err.strip() == "railwear simulate: interrupted" and out == ""
     assert len(calls) == 1  # stopped at the first span boundary
     assert signal.getsignal(signal.SIGINT) is before  # the handlers are restored
+
+
+def test_plots_of_a_vehicle_without_friction_elements(tmp_path, capsys):
+    """Issue 22: `railwear simulate --vehicle manchester_v1 --plot DIR` failed (IndexError: the
+    plot labelled the Sgnss's 14 friction elements); the labels now come from the vehicle's own
+    groups, and a vehicle without friction elements says so on the panel. The result prints as
+    one line and the summary echoes its inputs."""
+    from railwear.cli import main
+
+    code = main(["simulate", "--vehicle", "manchester_v1", "--curve-length-m", "30",
+                 "--creep", "polach", "--plot", str(tmp_path), "--json"])
+    assert code == 0, capsys.readouterr().err
+    assert (tmp_path / "diagnostics.png").stat().st_size > 10_000
+    r = simulate(Scenario(curve_length_m=30.0, creep="polach"), max_time_s=0.2)
+    text = repr(r)
+    assert "\n" not in text and text.startswith("SimulationResult(R 375 m, 51 km/h")
+    echo = r.summary()["inputs"]
+    assert echo["scenario"]["vehicle"] == "sgnss_y25" and "vehicle" in echo["files"]

@@ -66,7 +66,7 @@ _F_SCALE = 1.0e-3
 _Q_SCALE = 1.0e3
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, repr=False)
 class CurvingResult:
     """Steady curving state (module docstring). ``state`` is the full model state (velocities
     zero), ``record`` the model's recorded outputs at it (``railwear.dynamics.model.REC_*``)."""
@@ -80,6 +80,20 @@ class CurvingResult:
     iterations: int
     args: tuple = field(repr=False, default=())
     method: str = ""
+
+    def __repr__(self) -> str:
+        """One line at the prompt (not the state and record arrays, issue 22)."""
+        s = self.scenario
+        try:
+            w = self.wear_numbers()["total"]
+            lead = self.wheelsets()[0]
+            more = (f", lead {lead['lateral_mm']:.2f} mm {lead['attack_outward_mrad']:.2f} mrad"
+                    f", wear {w:.2f} N")
+        except Exception:  # noqa: BLE001 - a repr never raises
+            more = ""
+        return (f"CurvingResult(R {s.radius_m:g} m, {s.speed_kmh:g} km/h, S {s.superelevation_m:g}"
+                f" m, G {s.gauge_m:g} m, {s.rail_inclination}, {s.vehicle}; residual "
+                f"{self.residual_N:.3g} N{more})")
 
     @property
     def outward_sign(self) -> float:
@@ -145,7 +159,8 @@ class CurvingResult:
                                                        "outer_flange", "total")},
                 "residual_N": self.residual_N, "iterations": self.iterations,
                 "provenance": provenance(s.to_dict(), seed=s.seed, parameter_set=s.vehicle)
-                | {"creep_model": creep_model_name(s), "method": self.method}}
+                | {"creep_model": creep_model_name(s), "method": self.method},
+                "inputs": s.echo()}
 
 
 def _constant_curve_args(args: tuple, curvature: float, superelevation: float, gauge: float,

@@ -73,14 +73,20 @@ def plot_diagnostics(result, out_dir: Path) -> Path:
             ax[2].plot(x, result.creepages[:, 0, side, 1] * 1e3, label=f"eta {name} [1e-3]")
         ax[2].legend(ncol=4)
         ax[2].set_ylabel("leading wheelset creepages")
-    if result.friction_rate is not None:
-        names = ([f"Lenoir {i}" for i in range(8)] + [f"side bearer {i}" for i in range(4)]
-                 + [f"bowl {i}" for i in range(2)])
-        for j, nm in enumerate(names):
-            ax[3].semilogy(x, np.maximum(result.friction_rate[:, j], 1e-9), lw=0.6, label=nm)
+    if result.friction_rate is not None and result.friction_rate.shape[1] > 0:
+        # one curve per friction element, labelled from the vehicle's own groups (a vehicle
+        # without friction elements, e.g. manchester_v1, has none: issue 22)
+        labels = {int(j): f"{name} {k}" for name, rows in (result.friction_groups or {}).items()
+                  for k, j in enumerate(np.atleast_1d(rows))}
+        for j in range(result.friction_rate.shape[1]):
+            ax[3].semilogy(x, np.maximum(result.friction_rate[:, j], 1e-9), lw=0.6,
+                           label=labels.get(j, f"friction element {j}"))
         ax[3].axhline(SLIP_SPEED_THRESHOLD, color="k", ls="--", lw=0.8)
         ax[3].set_ylabel("slider speed [m/s, rad/s]")
         ax[3].legend(ncol=5, fontsize=6)
+    else:
+        ax[3].text(0.5, 0.5, "no friction elements in this vehicle", ha="center",
+                   va="center", transform=ax[3].transAxes)
     ax[3].set_xlabel("distance of the leading wheelset [m]")
     for a in ax:
         a.grid(alpha=0.3)

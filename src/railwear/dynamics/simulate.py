@@ -99,7 +99,7 @@ FASTSIM_GRID = (10, 10)
 from railwear.vehicle.assembly import FRICTION_EXPONENT  # noqa: E402  (re-exported)
 
 
-@dataclass(frozen=True, eq=False)
+@dataclass(frozen=True, eq=False, repr=False)
 class SimulationResult:
     """Histories and summary of one run.
 
@@ -149,6 +149,18 @@ class SimulationResult:
 
     def _inside(self) -> np.ndarray:
         return (self.x_m >= self.measured_m[0]) & (self.x_m <= self.measured_m[1])
+
+    def __repr__(self) -> str:
+        """One line at the prompt (not the histories, issue 22)."""
+        s = self.scenario
+        try:
+            w = f", wear {self.wear()['total']:.2f} N"
+        except Exception:  # noqa: BLE001 - a repr never raises
+            w = ""
+        return (f"SimulationResult(R {s.radius_m:g} m, {s.speed_kmh:g} km/h, S "
+                f"{s.superelevation_m:g} m, G {s.gauge_m:g} m, {s.rail_inclination}, "
+                f"{s.vehicle}, {s.creep}; {self.t_s[-1]:.1f} s simulated in {self.wall_s:.1f} s"
+                f"{w}{', derailed' if self.derailed else ''})")
 
     @property
     def outward_sign(self) -> float:
@@ -358,6 +370,7 @@ class SimulationResult:
         out["provenance"] = provenance(s.to_dict(), seed=s.seed, parameter_set=s.vehicle) | {
             "creep_model": creep_model_name(s), "integrator": f"rk4 at {self.dt_s:g} s",
             "rail": self.extra.get("rail", ""), "wheelset_spin": s.wheelset_spin}
+        out["inputs"] = s.echo()
         return out
 
 
