@@ -115,3 +115,27 @@ def test_rail_wear_distribution_from_a_stored_simulation_history(tmp_path):
     assert np.all(right["depth_m"] >= 0) and right["depth_m"].max() > 0
     fig, note = rail_wear_distribution_figure({"normal": hist}, tmp_path / "rail.png")
     assert fig is not None and fig.is_file() and "drawn for normal left" in note
+
+
+def test_the_report_says_what_it_studied():
+    """Issue 22 item 3: the report's header names the curve, speed, vehicle, profiles, curve
+    length, creep model, irregularities, the equilibrium cant (study eq. 9: 11.8 v^2 / R =
+    11.8 x 70^2 / 600 = 96.4 mm for someone's 600 m curve at 70 km/h) and the design space, and
+    says when the equilibrium cant lies outside the cant range studied (0.04-0.09 m here)."""
+    from railwear.study.records import StudySummary
+    from railwear.study.report import _studied
+    from railwear.study.studyfile import full_case
+
+    sc = full_case({"radius_m": 600.0, "speed_kmh": 70.0, "vehicle": "sgnss_y25_tare"})
+    s = StudySummary.from_dict({
+        "provenance": {"evaluator": {"evaluator": "simulation"}, "scenario": sc},
+        "variables": [{"name": "superelevation_m", "min": 0.04, "max": 0.09},
+                      {"name": "gauge_m", "min": 1.44, "max": 1.46}],
+        "factors": {"rail_inclination": ["1:40", "1:20"]}})
+    page = "".join(_studied(s))
+    for text in ("R 600 m", "70 km/h", "96.4 mm", "sgnss_y25_tare", "wheel S1002, rail UIC60E1",
+                 "fastsim", "erri-low (seed 1)", "curve length 1000.0 m", "40-90 mm",
+                 "1440-1460 mm", "1:40, 1:20", "lies outside the cant range studied"):
+        assert text in page, text
+    # an older summary without the base scenario: no header, no error
+    assert _studied(StudySummary.from_dict({"provenance": {}})) == []

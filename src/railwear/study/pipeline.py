@@ -872,10 +872,16 @@ def _provenance(spec: StudySpec) -> dict[str, Any]:
     import scipy
     import smt
 
-    base = provenance({"study": spec.raw, "evaluator": spec.evaluator.identity()},
-                      seed=spec.seed)
+    from railwear.provenance import plain, scenario_hash
+
+    base = provenance(None, seed=spec.seed)
+    # the base scenario of every case (the design variables and factors at the scenario's own
+    # values): what the study studied, echoed for the report's header, and its own hash (the
+    # study hash covers the whole study file)
+    scenario = full_case(spec.scenario)
     return {
         **base, "railwear_version": __version__, "python": platform.python_version(),
+        "scenario": plain(scenario), "scenario_hash": scenario_hash(scenario),
         "study_hash": spec.study_hash(), "evaluator": spec.evaluator.identity(),
         "seeds": {"study": spec.seed, "sampling": spec.sampling["seed"],
                   "optimisation": spec.optimisation["seed"], "smt_krg": KRIGING_SEED},

@@ -492,7 +492,52 @@ def _overview(s: StudySummary) -> list[str]:
     if evaluator != "simulation":
         parts.append("<p class='note'>These numbers are not from the vehicle simulation: the "
                      f"evaluator is {html.escape(evaluator)!s}.</p>")
+    else:
+        parts += _studied(s)
     return parts
+
+
+def _studied(s: StudySummary) -> list[str]:
+    """What the study studied (issue 22 item 3), from the base scenario in the provenance:
+    curve, speed, vehicle, profiles, curve length, creep model, irregularities, the equilibrium
+    cant (study eq. 9, S_eq = 11.8 v^2 / R [mm]) and the design space. Empty for a summary
+    written before railwear recorded the base scenario."""
+    sc = s.provenance.get("scenario")
+    if not isinstance(sc, dict):
+        return []
+    from railwear.scenario import equilibrium_superelevation_m
+
+    try:
+        radius, speed = float(sc["radius_m"]), float(sc["speed_kmh"])
+        s_eq = equilibrium_superelevation_m(speed, radius)
+    except (KeyError, TypeError, ValueError):
+        return []
+    curve = "straight track" if radius == float("inf") else f"R {radius:g} m"
+    items = [
+        ("curve", f"{curve}, {sc.get('curve_direction', 'left')}-hand, curve length "
+                  f"{sc.get('curve_length_m')} m after a {sc.get('transition_length_m')} m "
+                  "transition"),
+        ("speed", f"{speed:g} km/h (equilibrium cant S_eq = 11.8 v^2 / R = "
+                  f"{s_eq * 1e3:.1f} mm, study eq. 9)"),
+        ("vehicle", str(sc.get("vehicle"))),
+        ("profiles", f"wheel {sc.get('wheel')}, rail {sc.get('rail')}"),
+        ("creep model", str(sc.get("creep"))),
+        ("irregularities", f"{sc.get('irregularities')} (seed {sc.get('seed')})"),
+        ("track model", f"{sc.get('track')}, wheelset spin {sc.get('wheelset_spin')}"),
+        ("wear zones", f"{sc.get('wear_zone_rule', 'contact_angle')}"),
+    ]
+    for v in s.variables:
+        unit = "mm" if v["name"].endswith("_m") else ""
+        k = 1e3 if unit else 1.0
+        items.append((f"design range {v['name']}",
+                      f"{v['min'] * k:g}-{v['max'] * k:g} {unit}".strip()))
+        if v["name"] == "superelevation_m" and not v["min"] <= s_eq <= v["max"]:
+            items.append(("note", f"the equilibrium cant {s_eq * 1e3:.1f} mm lies outside the "
+                                  "cant range studied"))
+    for f, levels in s.factors.items():
+        items.append((f"levels of {f}", ", ".join(map(str, levels))))
+    return ["<h2>What was studied</h2>",
+            _table(["item", "value"], [[a, b] for a, b in items], 2)]
 
 
 def _surrogate_section(s: StudySummary) -> list[str]:
