@@ -139,3 +139,22 @@ def test_the_report_says_what_it_studied():
         assert text in page, text
     # an older summary without the base scenario: no header, no error
     assert _studied(StudySummary.from_dict({"provenance": {}})) == []
+
+
+def test_an_optimum_on_a_bound_is_said_in_words():
+    """Issue 22 item 3: `make run`'s optimum sits on the lower cant bound (S 0.040 m) and
+    nothing said so; now each such level gets a sentence. An interior optimum gets none."""
+    from railwear.study.records import StudySummary
+    from railwear.study.report import optimum_bound_notes
+
+    doc = {"variables": [{"name": "superelevation_m", "min": 0.04, "max": 0.12},
+                         {"name": "gauge_m", "min": 1.44, "max": 1.46}],
+           "optimum": {"by_level": {"1:40": {"superelevation_m": 0.04, "gauge_m": 1.4491},
+                                    "1:20": {"superelevation_m": 0.071, "gauge_m": 1.46}}}}
+    notes = optimum_bound_notes(StudySummary.from_dict(doc))
+    assert len(notes) == 2
+    assert notes[0].startswith("Level 1:40: the optimum lies on the lower bound of "
+                               "superelevation_m (0.04)")
+    assert "upper bound of gauge_m (1.46)" in notes[1]
+    doc["optimum"]["by_level"] = {"1:40": {"superelevation_m": 0.07, "gauge_m": 1.45}}
+    assert optimum_bound_notes(StudySummary.from_dict(doc)) == []

@@ -160,27 +160,41 @@ def plot_optimal(maps: dict[str, np.ndarray], response: str, variables: list[str
     a0, a1 = maps["axis0"], maps["axis1"]
     cs = ax.contourf(a0, a1, maps[f"mean__{response}"], levels=20, cmap="viridis")
     fig.colorbar(cs, ax=ax, label=_label(response))
+    from matplotlib.lines import Line2D
+    from matplotlib.patches import Patch
+
+    proxies = []
     feas = maps["feasible"].astype(float)
     if feas.min() < 0.5:
         ax.contourf(a0, a1, feas, levels=[-0.5, 0.5], colors="none", hatches=["//"])
         ax.contour(a0, a1, feas, levels=[0.5], colors="k", linewidths=1.0)
+        proxies.append(Patch(facecolor="none", edgecolor="k", hatch="//",
+                             label="infeasible (a constraint violated); black: its boundary"))
     reg = maps["region"].astype(float)
     if reg.max() > 0.5:
         ax.contourf(a0, a1, reg, levels=[0.5, 1.5], colors=["w"], alpha=0.35)
         ax.contour(a0, a1, reg, levels=[0.5], colors="w", linewidths=1.5)
+        proxies.append(Patch(facecolor=(1, 1, 1, 0.35), edgecolor="w",
+                             label="optimal region (white outline)"))
     line = maps["line"]
     if len(line):
         ok = maps["line_feasible"]
-        ax.plot(*_feasible_part(maps).T, "-", color="r", lw=1.5, label="optimal line (PSO)")
+        # drawn over the frame (clip_on=False): an optimal line on a bound of the design space
+        # (a cant range edge) stays visible
+        ax.plot(*_feasible_part(maps).T, "-", color="r", lw=2.5, label="optimal line (PSO)",
+                clip_on=False, zorder=5)
         if np.any(~ok):
             ax.plot(np.full(int((~ok).sum()), a0[0]), line[~ok, 1], ">", color="0.3", ms=4,
-                    label="gauge without a feasible layout")
+                    label="gauge without a feasible layout", clip_on=False, zorder=5)
     o = maps["optimum"]
-    ax.plot([o[0]], [o[1]], "*", color="gold", mec="k", ms=14, label="optimum")
+    ax.plot([o[0]], [o[1]], "*", color="gold", mec="k", ms=14, label="optimum", clip_on=False,
+            zorder=6)
+    handles, _labels = ax.get_legend_handles_labels()
+    handles += proxies or [Line2D([], [], ls="none", label="no constraint active")]
     ax.set_xlabel(_label(variables[0]))
     ax.set_ylabel(_label(variables[1]))
     ax.set_title(title)
-    ax.legend(fontsize=8, loc="best")
+    ax.legend(handles=handles, fontsize=7, loc="best")
     fig.tight_layout()
     fig.savefig(out_png, dpi=90)
     plt.close(fig)
@@ -601,10 +615,30 @@ def _optimum_section(s: StudySummary) -> list[str]:
         rows.append([lv, *[o.get(v) for v in variables], o.get(obj), o.get("feasible"),
                      o["bruteforce"].get(obj), s.checks["optimum"].get(lv, {}).get("agree"),
                      sim, (o.get("surrogate_vs_simulated_rel") or {}).get(obj), o.get("key")])
+    notes = [f"<p class='note'>{html.escape(n)}</p>" for n in optimum_bound_notes(s)]
     return ["<h2>Optimum</h2>",
             _table(["level", *variables, f"{obj} (surrogate)", "feasible", f"{obj} (grid)",
                     "PSO = grid", f"{obj} (re-simulated)", "surrogate vs simulated",
-                    "case key"], rows, 1)]
+                    "case key"], rows, 1), *notes]
+
+
+def optimum_bound_notes(s: StudySummary, rel_tol: float = 1e-3) -> list[str]:
+    """A sentence per level whose optimum lies on a bound of the design space (within
+    ``rel_tol`` of the range): the true optimum may lie outside the range studied."""
+    out = []
+    for lv, o in s.optimum_by_level().items():
+        for v in s.variables:
+            x, lo, hi = o.get(v["name"]), v["min"], v["max"]
+            if not isinstance(x, int | float):
+                continue
+            tol = rel_tol * (hi - lo)
+            side = "lower" if abs(x - lo) <= tol else "upper" if abs(x - hi) <= tol else ""
+            if side:
+                out.append(f"Level {lv}: the optimum lies on the {side} bound of {v['name']} "
+                           f"({x:g}); the objective still falls toward that bound, so the best "
+                           "layout may lie outside the range studied: widen the range, or "
+                           "read the bound as a limit of the design space, not an optimum.")
+    return out
 
 
 def _traffic_section(s: StudySummary) -> list[str]:
