@@ -27,21 +27,30 @@ COMMAND_MODULES: list[str] = [
 ]
 
 
+class OneLineParser(argparse.ArgumentParser):
+    """argparse with its errors in one line (the input rule: a clear one-line message naming
+    the field, exit 2), not the usage block followed by the message."""
+
+    def error(self, message: str):  # type: ignore[override]
+        print(f"{self.prog}: error: {message} (see {self.prog} --help)", file=sys.stderr)
+        sys.exit(2)
+
+
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
+    parser = OneLineParser(
         prog="railwear",
         description="Wheel-rail contact, vehicle-track simulation and track layout optimisation "
         "for minimum wheel wear.",
     )
     parser.add_argument("--version", action="version", version=f"railwear {__version__}")
-    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=OneLineParser)
     sub.required = True
     for name in COMMAND_MODULES:
         importlib.import_module(name).register(sub)
     return parser
 
 
-_NEGATIVE_VALUE = re.compile(r"^-[0-9.]")
+_NEGATIVE_VALUE = re.compile(r"^-([0-9.]|inf)")
 
 
 def _join_negative_values(argv: list[str]) -> list[str]:
@@ -65,7 +74,10 @@ def _join_negative_values(argv: list[str]) -> list[str]:
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     argv = list(sys.argv[1:] if argv is None else argv)
-    args = parser.parse_args(_join_negative_values(argv))
+    try:
+        args = parser.parse_args(_join_negative_values(argv))
+    except SystemExit as exc:  # a usage error (one line, OneLineParser), --help, --version
+        return int(exc.code or 0) if not isinstance(exc.code, str) else 2
     old_term = None
     if threading.current_thread() is threading.main_thread():
         # SIGTERM ends a command as Ctrl-C does: one line, exit 130 (the study commands install

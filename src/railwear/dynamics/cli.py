@@ -75,7 +75,8 @@ def _parse(value: str, typ):
     try:
         return typ(value)
     except ValueError:
-        raise argparse.ArgumentTypeError(f"{value!r} is not a {typ.__name__}") from None
+        kind = {int: "an integer", float: "a number", str: "a text"}.get(typ, typ.__name__)
+        raise argparse.ArgumentTypeError(f"{value!r} is not {kind}") from None
 
 
 def _scenario(args: argparse.Namespace):
