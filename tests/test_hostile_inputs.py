@@ -49,6 +49,10 @@ def files(tmp_path_factory) -> dict[str, str]:
     (d / "tall.toml").write_text(veh.replace("cog_height_m = { value = 1.80",
                                              "cog_height_m = { value = 1800.0"))
     (d / "stiff.toml").write_text(veh.replace("value = 100.0e6", "value = 1e30", 1))
+    import re as _re
+
+    (d / "limp.toml").write_text(_re.sub(r"(_vertical_stiffness_N_per_m = \{ value = )[0-9.e]+",
+                                         r"\g<1>10.0", veh))
     # a study and a calibration whose vehicle is broken: refused before the first case
     (d / "broken_study.toml").write_text(
         f'[study]\nname = "b"\nevaluator = "simulation"\n[scenario]\nvehicle = '
@@ -70,7 +74,7 @@ def files(tmp_path_factory) -> dict[str, str]:
                                     "binary.prw", "binary.toml", "folder", "a_file",
                                     "empty_study", "deep.toml", "huge.toml", "dir.toml",
                                     "zero.toml", "negated.toml", "feather.toml", "tall.toml",
-                                    "stiff.toml", "broken_study.toml",
+                                    "stiff.toml", "limp.toml", "broken_study.toml",
                                     "broken_calibration.toml", "bad_bound_calibration.toml")}
             | {"dir": str(d)})
 
@@ -178,6 +182,8 @@ CASES = [
     (["curving", "--steps", "-3"], "steps: -3 must be >= 1"),
     (["simulate", "--wear-zone-rule", "rail_region", "--wear-zone-boundary", "0.01"],
      "wear_zone_boundary: 0.01 rad is outside the allowed range [0.05, 1.2] rad"),
+    (["simulate", "--vehicle", "{limp.toml}"],
+     "static preload: a nested spring set cannot carry its static load"),
     (["simulate", "--wear-zone-rule", "wheel"], "wear_zone_rule: 'wheel' is not one of"),
     (["simulate", "--wear-zone-rule", "wheel_coordinate", "--wear-zone-boundary", "26"],
      "wear_zone_boundary: 26 m is outside the allowed range"),

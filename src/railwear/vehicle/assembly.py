@@ -921,8 +921,18 @@ def _set_preloads(elem_i: np.ndarray, elem_f: np.ndarray, carriers: list[int], e
         typ = elem_i[r, E_TYPE]
         if typ == T_NESTED_SPRING:
             p = elem_f[r, 3:]
-            d0 = brentq(lambda d, p=p, f=each: nested_springs(d, p[0], p[1], p[2], p[3], 0.0,
-                                                         0.0)[0] - f, 0.0, 1.0)
+
+            def excess(d: float, p=p, f=each) -> float:
+                return nested_springs(d, p[0], p[1], p[2], p[3], 0.0, 0.0)[0] - f
+
+            if not excess(1.0) > 0.0:
+                # issue 21 item 2: brentq's "f(a) and f(b) must have different signs" before
+                raise InputError(
+                    f"static preload: a nested spring set cannot carry its static load "
+                    f"{each:.0f} N within 1 m of compression (k_outer {p[0]:g} N/m, k_inner "
+                    f"{p[1]:g} N/m after {p[2]:g} m): check the vertical stiffnesses of the "
+                    "primary springs and the masses they carry")
+            d0 = brentq(excess, 0.0, 1.0)
             elem_f[r, 3 + 7] = d0
         elif typ == T_CENTRE_BOWL:
             elem_f[r, 3 + 10] = each
