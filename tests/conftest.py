@@ -33,3 +33,23 @@ def reference_dir() -> Path:
     """``tests/data``: the reference profiles and EN 15302 cases kept in the repository."""
     assert (REFERENCE / "profiles").is_dir() and (REFERENCE / "en15302").is_dir(), REFERENCE
     return REFERENCE
+
+
+@pytest.fixture
+def guided_variant(tmp_path):
+    """A factory: the bundled guided Sgnss file with its axlebox guide stiffness set to
+    ``k_guide`` [N/m], written to ``tmp_path`` (issue 20's yaw-restraint probes); returns its
+    path."""
+    from importlib import resources
+
+    text = (resources.files("railwear") / "data" / "sgnss_y25.toml").read_text()
+
+    def make(k_guide: float) -> str:
+        new = text.replace("stiffness_N_per_m = { value = 100.0e6",
+                           f"stiffness_N_per_m = {{ value = {k_guide!r}", 1)
+        assert new != text
+        f = tmp_path / f"guide_{k_guide:.0e}.toml"
+        f.write_text(new)
+        return str(f)
+
+    return make

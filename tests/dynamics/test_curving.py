@@ -176,27 +176,15 @@ def test_curving_cli_reports_bad_options(capsys):
     assert "friction" in capsys.readouterr().err
 
 
-def _guide_variant(tmp_path, k_guide):
-    from importlib import resources
-
-    text = (resources.files("railwear") / "data" / "sgnss_y25.toml").read_text()
-    new = text.replace("stiffness_N_per_m = { value = 100.0e6",
-                       f"stiffness_N_per_m = {{ value = {k_guide!r}", 1)
-    assert new != text
-    f = tmp_path / f"guide_{k_guide:.0e}.toml"
-    f.write_text(new)
-    return str(f)
-
-
 @pytest.mark.parametrize("k_guide", [100.0e6, 5.0e6, 1.0e6, 0.5e6])
-def test_steady_solver_converges_from_the_stiff_guide_to_a_soft_one(tmp_path, k_guide):
+def test_steady_solver_converges_from_the_stiff_guide_to_a_soft_one(guided_variant, k_guide):
     """Issue 20 item 1: from the guided Y25's 100 MN/m steel face down to 0.5 MN/m, where the
     coil shear carries a quarter of the pusher force and each box pitches by about 0.2 rad in
     the static state (docs/vehicle-track.md 13.2), the steady solver reaches its 50 N tolerance
     on the study's curve (friction released). Before the static rest balanced the coil shear
     and the first increment had room to pitch the boxes, 5 MN/m stopped at 6.1 kN and 0.5 MN/m
     at 97 kN. A softer guide lets the leading wheelset steer: less attack than the stiff one."""
-    s = Scenario(vehicle=_guide_variant(tmp_path, k_guide))
+    s = Scenario(vehicle=guided_variant(k_guide))
     r = steady_curving(s, friction="released")
     assert r.residual_N < 50.0
     lead = r.wheelsets()[0]

@@ -390,3 +390,23 @@ def test_plots_of_a_vehicle_without_friction_elements(tmp_path, capsys):
     assert "\n" not in text and text.startswith("SimulationResult(R 375 m, 51 km/h")
     echo = r.summary()["inputs"]
     assert echo["scenario"]["vehicle"] == "sgnss_y25" and "vehicle" in echo["files"]
+
+
+def test_an_ignored_signal_stays_ignored(monkeypatch):
+    """A SIGINT that the process ignores (a shell's background job) is not turned into an
+    interrupt by the span deferral: the run completes."""
+    import importlib
+    import os
+    import signal
+
+    sim = importlib.import_module("railwear.dynamics.simulate")
+    monkeypatch.setattr(sim, "SPAN_S", 0.05)
+    b = sim.build(Scenario(curve_length_m=30.0, creep="polach"))
+    n = int(0.15 / b["dt"])
+    old = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        t, _r, _x = sim._integrate(b, n, lambda x, tot: os.kill(os.getpid(), signal.SIGINT))
+    finally:
+        signal.signal(signal.SIGINT, old)
+    # ran to the end: the last record is the last output step of the whole run
+    assert t[-1] == pytest.approx((n // b["rec_every"]) * b["rec_every"] * b["dt"], rel=1e-12)

@@ -100,17 +100,8 @@ def test_sgnss_with_stops_has_a_stop_in_place_of_the_guide():
     assert tuple(stop) == (0.002, 0.002, 20.0e6, stop[3])
 
 
-def _soft_guide(tmp_path, k_guide):
-    text = _text().replace("stiffness_N_per_m = { value = 100.0e6",
-                           f"stiffness_N_per_m = {{ value = {k_guide!r}", 1)
-    assert text != _text()
-    f = tmp_path / f"guide_{k_guide:.0e}.toml"
-    f.write_text(text)
-    return str(f)
-
-
 @pytest.mark.parametrize("k_guide", [100.0e6, 5.0e6, 1.0e6, 0.5e6])
-def test_guided_box_rests_in_balance_with_the_coil_shear(tmp_path, k_guide):
+def test_guided_box_rests_in_balance_with_the_coil_shear(guided_variant, k_guide):
     """The static rest of an axlebox on its guide (issue 20 item 1): the pusher N = share
     tan(alpha) Q is balanced by the guide's reaction **and** the coil sets' longitudinal shear in
     parallel, k_g ramp(p0) + k_sh p0 = N; the old rest p0 = ramp^-1(N / k_g) ignored the shear
@@ -124,7 +115,7 @@ def test_guided_box_rests_in_balance_with_the_coil_shear(tmp_path, k_guide):
         ramp_inverse,
     )
 
-    vm = load_vehicle(_soft_guide(tmp_path, k_guide)).model()
+    vm = load_vehicle(guided_variant(k_guide)).model()
     guide_rows = vm.group("axlebox_guide").rows
     for r in guide_rows:
         p = vm.elem_f[r, 3:]

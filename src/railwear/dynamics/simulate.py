@@ -600,6 +600,8 @@ def _deferred_interrupts():
         pending.append(signum)
 
     for sig in (signal.SIGINT, signal.SIGTERM):
+        if signal.getsignal(sig) is signal.SIG_IGN:
+            continue  # an ignored signal (a background job's SIGINT) stays ignored
         old[sig] = signal.signal(sig, hold)
     try:
         yield pending
