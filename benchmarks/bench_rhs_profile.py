@@ -28,10 +28,11 @@ from railwear.contact.fastrip import fastrip_forces
 from railwear.contact.fastsim import fastsim_forces
 from railwear.contact.polach import polach_forces_kalker
 from railwear.contact.tables import table_lookup_fields
+from railwear.conventions import CreepModel
 from railwear.dynamics import model as m
 from railwear.dynamics.curving import steady_curving
 from railwear.dynamics.modes import linear_modes
-from railwear.dynamics.simulate import CREEP_CODE, DEFAULT_DT_S
+from railwear.dynamics.simulate import DEFAULT_DT_S
 from railwear.scenario import Scenario
 
 
@@ -86,7 +87,8 @@ def main() -> None:
     res: dict = {}
     base = steady_curving(Scenario(creep="fast"), friction="released")
     x = base.state.copy()
-    a = base.args
+    model = base.model
+    a = model.args
     L = base.layout
     dxdt, rec, work, cand = m.scratch(L)
     # the contact patches of the state (all wheels: record pass of the rhs, leading wheelset's
@@ -96,12 +98,11 @@ def main() -> None:
     on = patch[:, m.PF_N] > 0.0
     n_patches_lead = int(np.count_nonzero(on))
     res["patches_leading_wheelset"] = n_patches_lead
-    for name, code in CREEP_CODE.items():
-        if name == "linear":
+    for cm in CreepModel:
+        name, code = cm.label, float(cm)
+        if cm is CreepModel.LINEAR:
             continue
-        P = a[0].copy()
-        P[m.P_CREEP] = code
-        args_c = (P,) + tuple(a[1:])
+        args_c = model.with_param(m.P_CREEP, code).args
         t = _time(_rhs_loop, x, dxdt, *args_c, rec, work, cand, reps=max(reps // 10, 50))
         res[f"rhs_{name}_us"] = round(t * 1e6, 2)
         res[f"rk4_step_{name}_us"] = round(4 * t * 1e6, 2)
@@ -115,12 +116,13 @@ def main() -> None:
     from railwear.contact.tables import taping_point
 
     y_rel = []
-    geo = a[m.ARG_IRR_TAB + 5]
+    geo = model.table_geometry
     for k in range(8):
-        yr, _ = taping_point(ys[k], a[0][m.P_R0], rolls[k], a[0][m.P_YTAPE], a[0][m.P_R0])
+        yr, _ = taping_point(ys[k], model.params[m.P_R0], rolls[k], model.params[m.P_YTAPE],
+                             model.params[m.P_R0])
         y_rel.append(yr)
     out = np.empty((m.NC, m.NCAND_COLS))
-    t_lookup = _time(_lookup_loop, a[m.ARG_IRR_TAB + 1], a[m.ARG_IRR_TAB + 2], geo[0, 0],
+    t_lookup = _time(_lookup_loop, model.table_left, model.count_left, geo[0, 0],
                      geo[0, 1], geo[0, 2], geo[0, 3],
                      np.array(y_rel), np.array(rolls), out, m.DYN_FIELDS, reps=reps)
     res["lookups_per_rhs_us"] = round(t_lookup * 1e6, 2)
@@ -131,12 +133,14 @@ def main() -> None:
     xi, eta, phi = pa[:, m.PF_XI], pa[:, m.PF_ETA], pa[:, m.PF_PHI]
     from railwear.contact.kalker import kalker_coefficients
 
-    c = np.array([kalker_coefficients(ai / bi, a[0][m.P_NU])[:3] for ai, bi in zip(a_, b_,
+    c = np.array([kalker_coefficients(ai / bi, model.params[m.P_NU])[:3] for ai, bi in zip(a_, b_,
                                                                                   strict=True)])
     per_vehicle = 4.0  # 4 wheelsets, the leading one's patches as a stand-in for each
-    for code, name in ((0, "polach"), (1, "fastsim"), (2, "fastrip")):
-        t = _time(_creep_loop, code, a_, b_, fn, a[0][m.P_GMOD], a[0][m.P_NU], a[0][m.P_MU], xi,
-                  eta, phi, c[:, 0], c[:, 1], c[:, 2], int(a[0][m.P_FNX]), int(a[0][m.P_FNY]),
+    P = model.params
+    for cm in (CreepModel.POLACH, CreepModel.FASTSIM, CreepModel.FASTRIP):
+        code, name = int(cm), cm.label
+        t = _time(_creep_loop, code, a_, b_, fn, P[m.P_GMOD], P[m.P_NU], P[m.P_MU], xi,
+                  eta, phi, c[:, 0], c[:, 1], c[:, 2], int(P[m.P_FNX]), int(P[m.P_FNY]),
                   reps=reps // 10 if code else reps)
         res[f"creep_{name}_per_rhs_us"] = round(per_vehicle * t * 1e6, 2)
     for name in ("polach", "fastsim", "fastrip"):
@@ -149,7 +153,7 @@ def main() -> None:
         res[f"bound_real_time_factor_{name}"] = round(
             DEFAULT_DT_S / (res[f"rk4_step_{name}_us"] * 1e-6), 1)
     # the stiffest modes
-    modes = linear_modes(x, a, V)
+    modes = linear_modes(x, model, V)
     lam = sorted(modes, key=lambda md: -abs(md.eigenvalue))[:5]
     res["stiffest_modes"] = [{"abs_lambda_1ps": round(abs(md.eigenvalue), 0),
                               "frequency_hz": round(md.frequency_hz, 1),

@@ -14,6 +14,7 @@
 
 from __future__ import annotations
 
+import enum
 import math
 import re
 
@@ -21,7 +22,7 @@ from railwear.errors import InputError, require_range
 
 __all__ = ["G_ACCEL", "STEEL_YOUNGS_MODULUS_PA", "STEEL_POISSON_RATIO",
            "STEEL_SHEAR_MODULUS_PA", "shear_modulus_pa", "parse_rail_inclination",
-           "CREEP_MODELS", "CREEP_ALIASES", "canonical_creep_model"]
+           "CreepModel", "CREEP_MODELS", "CREEP_ALIASES", "canonical_creep_model"]
 
 G_ACCEL = 9.80665
 #: Nominal distance between the rail centres (contact-point base) s0 [m] used to turn a cant
@@ -40,10 +41,41 @@ def shear_modulus_pa(nu: float = STEEL_POISSON_RATIO,
 
 STEEL_SHEAR_MODULUS_PA = shear_modulus_pa()
 
-#: Creep models a simulation (and ``railwear creep``) can use: FASTSIM (Kalker's simplified
-#: theory, the study's), FaStrip (Sichani et al. 2016), Polach's method (2005, the fast mode)
-#: and Kalker's linear theory (no saturation: small creepages only).
-CREEP_MODELS = ("fastsim", "fastrip", "polach", "linear")
+class CreepModel(enum.IntEnum):
+    """The creep models, one registry of the vocabulary (issue 19 item 3): the member's name in
+    lower case is the user's spelling (scenario ``creep``, ``--creep``), its value the code the
+    compiled kernels dispatch on (``model.P_CREEP``; the wear distribution's own strip march
+    uses the same codes). Listed in the order of the messages: FASTSIM (Kalker's simplified
+    theory, the study's), FaStrip (Sichani et al. 2016), Polach's method (2005, the fast mode)
+    and Kalker's linear theory (no saturation: small creepages only)."""
+
+    FASTSIM = 1
+    FASTRIP = 2
+    POLACH = 0
+    LINEAR = 3
+
+    @property
+    def label(self) -> str:
+        """The user's spelling of the model."""
+        return self.name.lower()
+
+    def description(self, grid: tuple[int, int] = (10, 10)) -> str:
+        """What the model is, as recorded in a result's provenance (``grid`` the strip grid
+        of FASTSIM and FaStrip)."""
+        g = f"{grid[0]}x{grid[1]}"
+        return {CreepModel.POLACH: "polach (Kalker coefficients of the patch, kA = kS = 1)",
+                CreepModel.FASTSIM: f"fastsim {g} (parabolic bound)",
+                CreepModel.FASTRIP: f"fastrip {g}",
+                CreepModel.LINEAR: "linear (Kalker's linear theory, no saturation)"}[self]
+
+    @classmethod
+    def of(cls, name: str) -> CreepModel:
+        """The model of a (canonical or alias) name; an InputError for an unknown one."""
+        return cls[canonical_creep_model(name).upper()]
+
+
+#: The creep models' names (:class:`CreepModel`, in its order).
+CREEP_MODELS = tuple(c.label for c in CreepModel)
 #: Older names: ``fast`` (railwear 0.1's fast mode) is Polach.
 CREEP_ALIASES = {"fast": "polach"}
 

@@ -63,7 +63,6 @@ MAX_GAUGE_WIDENING_M = 0.035
 EQUILIBRIUM_CANT_CONSTANT = 11.8
 
 IRREGULARITY_KEYWORDS = ("erri-low", "erri-high", "none")
-CREEP_MODES = ("fastsim", "fastrip", "polach", "linear", "fast")
 CURVE_DIRECTIONS = ("left", "right")
 MEASURED_ZONES = ("curve", "all")
 #: how the wheelsets' spin is modelled: solved from the torque balance about each axle

@@ -44,7 +44,7 @@ def test_straight_track_equilibrium_is_centred_and_stuck():
     assert abs(q / (v.total_mass_kg * 9.81) - 1.0) < 1e-3
     # the spin perturbation that balances the rolling-radius offset of the taping point was
     # found: the starting state of the simulation is not in spin equilibrium, the solution is
-    res = equilibrium_residual(r.state, r.args)
+    res = equilibrium_residual(r.state, r.model)
     L = r.layout
     assert np.max(np.abs(res[L.npos:L.nvel])) < 50.0
     d = r.to_dict()
@@ -100,15 +100,15 @@ def test_steady_state_reproduces_the_settled_time_domain_run():
     the history of the entry (docs/vehicle-track.md 11.4)."""
     s = Scenario(creep="fast", irregularities="none", curve_length_m=300.0)
     b = build(s)
-    times, recs, xf = m.integrate_rk4(b["x0"], b["dt"], b["n_steps"], b["rec_every"],
-                                      *b["args"])
+    times, recs, xf = m.integrate_rk4(b.x0, b.dt_s, b.n_steps, b.rec_every,
+                                      *b.model.args)
     nt = times.size
-    L = b["state"]
+    L = b.state
     last = slice(int(0.9 * nt), nt)  # the leading wheelset's last 10 % of the run: in the curve
     ws = recs[last, L.rec_ws:L.rec_ws + 8].reshape(-1, 4, 2)
     assert np.max(ws[:, :, 0].std(axis=0)) < 1e-5  # settled
     Y = recs[last, L.rec_y:L.rec_y + 8].reshape(-1, 4, 2).mean(axis=0)
-    outer = 1 if b["layout"].outer_side == "right" else 0
+    outer = 1 if b.layout.outer_side == "right" else 0
     sign = -1.0 if outer == 1 else 1.0
     td = [{"lateral_mm": 1e3 * xf[L.ws + 4 * w],
            "attack_outward_mrad": 1e3 * sign * xf[L.ws + 4 * w + 3],

@@ -20,7 +20,6 @@ import numpy as np
 import pytest
 
 from railwear.dynamics import model as m
-from railwear.dynamics.curving import _constant_curve_args
 from railwear.dynamics.simulate import build, simulate
 from railwear.scenario import Scenario
 from railwear.vehicle.parameters import load_vehicle
@@ -94,17 +93,17 @@ def test_right_hand_side_is_mirror_symmetric():
     """f(M x; right curve) = M f(x; left curve) at a random state, rel 1e-10 of the largest
     rate (the two differ only by the order of floating-point sums)."""
     b = build(Scenario(creep="polach", irregularities="none", curve_length_m=60.0))
-    L, vm = b["state"], b["model"]
+    L, vm = b.state, b.vehicle_model
     rng = np.random.default_rng(1)
-    x = b["x0"].copy()
+    x = b.x0.copy()
     x[:L.npos] += rng.normal(0, 1e-4, L.npos)
     x[L.npos:2 * L.npos] += rng.normal(0, 1e-3, L.npos)
     x[L.fric:] += rng.normal(0, 1e-5, L.nfric_states)
     out = []
     for k, xx in ((1 / 375, x), (-1 / 375, _mirror(x, L, vm))):
-        a = _constant_curve_args(b["args"], k, 0.08, 1.44, math.copysign(1.0, k))
+        a = b.model.on_constant_curve(k, 0.08, 1.44, math.copysign(1.0, k))
         d, rec, w, c = m.scratch(L)
-        m.rhs(0.0, xx, d, *a, rec, False, w, c)
+        m.rhs(0.0, xx, d, *a.args, rec, False, w, c)
         out.append(d.copy())
     np.testing.assert_allclose(_mirror(out[0], L, vm), out[1], rtol=0,
                                atol=1e-10 * np.abs(out[1]).max())

@@ -40,7 +40,7 @@ def test_linearisation_predicts_a_free_decay_of_the_nonlinear_model(released):
     steady state with the carbody displaced by 0.1 mm: frequency within 2 %, decay rate within
     10 % (measured 0.2 % and 1.6 %; the decay rate is fitted over the first 8 peaks, and the
     other modes excited by the displacement perturb it)."""
-    modes = linear_modes(released.state, released.args, 51 / 3.6)
+    modes = linear_modes(released.state, released.model, 51 / 3.6)
     cb = [md for md in modes if md.dominant[0][0] == "carbody_y" and md.frequency_hz > 0.5][0]
     assert 1.0 < cb.frequency_hz < 4.0
     dt = 2e-4
@@ -48,7 +48,7 @@ def test_linearisation_predicts_a_free_decay_of_the_nonlinear_model(released):
     x[0] += 1e-4  # carbody y (state index 0)
     t, y = [], []
     for k in range(400):  # 4 s in 10 ms chunks
-        _, _, x = m.integrate_rk4(x, dt, 50, 50, *released.args)
+        _, _, x = m.integrate_rk4(x, dt, 50, 50, *released.model.args)
         t.append((k + 1) * 50 * dt)
         y.append(x[0] - released.state[0])
     t, y = np.array(t), np.array(y)
@@ -65,7 +65,7 @@ def test_linearisation_matches_finite_steps(released):
     """A dx for a small random state change dx (1e-6 m / rad in positions, 1e-5 m/s in rates)
     agrees with f(x + dx) - f(x) of the compiled right-hand side within 1 % (the central-
     difference Jacobian is accurate; what is left is the curvature of the contact law)."""
-    A, idx = linearise(released.state, released.args)
+    A, idx = linearise(released.state, released.model)
     L = released.layout
     assert len(dof_names(L)) == L.nvel
     rng = np.random.default_rng(3)
@@ -74,8 +74,8 @@ def test_linearisation_matches_finite_steps(released):
     x1[idx] += d
     out0, rec, work, cand = m.scratch(L)
     out1 = np.empty(L.nstate)
-    m.rhs(0.0, released.state, out0, *released.args, rec, False, work, cand)
-    m.rhs(0.0, x1, out1, *released.args, rec, False, work, cand)
+    m.rhs(0.0, released.state, out0, *released.model.args, rec, False, work, cand)
+    m.rhs(0.0, x1, out1, *released.model.args, rec, False, work, cand)
     df = (out1 - out0)[idx]
     assert np.linalg.norm(A @ d - df) < 0.01 * np.linalg.norm(df)
 
@@ -86,5 +86,5 @@ def test_steady_state_of_the_normal_track_is_stable(released):
     entry; the oscillation of railwear 0.1 has no counterpart (docs/vehicle-track.md 11.6)."""
     memory = steady_curving(Scenario(creep="fast"))
     for r in (released, memory):
-        modes = linear_modes(r.state, r.args, 51 / 3.6)
+        modes = linear_modes(r.state, r.model, 51 / 3.6)
         assert max(md.eigenvalue.real for md in modes) < 0.0

@@ -48,15 +48,15 @@ def _scenario(**kw) -> Scenario:
 
 
 def _state_at(b, t):
-    n = int(round(t / b["dt"]))
-    _, _, x = m.integrate_rk4(b["x0"], b["dt"], n, n + 1, *b["args"])
-    return n * b["dt"], x
+    n = int(round(t / b.dt_s))
+    _, _, x = m.integrate_rk4(b.x0, b.dt_s, n, n + 1, *b.model.args)
+    return n * b.dt_s, x
 
 
-def _kernel(t, x, args, L):
+def _kernel(t, x, model, L):
     dxdt, rec, work, cand = m.scratch(L)
     rec[:] = 0.0
-    m.rhs(t, x, dxdt, *args, rec, True, work, cand)
+    m.rhs(t, x, dxdt, *model.args, rec, True, work, cand)
     return dxdt, work
 
 
@@ -69,21 +69,21 @@ def spin_case():
 
 def test_quasi_static_spin_balances_each_axle(spin_case):
     b, t, x = spin_case
-    L, args = b["state"], b["args"]
-    assert args[0][m.P_SPIN_QS] == 1.0 and args[0][m.P_RAIL_QS] == 0.0
-    dk, work = _kernel(t, x, args, L)
+    L, model = b.state, b.model
+    assert model.params[m.P_SPIN_QS] == 1.0 and model.params[m.P_RAIL_QS] == 0.0
+    dk, work = _kernel(t, x, model, L)
     block = m.quasi_static_block(work, L)
     assert np.all(block[:, wc.W_SOLVES] == 1.0)
-    V, r0 = args[0][m.P_V], args[0][m.P_R0]
+    V, r0 = model.params[m.P_V], model.params[m.P_R0]
     xs = x.copy()
     xs[L.spin:L.spin + L.nw] = block[:, wc.W_U] - V / r0
-    mass = args[2]
+    mass = model.mass
     inertia = mass[L.spin - L.npos:L.spin - L.npos + L.nw]  # dx/dt[npos + i] = f[i] / mass[i]
-    dr, rr = reference_rhs(t, xs, args)
+    dr, rr = reference_rhs(t, xs, model)
     moment = dr[L.spin:L.spin + L.nw] * inertia
     assert np.all(np.abs(moment) < wc.QS_TOL_N * r0 * 1.001), moment
     # the unsolved spin (nominal rolling) is far from balanced: the check can fail
-    d0, _ = reference_rhs(t, x, args)
+    d0, _ = reference_rhs(t, x, model)
     assert np.max(np.abs(d0[L.spin:L.spin + L.nw] * inertia)) > 100.0 * wc.QS_TOL_N
     # every other row: the kernel at the solved spin is the reference there
     rows = np.ones(L.nstate, dtype=bool)
@@ -97,18 +97,18 @@ def test_quasi_static_spin_balances_each_axle(spin_case):
 def test_massless_rail_balances_its_nodes():
     s = _scenario(wheelset_spin="quasi-static", track="track_massless_rail")
     b = build(s, dt_s=DEFAULT_DT_MASSLESS_S)
-    L, args = b["state"], b["args"]
-    assert args[0][m.P_RAIL_QS] == 1.0
+    L, model = b.state, b.model
+    assert model.params[m.P_RAIL_QS] == 1.0
     t, x = _state_at(b, 1.0)  # on the straight lead-in, every wheel on its tread
     # a flange contact: the leading wheelset pushed 6.5 mm toward the left rail (a cold solve
     # from the static rails: 25 iterations; 7.5 mm needs more than QS_MAX_ITER from there)
     x[L.ws] += 6.5e-3
-    dk, work = _kernel(t, x, args, L)
+    dk, work = _kernel(t, x, model, L)
     block = m.quasi_static_block(work, L)
-    ref_args = build(s, reference_model=True)["args"]
-    V, r0 = args[0][m.P_V], args[0][m.P_R0]
+    reference = build(s, reference_model=True).model
+    V, r0 = model.params[m.P_V], model.params[m.P_R0]
     xs = x.copy()
-    ws_i = args[7]
+    ws_i = model.ws_i
     for w in range(L.nw):
         ti0 = ws_i[w, 5]
         xs[L.spin + w] = block[w, wc.W_U] - V / r0
@@ -116,8 +116,8 @@ def test_massless_rail_balances_its_nodes():
             xs[ti0 + 2 * side + 1] = block[w, wc.W_U + 1 + side]
             xs[L.npos + ti0 + 2 * side] = block[w, wc.W_U + 3 + side]
             xs[L.npos + ti0 + 2 * side + 1] = block[w, wc.W_RZD + side]
-    dr, rr = reference_rhs(t, xs, ref_args)
-    mass = ref_args[2]
+    dr, rr = reference_rhs(t, xs, reference)
+    mass = reference.mass
     for w in range(L.nw):
         ti0 = ws_i[w, 5]
         force = dr[L.npos + ti0:L.npos + ti0 + 4] * mass[ti0:ti0 + 4]
@@ -228,6 +228,6 @@ def test_reference_model_build_is_the_old_model():
     s = replace(s, track="track_heavy_rail")
     b_ref = build(s, reference_model=True)
     b_old = build(replace(s, track="track_flexible", wheelset_spin="dynamic"))
-    assert b_ref["args"][0][m.P_SPIN_QS] == 0.0
-    assert np.array_equal(b_ref["args"][2], b_old["args"][2])
-    assert b_ref["dt"] == b_old["dt"]
+    assert b_ref.model.params[m.P_SPIN_QS] == 0.0
+    assert np.array_equal(b_ref.model.mass, b_old.model.mass)
+    assert b_ref.dt_s == b_old.dt_s

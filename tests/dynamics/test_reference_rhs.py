@@ -31,6 +31,7 @@ field).
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import sys
 import types
@@ -41,6 +42,7 @@ import pytest
 
 from railwear.contact.kalker import kalker_coefficients_reference
 from railwear.contact.polach import polach_reference
+from railwear.conventions import CREEP_MODELS, CreepModel
 from railwear.dynamics import model as m
 from railwear.dynamics import reference_rhs as ref_module
 from railwear.dynamics.reference_rhs import (
@@ -49,13 +51,12 @@ from railwear.dynamics.reference_rhs import (
     polach_with_coefficients,
     reference_rhs,
 )
-from railwear.dynamics.simulate import CREEP_CODE, build
+from railwear.dynamics.simulate import build
 from railwear.scenario import Scenario
 
 RTOL = 1e-9
 #: time at which the carbody is at 104.8 m (transition 50-110 m, curve from 110 m)
 VEHICLE_T = {"sgnss_y25": 6.8, "manchester_v1": 6.6}
-CREEP_MODELS = ("polach", "fastsim", "fastrip", "linear")
 STATES = ("trajectory", "static", "two_point")
 
 
@@ -65,10 +66,10 @@ def _scenario(vehicle: str) -> Scenario:
                     gauge_m=1.450, straight_gauge_m=1.435, seed=1, wheelset_spin="dynamic")
 
 
-def _kernel(t, x, args, L):
+def _kernel(t, x, compiled, L):
     dxdt, rec, work, cand = m.scratch(L)
     rec[:] = 0.0
-    m.rhs(t, x, dxdt, *args, rec, True, work, cand)
+    m.rhs(t, x, dxdt, *compiled.args, rec, True, work, cand)
     return dxdt, rec
 
 
@@ -91,9 +92,9 @@ def _perturbed(x, L, rng, wheelset_y):
     return x
 
 
-def _place_sliders(t, x, args, L, vm, rng):
+def _place_sliders(t, x, compiled, L, vm, rng):
     """Sliders at a random pre-slip e = u - s, |e| up to 1.2 e_slip (stuck and sliding)."""
-    _, rec = _kernel(t, x, args, L)
+    _, rec = _kernel(t, x, compiled, L)
     u = rec[L.rec_fu:L.rec_fu + L.nfric_states]
     x = x.copy()
     for offsets, e_slip in vm.slider_groups():
@@ -109,25 +110,24 @@ def _place_sliders(t, x, args, L, vm, rng):
 def case(request):
     vehicle = request.param
     b = build(_scenario(vehicle))
-    L, args, vm = b["state"], b["args"], b["model"]
-    n = int(round(VEHICLE_T[vehicle] / b["dt"]))
-    t = n * b["dt"]
-    _, _, x_traj = m.integrate_rk4(b["x0"], b["dt"], n, n + 1, *args)
+    L, compiled, vm = b.state, b.model, b.vehicle_model
+    n = int(round(VEHICLE_T[vehicle] / b.dt_s))
+    t = n * b.dt_s
+    _, _, x_traj = m.integrate_rk4(b.x0, b.dt_s, n, n + 1, *compiled.args)
     rng = np.random.default_rng(2026)
     states = {}
-    for name, base, wy in (("trajectory", x_traj, 1e-4), ("static", b["x0"], 1e-3),
+    for name, base, wy in (("trajectory", x_traj, 1e-4), ("static", b.x0, 1e-3),
                            ("two_point", x_traj, 0.0)):
         x = _perturbed(base, L, rng, wy)
         if name == "two_point":
             x[L.ws] = x_traj[L.ws] - 5e-5
-        states[name] = _place_sliders(t, x, args, L, vm, rng)
-    return {"vehicle": vehicle, "t": t, "args": args, "L": L, "states": states, "model": vm}
+        states[name] = _place_sliders(t, x, compiled, L, vm, rng)
+    return {"vehicle": vehicle, "t": t, "compiled": compiled, "L": L, "states": states,
+            "model": vm}
 
 
-def _with_creep(args, creep):
-    P = args[0].copy()
-    P[m.P_CREEP] = CREEP_CODE[creep]
-    return (P,) + tuple(args[1:])
+def _with_creep(compiled, creep):
+    return compiled.with_param(m.P_CREEP, float(CreepModel.of(creep)))
 
 
 def _record_segments(L):
@@ -144,11 +144,11 @@ def _record_segments(L):
             ("patches", slice(L.rec_patch, L.nrec), m.NPF)]
 
 
-def deviations(t, x, args, L, **options):
+def deviations(t, x, compiled, L, **options):
     """Largest normalised differences kernel - reference: dx/dt (per component over its term
     scale) and the record (per kind over its largest value); plus the reference's record."""
-    dk, rk = _kernel(t, x, args, L)
-    dr, rr = reference_rhs(t, x, args, **options)
+    dk, rk = _kernel(t, x, compiled, L)
+    dr, rr = reference_rhs(t, x, compiled, **options)
     scale = rr["dxdt_scale"]
     diff = np.abs(dk - dr)
     dev = np.where(scale > 0.0, diff / np.where(scale > 0.0, scale, 1.0),
@@ -173,8 +173,8 @@ def deviations(t, x, args, L, **options):
 @pytest.mark.parametrize("creep", CREEP_MODELS)
 def test_reference_matches_the_kernel(case, creep, state):
     """dx/dt and the recorded outputs of the compiled kernel and of the readable reference."""
-    args = _with_creep(case["args"], creep)
-    res = deviations(case["t"], case["states"][state], args, case["L"])
+    compiled = _with_creep(case["compiled"], creep)
+    res = deviations(case["t"], case["states"][state], compiled, case["L"])
     assert res["dxdt"] < RTOL, (case["vehicle"], creep, state, res["worst"], res["dxdt"])
     assert res["record"] < RTOL, (case["vehicle"], creep, state, res["record_parts"])
 
@@ -182,8 +182,8 @@ def test_reference_matches_the_kernel(case, creep, state):
 def test_states_cover_the_contact_cases(case):
     """The states are not trivial: flange contact, a two-point contact in a contact-jump cell,
     a lifted wheel, sliders both stuck and sliding, the layout's terms non-zero."""
-    t, args, L = case["t"], case["args"], case["L"]
-    recs = {s: reference_rhs(t, x, args)[1] for s, x in case["states"].items()}
+    t, compiled, L = case["t"], case["compiled"], case["L"]
+    recs = {s: reference_rhs(t, x, compiled)[1] for s, x in case["states"].items()}
     assert np.abs(recs["trajectory"]["patches"][:, 2]).max() > 1.0  # flange, > 57 deg
     assert recs["two_point"]["n_contacts"][0].max() >= 2
     assert recs["two_point"]["jump_cell"].any()
@@ -193,9 +193,9 @@ def test_states_cover_the_contact_cases(case):
         assert (speeds > 1e-2).any() and (speeds < 1e-4).any()
     # curvature slope, cant difference and gauge change at the bodies' stations
     x = case["states"]["trajectory"]
-    d0 = reference_rhs(t, x, args)[0]
+    d0 = reference_rhs(t, x, compiled)[0]
     for option in ("layout_rates", "gauge_rate", "frame_rotation"):
-        assert np.abs(reference_rhs(t, x, args, **{option: False})[0] - d0).max() > 1e-3
+        assert np.abs(reference_rhs(t, x, compiled, **{option: False})[0] - d0).max() > 1e-3
 
 
 def _dxdt_deviation(t, x, kernel_args, reference, reference_args, L):
@@ -208,16 +208,14 @@ def _dxdt_deviation(t, x, kernel_args, reference, reference_args, L):
 def test_a_change_of_a_parameter_fails_the_comparison(case):
     """The tolerance is sharp: a relative change of 1e-6 of the friction coefficient or of the
     first element's first parameter, given to the reference only, exceeds it."""
-    t, args, L = case["t"], case["args"], case["L"]
+    t, compiled, L = case["t"], case["compiled"], case["L"]
     x = case["states"]["trajectory"]
-    P = args[0].copy()
-    P[m.P_MU] *= 1.0 + 1e-6
-    assert _dxdt_deviation(t, x, args, reference_rhs, (P,) + tuple(args[1:]), L) > 10 * RTOL
-    elem_f = args[m.ARG_ELEM_F].copy()
+    mu = compiled.with_param(m.P_MU, compiled.params[m.P_MU] * (1.0 + 1e-6))
+    assert _dxdt_deviation(t, x, compiled, reference_rhs, mu, L) > 10 * RTOL
+    elem_f = compiled.elem_f.copy()
     elem_f[0, 3] *= 1.0 + 1e-6
-    changed = list(args)
-    changed[m.ARG_ELEM_F] = elem_f
-    assert _dxdt_deviation(t, x, args, reference_rhs, tuple(changed), L) > 10 * RTOL
+    changed = dataclasses.replace(compiled, elem_f=elem_f)
+    assert _dxdt_deviation(t, x, compiled, reference_rhs, changed, L) > 10 * RTOL
 
 
 #: textual mutations of the reference's source (one sign each); each must fail the comparison
@@ -249,9 +247,9 @@ def test_a_mutated_reference_fails(case, mutation, monkeypatch):
     mod = types.ModuleType("mutated_reference_rhs")
     monkeypatch.setitem(sys.modules, mod.__name__, mod)  # the dataclasses look their module up
     exec(compile(src.replace(old, new), "mutated_reference_rhs", "exec"), mod.__dict__)
-    t, args, L = case["t"], case["args"], case["L"]
+    t, compiled, L = case["t"], case["compiled"], case["L"]
     x = case["states"]["two_point"]
-    assert _dxdt_deviation(t, x, args, mod.reference_rhs, args, L) > 1e3 * RTOL
+    assert _dxdt_deviation(t, x, compiled, mod.reference_rhs, compiled, L) > 1e3 * RTOL
 
 
 def test_polach_with_coefficients_is_polachs_method():
@@ -274,10 +272,10 @@ def test_polach_with_coefficients_is_polachs_method():
 def test_wheel_off_the_table_is_flagged_alike(case):
     """The leading wheelset moved 30 mm further to the right lies outside its contact tables:
     both sides drop those contacts and flag the state (contact power NaN), and still agree."""
-    t, args, L = case["t"], case["args"], case["L"]
+    t, compiled, L = case["t"], case["compiled"], case["L"]
     x = case["states"]["trajectory"].copy()
     x[L.ws] -= 0.030
-    res = deviations(t, x, args, L)
+    res = deviations(t, x, compiled, L)
     assert res["ref"]["derailed"] and math.isnan(res["ref"]["power_W"][0])
     assert res["dxdt"] < RTOL and res["record"] < RTOL
 
@@ -288,15 +286,15 @@ def test_layout_rates_are_the_rate_of_the_element_displacement(case):
     reference's option is right. Without it, at the state on the transition, up to 16-41 mm/s of
     relative velocity and 12.6 mrad/s of relative rotation rate are missing at the secondary
     suspension (the kernel's first formulation, corrected since)."""
-    t, args = case["t"], case["args"]
+    t, compiled = case["t"], case["compiled"]
     x = case["states"]["trajectory"]
     for frame_rotation in (False, True):
-        dxdt = reference_rhs(t, x, args, frame_rotation=frame_rotation)[0]
+        dxdt = reference_rhs(t, x, compiled, frame_rotation=frame_rotation)[0]
         h = 1e-4
-        plus = element_motion(t + h, x + h * dxdt, args, frame_rotation=frame_rotation)
-        minus = element_motion(t - h, x - h * dxdt, args, frame_rotation=frame_rotation)
-        full = element_motion(t, x, args, layout_rates=True, frame_rotation=frame_rotation)
-        kern = element_motion(t, x, args, layout_rates=False, frame_rotation=frame_rotation)
+        plus = element_motion(t + h, x + h * dxdt, compiled, frame_rotation=frame_rotation)
+        minus = element_motion(t - h, x - h * dxdt, compiled, frame_rotation=frame_rotation)
+        full = element_motion(t, x, compiled, layout_rates=True, frame_rotation=frame_rotation)
+        kern = element_motion(t, x, compiled, layout_rates=False, frame_rotation=frame_rotation)
         missing = 0.0
         for p, q, f, k in zip(plus, minus, full, kern, strict=True):
             np.testing.assert_allclose((p["d"] - q["d"]) / (2 * h), f["v"], rtol=0, atol=1e-8)
@@ -310,8 +308,8 @@ def test_layout_rates_are_the_rate_of_the_element_displacement(case):
 # since): each one alone, switched off in the reference, breaks the agreement.
 @pytest.mark.parametrize("option", ["layout_rates", "gauge_rate", "frame_rotation"])
 def test_the_kernel_has_the_terms_the_reference_found(case, option):
-    res = deviations(case["t"], case["states"]["trajectory"], case["args"], case["L"])
+    res = deviations(case["t"], case["states"]["trajectory"], case["compiled"], case["L"])
     assert res["dxdt"] < RTOL
-    off = deviations(case["t"], case["states"]["trajectory"], case["args"], case["L"],
+    off = deviations(case["t"], case["states"]["trajectory"], case["compiled"], case["L"],
                      **{option: False})
     assert off["dxdt"] > 1e3 * RTOL, (option, off["dxdt"])

@@ -330,8 +330,8 @@ def test_a_run_in_spans_gives_the_numbers_of_one_span(monkeypatch, spin):
     s = Scenario(curve_length_m=30.0, creep="polach", wheelset_spin=spin,
                  track="track_heavy_rail" if spin == "quasi-static" else "track_flexible")
     b = sim.build(s)
-    n = int(0.3 / b["dt"])
-    t1, r1, x1 = m.integrate_rk4(b["x0"], b["dt"], n, b["rec_every"], *b["args"])
+    n = int(0.3 / b.dt_s)
+    t1, r1, x1 = m.integrate_rk4(b.x0, b.dt_s, n, b.rec_every, *b.model.args)
     monkeypatch.setattr(sim, "SPAN_S", 0.05)
     seen = []
     t2, r2, x2 = sim._integrate(b, n, lambda x, tot: seen.append((x, tot)))
@@ -402,11 +402,11 @@ def test_an_ignored_signal_stays_ignored(monkeypatch):
     sim = importlib.import_module("railwear.dynamics.simulate")
     monkeypatch.setattr(sim, "SPAN_S", 0.05)
     b = sim.build(Scenario(curve_length_m=30.0, creep="polach"))
-    n = int(0.15 / b["dt"])
+    n = int(0.15 / b.dt_s)
     old = signal.signal(signal.SIGINT, signal.SIG_IGN)
     try:
         t, _r, _x = sim._integrate(b, n, lambda x, tot: os.kill(os.getpid(), signal.SIGINT))
     finally:
         signal.signal(signal.SIGINT, old)
     # ran to the end: the last record is the last output step of the whole run
-    assert t[-1] == pytest.approx((n // b["rec_every"]) * b["rec_every"] * b["dt"], rel=1e-12)
+    assert t[-1] == pytest.approx((n // b.rec_every) * b.rec_every * b.dt_s, rel=1e-12)

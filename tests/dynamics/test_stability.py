@@ -47,10 +47,10 @@ def test_equilibrium_holds_at_every_speed(track):
     L = track.layout
     for vk in (300.0, 500.0):
         v = vk / 3.6
-        assert np.max(np.abs(equilibrium_residual(track.state_at(v), track.args_at(v)))) < 5.0
+        assert np.max(np.abs(equilibrium_residual(track.state_at(v), track.model_at(v)))) < 5.0
     x = track.state_at(300 / 3.6)
     x[L.spin:L.spin + L.nw] = track.state[L.spin:L.spin + L.nw]
-    assert np.max(np.abs(equilibrium_residual(x, track.args_at(300 / 3.6)))) > 1e3
+    assert np.max(np.abs(equilibrium_residual(x, track.model_at(300 / 3.6)))) > 1e3
 
 
 def test_critical_speed_is_bogie_hunting_at_the_kinematic_wavelength(track, crit):

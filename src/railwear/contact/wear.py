@@ -68,6 +68,7 @@ from railwear.contact.fastsim import (
 )
 from railwear.contact.kalker import check_patch, linear_forces
 from railwear.contact.polach import polach_forces_many
+from railwear.conventions import CreepModel
 from railwear.errors import InputError, require_choice, require_range
 from railwear.provenance import provenance
 
@@ -312,25 +313,26 @@ def _scatter(edges, depth, s_lo, s_hi, volume, circumference) -> float:
 
 @njit(cache=True)
 def _wear_accumulate(
-    method: int, edges, s_c, delta, a, b, fn, g, nu, mu, xi, eta, phi, ds,
+    method: int, elliptic: bool, edges, s_c, delta, a, b, fn, g, nu, mu, xi, eta, phi, ds,
     nx: int, ny: int, side: float, spread_m: float, density: float, brr: bool,
     depth, patch_mass,
 ) -> float:
-    """Compiled loop of :func:`wear_distribution` (method 0 FaStrip, 1 FASTSIM, 2 FASTSIM
-    elliptic bound). Fills depth [m] and patch_mass [kg]; returns the mass outside the grid.
-    ``spread_m``: the length the worn volume is spread along (a wheel's circumference, or the
-    length of rail the history covers)."""
+    """Compiled loop of :func:`wear_distribution` (``method`` the creep model's code,
+    :data:`WEAR_METHODS`: FaStrip or FASTSIM, with ``elliptic`` its elliptic bound). Fills
+    depth [m] and patch_mass [kg]; returns the mass outside the grid. ``spread_m``: the length
+    the worn volume is spread along (a wheel's circumference, or the length of rail the
+    history covers)."""
     maps = np.empty((N_MAPS, ny, nx))
     strip_mass = np.empty(ny)
     circ = spread_m
     outside = 0.0
     for k in range(s_c.shape[0]):
-        if method == 0:
+        if method == _FASTRIP_CODE:
             fx, fy, _ = _fastrip_core(a[k], b[k], fn[k], g[k], nu[k], mu[k], xi[k], eta[k],
                                       phi[k], nx, ny, True, maps)
         else:
             fx, fy, _ = _fastsim_core(a[k], b[k], fn[k], g[k], nu[k], mu[k], xi[k], eta[k],
-                                      phi[k], nx, ny, method == 2, True, maps)
+                                      phi[k], nx, ny, elliptic, True, maps)
         dy = 2.0 * b[k] / ny
         total = 0.0
         for j in range(ny):
@@ -371,7 +373,12 @@ def _wear_accumulate(
     return outside
 
 
-_WEAR_METHODS = {"fastrip": 0, "fastsim": 1, "fastsim-elliptic": 2}
+#: the strip-march methods of the wear distribution: (creep model of the march, its code in
+#: ``railwear.conventions.CreepModel``; FASTSIM's elliptic traction bound instead of its
+#: parabolic one)
+WEAR_METHODS = {"fastrip": (CreepModel.FASTRIP, False), "fastsim": (CreepModel.FASTSIM, False),
+                "fastsim-elliptic": (CreepModel.FASTSIM, True)}
+_FASTRIP_CODE = int(CreepModel.FASTRIP)
 
 
 def wear_distribution(
@@ -465,7 +472,7 @@ def _distribution(coord_name: str, coord_range: tuple[float, float], edges_m: An
                   spread: Any, wheel_radius_m: float) -> WearDistribution:
     """The checks and the compiled accumulation shared by the wheel's and the rail's
     distribution; ``spread(ds)`` the length the worn volume is spread along [m]."""
-    require_choice("method", method, tuple(_WEAR_METHODS))
+    require_choice("method", method, tuple(WEAR_METHODS))
     require_choice("wear_function", wear_function, ("usfd", "brr"))
     require_choice("side", side, ("left", "right"))
     rho = require_range("density_kg_m3", density_kg_m3, 0.0, None, "kg/m^3", lo_open=True)
@@ -492,7 +499,8 @@ def _distribution(coord_name: str, coord_range: tuple[float, float], edges_m: An
         raise InputError("distance_m: the history covers no distance (sum of distance_m is 0)")
     depth = np.zeros(edges.size - 1)
     patch_mass = np.zeros(n)
-    outside = _wear_accumulate(_WEAR_METHODS[method], edges, s_c, delta, a, b, fn, g, v, m, x,
+    code, elliptic = WEAR_METHODS[method]
+    outside = _wear_accumulate(int(code), elliptic, edges, s_c, delta, a, b, fn, g, v, m, x,
                                e, p, ds, int(nx), int(ny), 1.0 if side == "left" else -1.0,
                                length, rho, wear_function == "brr", depth, patch_mass)
     digest = hashlib.sha256()

@@ -44,7 +44,7 @@ T-gamma; the friction state; the provenance.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 from scipy.optimize import least_squares
@@ -56,7 +56,7 @@ from railwear.dynamics.simulate import build, creep_model_name
 from railwear.errors import InputError, SolverError
 from railwear.provenance import provenance
 from railwear.scenario import Scenario
-from railwear.vehicle.assembly import StateLayout, layout_of, slider_groups
+from railwear.vehicle.assembly import StateLayout, slider_groups
 
 __all__ = ["CurvingResult", "steady_curving", "equilibrium_residual"]
 
@@ -78,7 +78,7 @@ class CurvingResult:
     friction_state: dict[str, list[str]]
     residual_N: float
     iterations: int
-    args: tuple = field(repr=False, default=())
+    model: m.Model | None = field(repr=False, default=None)
     method: str = ""
 
     def __repr__(self) -> str:
@@ -102,7 +102,7 @@ class CurvingResult:
     @property
     def layout(self) -> StateLayout:
         """The state and record layout of the model (``railwear.vehicle.assembly``)."""
-        return layout_of(self.args)
+        return self.model.state_layout
 
     def wheelsets(self) -> list[dict]:
         x, rec = self.state, self.record
@@ -163,25 +163,10 @@ class CurvingResult:
                 "inputs": s.echo()}
 
 
-def _constant_curve_args(args: tuple, curvature: float, superelevation: float, gauge: float,
-                         cant_sign: float) -> tuple:
-    """The model's argument tuple on a constant curve without irregularities."""
-    a = list(args)
-    xs = np.array([-1.0e5, 1.0e5])
-    a[m.ARG_LAY_X] = xs
-    a[m.ARG_LAY_K] = np.full(2, curvature)
-    a[m.ARG_LAY_S] = np.full(2, superelevation)
-    a[m.ARG_LAY_G] = np.full(2, gauge)
-    a[m.ARG_CANT] = cant_sign
-    a[m.ARG_IRR_TAB] = np.zeros_like(args[m.ARG_IRR_TAB])
-    return tuple(a)
-
-
-def _friction_groups(args: tuple) -> list[tuple[list[int], float]]:
+def _friction_groups(model: m.Model) -> list[tuple[list[int], float]]:
     """The friction elements as (slider components within the sliders, pre-slip travel e_slip
     [m; rad for the centre bowls' yaw]), from the model's element tables."""
-    L = layout_of(args)
-    return slider_groups(args[m.ARG_ELEM_I], args[m.ARG_ELEM_F], L.fric)
+    return slider_groups(model.elem_i, model.elem_f, model.state_layout.fric)
 
 
 def friction_element_names(vm) -> list[str]:
@@ -237,18 +222,19 @@ def return_map(u: np.ndarray, s_old: np.ndarray, groups: list[tuple[list[int], f
     return s, flags
 
 
-class _Model:
+class _Increment:
     """Wraps the compiled right-hand side for the equilibrium solve of one load increment."""
 
-    def __init__(self, x0: np.ndarray, args: tuple, s_old: np.ndarray, released: bool = False):
-        self.args = args
+    def __init__(self, x0: np.ndarray, model: m.Model, s_old: np.ndarray,
+                 released: bool = False):
+        self.model = model
         self.released = released
-        self.mass = args[m.ARG_MASS]
-        L = self.L = layout_of(args)
+        self.mass = model.mass
+        L = self.L = model.state_layout
         self.x = x0.copy()
         self.x[L.npos:2 * L.npos] = 0.0
         self.s_old = s_old.copy()
-        self.groups = _friction_groups(args)
+        self.groups = _friction_groups(model)
         # unknowns: positions (except rigid-track DOFs) and the spin perturbations
         free_pos = [i for i in range(L.npos) if self.mass[i] < 1e20]
         self.pos_idx = np.array(free_pos, dtype=np.int64)
@@ -268,7 +254,7 @@ class _Model:
 
     def forces(self, x: np.ndarray, record: bool = False) -> np.ndarray:
         self.rec[:] = 0.0
-        m.rhs(0.0, x, self.dxdt, *self.args, self.rec, record, self.work, self.cand)
+        m.rhs(0.0, x, self.dxdt, *self.model.args, self.rec, record, self.work, self.cand)
         acc = self.dxdt[self.L.npos:self.L.npos + self.L.nvel]
         return acc * self.mass
 
@@ -286,14 +272,14 @@ class _Model:
         return f[self.eq_idx] * _F_SCALE
 
 
-def equilibrium_residual(x: np.ndarray, args: tuple) -> np.ndarray:
+def equilibrium_residual(x: np.ndarray, model: m.Model) -> np.ndarray:
     """Generalised forces [N, N m] at state ``x`` with zero velocities (the steady residual)."""
-    L = layout_of(args)
-    mod = _Model(x, args, x[L.fric:L.nstate])
+    L = model.state_layout
+    mod = _Increment(x, model, x[L.fric:L.nstate])
     return mod.forces(mod.x)
 
 
-def _newton(mod: _Model, z: np.ndarray, tol: float, max_iter: int = 8,
+def _newton(mod: _Increment, z: np.ndarray, tol: float, max_iter: int = 8,
             max_step: float = 2.0) -> tuple[np.ndarray, int]:
     """Damped Newton on the scaled residual: forward-difference Jacobian (step 1e-5 mm or
     mrad), least-squares step (robust where a contact, guide or stop leaves its stiff range),
@@ -340,10 +326,10 @@ def _newton(mod: _Model, z: np.ndarray, tol: float, max_iter: int = 8,
     return z, nfev
 
 
-def _follow(x: np.ndarray, s_old: np.ndarray, args_at, memory_at, steps: int, tol: float,
+def _follow(x: np.ndarray, s_old: np.ndarray, model_at, memory_at, steps: int, tol: float,
             min_increment: float, released: bool, verbose: bool):
-    """Continuation in a load factor lambda from 0 to 1 (``args_at(lambda)`` the model
-    arguments) in ``steps`` increments, each cut in half where its equilibrium is not found.
+    """Continuation in a load factor lambda from 0 to 1 (``model_at(lambda)`` the model
+    at lambda) in ``steps`` increments, each cut in half where its equilibrium is not found.
     The friction memory is carried along the path (the sliders of the last equilibrium), or,
     with ``memory_at``, is ``memory_at(lambda)``. Returns (state, sliders, per-element limit
     flags, residual evaluations, the last increment's model)."""
@@ -354,7 +340,7 @@ def _follow(x: np.ndarray, s_old: np.ndarray, args_at, memory_at, steps: int, to
     lam, dlam, lam_prev = 0.0, 1.0 / steps, 0.0
     while True:
         ref = s_old if memory_at is None else memory_at(lam)
-        mod = _Model(x, args_at(lam), ref, released)
+        mod = _Increment(x, model_at(lam), ref, released)
         # the first increment is the static state on the straight: its start (simulate.build)
         # balances each box on its guide with the coil shear but not the box's pitch, which a
         # soft guide leaves to the springs (about 0.1 rad at 1 MN/m): more capped steps there
@@ -399,32 +385,30 @@ PATHS = ("transition", "uniform")
 FRICTION_MODES = ("memory", "released")
 
 
-def _transition_path(args_full: tuple, s: Scenario, reach: float):
+def _transition_path(full: m.Model, s: Scenario, reach: float):
     """The ``"transition"`` loading path: (default number of increments, one per metre;
-    ``args_at(lambda)``, the model arguments with the carbody centre moved, as lambda goes from
+    ``model_at(lambda)``, the model with the carbody centre moved, as lambda goes from
     0 to 1, from the earlier of its start position and ``reach`` + 1 m before the entry
     transition to ``reach`` + 5 m past its end: the rear wheelset 5 m into the curve)."""
     x_tr = s.lead_in_m  # start of the entry transition
-    s_a = min(float(args_full[-1]), x_tr - reach - 1.0)
+    s_a = min(full.s_start_m, x_tr - reach - 1.0)
     s_b = x_tr + s.transition_length_m + reach + 5.0
     n_default = max(int(math.ceil(s_b - s_a)), 1)
 
-    def args_at(lam: float) -> tuple:
-        a = list(args_full)
-        a[-1] = s_a + lam * (s_b - s_a)
-        return tuple(a)
+    def model_at(lam: float) -> m.Model:
+        return replace(full, s_start_m=s_a + lam * (s_b - s_a))
 
-    return n_default, args_at
+    return n_default, model_at
 
 
-def _uniform_path(args_full: tuple, k_full: float, s: Scenario, cant_sign: float):
-    """The ``"uniform"`` loading path: ``args_at(lambda)``, the model arguments on a constant
+def _uniform_path(full: m.Model, k_full: float, s: Scenario, cant_sign: float):
+    """The ``"uniform"`` loading path: ``model_at(lambda)``, the model on a constant
     curve of curvature lambda k and cant lambda S (the scenario's gauge) for lambda in [0, 1]."""
-    def args_at(lam: float) -> tuple:
-        return _constant_curve_args(args_full, lam * k_full, lam * s.superelevation_m,
-                                    s.gauge_m, cant_sign)
+    def model_at(lam: float) -> m.Model:
+        return full.on_constant_curve(lam * k_full, lam * s.superelevation_m, s.gauge_m,
+                                      cant_sign)
 
-    return args_at
+    return model_at
 
 
 def _checked_sliders(sliders, n_s: int) -> np.ndarray:
@@ -436,7 +420,7 @@ def _checked_sliders(sliders, n_s: int) -> np.ndarray:
     return sliders
 
 
-def _checked_residual(mod: _Model, x: np.ndarray, L: StateLayout, tol_N: float) -> float:
+def _checked_residual(mod: _Increment, x: np.ndarray, L: StateLayout, tol_N: float) -> float:
     """Largest generalised force [N, N m] of the state ``x`` on the constant curve of ``mod``
     (its outputs recorded in ``mod.rec``): not converged if beyond ``tol_N``, not finite, or
     with a NaN power record."""
@@ -496,26 +480,26 @@ def steady_curving(scenario: Scenario | dict, *, path: str = "transition",
         raise InputError(f"path: {path!r} is not one of {', '.join(PATHS)}")
     s = scenario.replace(irregularities="none")
     b = build(s, reference_model=True)  # same equilibria as the quasi-static model
-    lay = b["layout"]
-    args_full = b["args"]
+    lay = b.layout
+    full = b.model
     k_full = float(s.curvature_1pm)
     cant_sign = float(lay.cant_sign)
-    x = b["x0"].copy()
-    L = b["state"]
-    vm = b["model"]
+    x = b.x0.copy()
+    L = b.state
+    vm = b.vehicle_model
     # carbody centre to the leading (and trailing) wheelset
     reach = max(abs(xw) for xw in vm.wheelset_positions_m)
     if path == "transition" and math.isfinite(s.radius_m):
-        n_default, args_at = _transition_path(args_full, s, reach)
+        n_default, model_at = _transition_path(full, s, reach)
     else:
-        n_default, args_at = 20, _uniform_path(args_full, k_full, s, cant_sign)
+        n_default, model_at = 20, _uniform_path(full, k_full, s, cant_sign)
     if friction not in FRICTION_MODES:
         raise InputError(f"friction: {friction!r} is not one of {', '.join(FRICTION_MODES)}")
     released = friction == "released"
     fixed_memory = sliders is not None
     if released or fixed_memory:
         path = "uniform"
-        n_default, args_at = 20, _uniform_path(args_full, k_full, s, cant_sign)
+        n_default, model_at = 20, _uniform_path(full, k_full, s, cant_sign)
     if fixed_memory:
         sliders = _checked_sliders(sliders, L.nfric_states)
     steps = n_default if steps is None else int(steps)
@@ -523,22 +507,22 @@ def steady_curving(scenario: Scenario | dict, *, path: str = "transition",
         raise InputError(f"steps: {steps} must be >= 1")
     tol = tol_N * _F_SCALE
     x, s_old, at_limit, iterations, mod = _follow(
-        x, x[L.fric:L.nstate].copy(), args_at, None, steps, tol, min_increment, released,
+        x, x[L.fric:L.nstate].copy(), model_at, None, steps, tol, min_increment, released,
         verbose)
     if fixed_memory:
         # homotopy on the constant curve from the path's friction memory to the given one
         s_path = s_old.copy()
         x, s_old, at_limit, it2, mod = _follow(
-            x, s_old, lambda lam: args_at(1.0), lambda mu: (1.0 - mu) * s_path + mu * sliders,
+            x, s_old, lambda lam: model_at(1.0), lambda mu: (1.0 - mu) * s_path + mu * sliders,
             10, tol, min_increment, False, verbose)
         iterations += it2
     assert mod is not None
     # the state on the constant curve (on the "transition" path every body is in the curve by
     # now, so this changes nothing but the layout's reference)
-    mod = _Model(x, _constant_curve_args(args_full, k_full, s.superelevation_m, s.gauge_m,
-                                         cant_sign), s_old, released)
+    mod = _Increment(x, full.on_constant_curve(k_full, s.superelevation_m, s.gauge_m,
+                                               cant_sign), s_old, released)
     res_max = _checked_residual(mod, x, L, tol_N)
     state = _friction_state(vm, at_limit)
     method = _curving_method(released, fixed_memory, path, steps)
     return CurvingResult(s, x, mod.rec.copy(), lay.outer_side, state, res_max, iterations,
-                         mod.args, method)
+                         mod.model, method)

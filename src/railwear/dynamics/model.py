@@ -58,6 +58,7 @@ theory (``railwear.dynamics.linear_curving``) and linear stability (``dynamics.s
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass, fields, replace
 
 import numpy as np
 from numba import njit
@@ -185,10 +186,85 @@ assert CONTACT_WORK_FIXED <= CONTACT_SCRATCH and QS_WARM == QS_WARM_PER_WHEELSET
  PF_TGS, PF_Y) = range(14)
 assert NPF == 14
 
-#: positions of the model arrays in ``build()["args"]`` (after the layout array)
-(ARG_P, ARG_L, ARG_MASS, ARG_BODY_I, ARG_BODY_F, ARG_OWN_I, ARG_OWN_F, ARG_WS_I, ARG_ELEM_I,
- ARG_ELEM_F, ARG_LAY_X, ARG_LAY_K, ARG_LAY_S, ARG_LAY_G, ARG_CANT, ARG_IRR_X0, ARG_IRR_DX,
- ARG_IRR_TAB) = range(18)
+
+@dataclass(frozen=True, eq=False, repr=False)
+class Model:
+    """Every array and number the compiled right-hand side reads: the model, built once per
+    scenario by ``railwear.dynamics.simulate.build`` (issue 19 item 1: in place of a positional
+    tuple addressed by index constants). The fields are in :func:`rhs`'s argument order after
+    ``(t, x, dxdt)``; :attr:`args` is that tuple for the compiled calls. Change a model with
+    ``dataclasses.replace`` (or the helpers below): the arrays are shared, so a changed array
+    is a new one (``params`` copied before a value is set).
+
+    ``params`` the global parameters (``P_*`` indices, ``wheelset_contact``), ``layout`` the
+    state/record layout array (``StateLayout.as_array``), ``mass`` the generalised masses
+    [kg, kg m^2] (1e30 marks a DOF held fixed), the vehicle tables of
+    ``assembly.VehicleModel`` (bodies, own stations, wheelsets, elements), the track layout's
+    nodes (distance [m], curvature [1/m], superelevation [m], gauge [m]) and cant sign, the
+    irregularity table (first abscissa and step [m], rows per rail), the two contact tables
+    with their counts and grids (y0, dy, roll0, droll per side), the track's parameters
+    (``railwear.track.flexible``) and ``s_start_m``, the carbody's distance at t = 0 [m]."""
+
+    params: np.ndarray
+    layout: np.ndarray
+    mass: np.ndarray
+    body_i: np.ndarray
+    body_f: np.ndarray
+    own_i: np.ndarray
+    own_f: np.ndarray
+    ws_i: np.ndarray
+    elem_i: np.ndarray
+    elem_f: np.ndarray
+    nodes_x_m: np.ndarray
+    nodes_curvature_1pm: np.ndarray
+    nodes_superelevation_m: np.ndarray
+    nodes_gauge_m: np.ndarray
+    cant_sign: float
+    irr_x0_m: float
+    irr_dx_m: float
+    irr_table: np.ndarray
+    table_left: np.ndarray
+    count_left: np.ndarray
+    table_right: np.ndarray
+    count_right: np.ndarray
+    table_geometry: np.ndarray
+    track_params: np.ndarray
+    s_start_m: float
+
+    @property
+    def args(self) -> tuple:
+        """The fields as the positional arguments of :func:`rhs` / :func:`rk4_advance`."""
+        return tuple(getattr(self, f.name) for f in fields(self))
+
+    @property
+    def state_layout(self) -> StateLayout:
+        """The :class:`~railwear.vehicle.assembly.StateLayout` of the state and records."""
+        return StateLayout(*(int(v) for v in self.layout))
+
+    @property
+    def speed_ms(self) -> float:
+        """The running speed V [m/s]."""
+        return float(self.params[P_V])
+
+    def with_param(self, index: int, value: float) -> Model:
+        """The model with global parameter ``params[index]`` (a ``P_*`` index) set."""
+        p = self.params.copy()
+        p[index] = value
+        return replace(self, params=p)
+
+    def on_constant_curve(self, curvature_1pm: float, superelevation_m: float, gauge_m: float,
+                          cant_sign: float) -> Model:
+        """The model on a constant curve (two far nodes) without irregularities."""
+        return replace(self, nodes_x_m=np.array([-1.0e5, 1.0e5]),
+                       nodes_curvature_1pm=np.full(2, float(curvature_1pm)),
+                       nodes_superelevation_m=np.full(2, float(superelevation_m)),
+                       nodes_gauge_m=np.full(2, float(gauge_m)), cant_sign=float(cant_sign),
+                       irr_table=np.zeros_like(self.irr_table))
+
+    def __repr__(self) -> str:
+        L = self.state_layout
+        return (f"Model({L.nw} wheelsets, {L.nstate} states, V {self.speed_ms:.3g} m/s, "
+                f"{self.elem_i.shape[0]} force elements)")
 
 
 def scratch(layout: StateLayout) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:

@@ -29,7 +29,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from railwear.dynamics import model as m
-from railwear.vehicle.assembly import StateLayout, layout_of
+from railwear.vehicle.assembly import StateLayout
 
 __all__ = ["Mode", "linearise", "linear_modes", "klingel_wavelength_m", "dof_names"]
 
@@ -95,17 +95,17 @@ def _free_indices(mass: np.ndarray, L: StateLayout) -> tuple[np.ndarray, np.ndar
     return pos, vel
 
 
-def linearise(x: np.ndarray, args: tuple) -> tuple[np.ndarray, np.ndarray]:
-    """State matrix A (module docstring) about ``x`` with the model arguments ``args``; returns
+def linearise(x: np.ndarray, model: m.Model) -> tuple[np.ndarray, np.ndarray]:
+    """State matrix A (module docstring) about ``x`` of ``model``; returns
     (A, the state indices of its rows/columns: free positions, their velocities, the spins)."""
-    mass = args[m.ARG_MASS]
-    L = layout_of(args)
+    mass = model.mass
+    L = model.state_layout
     pos, vel = _free_indices(mass, L)
     idx = np.concatenate((pos, vel))
     dxdt, rec, work, cand = m.scratch(L)
 
     def f(xx: np.ndarray) -> np.ndarray:
-        m.rhs(0.0, xx, dxdt, *args, rec, False, work, cand)
+        m.rhs(0.0, xx, dxdt, *model.args, rec, False, work, cand)
         return dxdt[idx].copy()
 
     A = np.empty((idx.size, idx.size))
@@ -119,14 +119,14 @@ def linearise(x: np.ndarray, args: tuple) -> tuple[np.ndarray, np.ndarray]:
     return A, idx
 
 
-def linear_modes(x: np.ndarray, args: tuple, speed_ms: float, *, n_dominant: int = 3
+def linear_modes(x: np.ndarray, model: m.Model, speed_ms: float, *, n_dominant: int = 3
                  ) -> list[Mode]:
     """Modes of the model linearised about ``x`` (module docstring), least damped first
     (largest real part of the eigenvalue); real eigenvalues are listed with frequency 0."""
-    A, idx = linearise(x, args)
+    A, idx = linearise(x, model)
     lam, vec = np.linalg.eig(A)
-    mass = args[m.ARG_MASS]
-    L = layout_of(args)
+    mass = model.mass
+    L = model.state_layout
     names = dof_names(L)
     npos_free = int(np.sum(idx < L.npos))
     pos_states = idx[:npos_free]

@@ -1,9 +1,9 @@
 """Readable NumPy right-hand side of the whole vehicle-track model: the oracle of the compiled one.
 
-:func:`reference_rhs` computes dx/dt of the state of :func:`railwear.dynamics.model.rhs` (same
-arguments: ``build(scenario)["args"]`` of :mod:`railwear.dynamics.simulate`) and the recorded
-outputs, written apart from the kernel (issue 10 item 3): organised by physical concept, with
-3-vectors, cross products and rotation matrices, and calling only the lower-level physics
+:func:`reference_rhs` computes dx/dt of the state of :func:`railwear.dynamics.model.rhs` (the
+same model: the record ``build(scenario).model`` of :mod:`railwear.dynamics.simulate`) and the
+recorded outputs, written apart from the kernel (issue 10 item 3): organised by physical concept,
+with 3-vectors, cross products and rotation matrices, and calling only the lower-level physics
 functions that have their own tests, in their readable versions where they exist: the element
 laws :func:`railwear.vehicle.elements.element_forces_reference` (over the ``*_reference`` laws
 of :mod:`railwear.vehicle.force_elements`), the layout
@@ -159,7 +159,8 @@ from railwear.contact.tables import (
     T_WEIGHT,
     ContactTable,
 )
-from railwear.conventions import G_ACCEL
+from railwear.conventions import G_ACCEL, CreepModel
+from railwear.dynamics.model import Model
 from railwear.track.flexible import ComovingTrack, comoving_track_forces_reference
 from railwear.track.irregularities import rail_lookup_reference
 from railwear.track.layout import track_lookup_reference
@@ -201,7 +202,6 @@ _FRICTION_FACE = 5
 # global parameter vector (railwear.dynamics.model.P_*: the argument layout, not the kernel)
 (_P_V, _P_R0, _P_MU, _P_CC, _P_GMOD, _P_NU, _P_CREEP, _P_FNX, _P_FNY, _P_GTAB, _P_YTAPE,
  _P_NEXP, _P_GCANG) = range(13)
-_CREEP_NAMES = {0: "polach", 1: "fastsim", 2: "fastrip", 3: "linear"}
 
 E_X = np.array([1.0, 0.0, 0.0])
 E_Y = np.array([0.0, 1.0, 0.0])
@@ -296,10 +296,11 @@ class _Model:
     s_start: float
 
 
-def _model(args: tuple) -> _Model:
-    (P, L_arr, mass, body_i, body_f, _own_i, _own_f, ws_i, elem_i, elem_f, lay_x, lay_k, lay_s,
-     lay_g, cant_sign, irr_x0, irr_dx, irr_tab, tab_l, cnt_l, tab_r, cnt_r, tab_geo, trk_par,
-     s_start) = args
+def _model(compiled: Model) -> _Model:
+    """The readable view of the compiled model's record (its arrays decoded by name)."""
+    c = compiled
+    P, L_arr, mass, body_i, body_f, ws_i = c.params, c.layout, c.mass, c.body_i, c.body_f, c.ws_i
+    elem_i, elem_f, tab_geo, s_start = c.elem_i, c.elem_f, c.table_geometry, c.s_start_m
     lay = StateLayout(*(int(v) for v in L_arr))
     bodies = tuple(
         _Body(tuple(int(body_i[b, j]) for j in (B_X, B_Y, B_Z, B_PHI, B_THETA, B_PSI)),
@@ -332,16 +333,18 @@ def _model(args: tuple) -> _Model:
     return _Model(
         speed=float(P[_P_V]), r0=float(P[_P_R0]), mu=float(P[_P_MU]),
         contact_damping=float(P[_P_CC]), shear_modulus=float(P[_P_GMOD]),
-        poisson=float(P[_P_NU]), creep=_CREEP_NAMES[int(round(P[_P_CREEP]))],
+        poisson=float(P[_P_NU]), creep=CreepModel(int(round(P[_P_CREEP]))).label,
         grid=(int(P[_P_FNX]), int(P[_P_FNY])), gauge_table=float(P[_P_GTAB]),
         y_tape=float(P[_P_YTAPE]), friction_exponent=float(P[_P_NEXP]),
         gauge_corner_angle=float(P[_P_GCANG]), layout=lay,
         mass=np.asarray(mass, dtype=float), bodies=bodies, elements=elements,
         wheelsets=tuple(wheelsets), slot_x=slot_x,
-        nodes=(lay_x, lay_k, lay_s, lay_g, float(cant_sign)),
-        irregularity=(float(irr_x0), float(irr_dx), irr_tab),
-        tables=(table(tab_l, cnt_l, tab_geo[0], 0), table(tab_r, cnt_r, tab_geo[1], 1)),
-        track=ComovingTrack(track_mass, np.asarray(trk_par, dtype=float), "args"),
+        nodes=(c.nodes_x_m, c.nodes_curvature_1pm, c.nodes_superelevation_m, c.nodes_gauge_m,
+               float(c.cant_sign)),
+        irregularity=(float(c.irr_x0_m), float(c.irr_dx_m), c.irr_table),
+        tables=(table(c.table_left, c.count_left, tab_geo[0], 0),
+                table(c.table_right, c.count_right, tab_geo[1], 1)),
+        track=ComovingTrack(track_mass, np.asarray(c.track_params, dtype=float), "model"),
         s_start=float(s_start))
 
 
@@ -553,12 +556,12 @@ def _force_elements(model: _Model, gen: _GeneralisedForces, stations: list[_Stat
             rec["guide_u_m"][el.guide_rec] = out
 
 
-def element_motion(t: float, x: np.ndarray, args: tuple, *, layout_rates: bool = True,
+def element_motion(t: float, x: np.ndarray, compiled: Model, *, layout_rates: bool = True,
                    frame_rotation: bool = True) -> list[dict[str, np.ndarray]]:
     """The relative motion every element's law sees, in table order: displacement ``d`` [m],
     velocity ``v`` [m/s], rotation ``a`` [rad] and its rate ``w`` [rad/s] (section 2 of the
     module docstring; the options as in :func:`reference_rhs`)."""
-    model = _model(args)
+    model = _model(compiled)
     lay = model.layout
     x = np.asarray(x, dtype=float)
     stations = [_station(model, model.s_start + model.speed * t + xs) for xs in model.slot_x]
@@ -746,12 +749,13 @@ def _contact(model: _Model, gen: _GeneralisedForces, stations: list[_Station], t
 
 
 # ------------------------------------------------------------------------------ the RHS
-def reference_rhs(t: float, x: np.ndarray, args: tuple, *, layout_rates: bool = True,
+def reference_rhs(t: float, x: np.ndarray, compiled: Model, *, layout_rates: bool = True,
                   gauge_rate: bool = True, frame_rotation: bool = True
                   ) -> tuple[np.ndarray, dict]:
     """dx/dt of the whole model at time t [s] and state x, and the recorded outputs.
 
-    ``args`` is ``railwear.dynamics.simulate.build(scenario)["args"]``; the equations are those
+    ``compiled`` is the model record ``railwear.dynamics.simulate.build(scenario).model``
+    (read here by its field names, not through the kernel); the equations are those
     of the module docstring (``layout_rates``, ``gauge_rate``, ``frame_rotation``: terms the
     kernel's formulation leaves out, all off by default).
 
@@ -768,7 +772,7 @@ def reference_rhs(t: float, x: np.ndarray, args: tuple, *, layout_rates: bool = 
     the generalised mass; |v| for a position; |rate| for a slider), the yardstick of its
     round-off. :func:`pack_record` lays the record out as the kernel's ``rec``.
     """
-    model = _model(args)
+    model = _model(compiled)
     lay = model.layout
     x = np.asarray(x, dtype=float)
     q = x[:lay.npos]

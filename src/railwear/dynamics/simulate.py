@@ -23,7 +23,7 @@ from railwear.contact.geometry import F_ANGLE, F_GAP, WheelsetOnTrack, parse_rai
 from railwear.contact.table_cache import wheelset_tables
 from railwear.contact.tables import T_KH
 from railwear.contact.wear_zones import WEAR_ZONE_RULES, WearZoneRule
-from railwear.conventions import shear_modulus_pa
+from railwear.conventions import CreepModel, shear_modulus_pa
 from railwear.dynamics import model as m
 from railwear.dynamics.evaluation import (
     GUIDE_SIGN,
@@ -34,6 +34,7 @@ from railwear.dynamics.evaluation import (
     wear_numbers,
     wear_summary,
 )
+from railwear.dynamics.integrators import ExplicitRK4, Integrator, Run
 from railwear.errors import InputError, require_range
 from railwear.profiles.resolve import resolve_profile
 from railwear.provenance import provenance
@@ -41,7 +42,8 @@ from railwear.scenario import Scenario
 from railwear.track.flexible import ComovingTrack
 from railwear.track.irregularities import for_scenario
 from railwear.track.layout import TrackLayout
-from railwear.vehicle.parameters import load_track, load_vehicle
+from railwear.vehicle.assembly import StateLayout, VehicleModel
+from railwear.vehicle.parameters import VehicleParameters, load_track, load_vehicle
 
 #: Default integration step [s] (at and above 14 m/s, about 50 km/h; below, the step shrinks in
 #: proportion to the speed, because the creep damping, the stiffest part of the model, grows
@@ -368,7 +370,8 @@ class SimulationResult:
                          for k, v in self.extra.items()
                          if k in ("build_s", "integrate_s", "steps")}
         out["provenance"] = provenance(s.to_dict(), seed=s.seed, parameter_set=s.vehicle) | {
-            "creep_model": creep_model_name(s), "integrator": f"rk4 at {self.dt_s:g} s",
+            "creep_model": creep_model_name(s),
+            "integrator": f"{self.extra.get('integrator', 'rk4')} at {self.dt_s:g} s",
             "rail": self.extra.get("rail", ""), "wheelset_spin": s.wheelset_spin}
         out["inputs"] = s.echo()
         return out
@@ -376,15 +379,7 @@ class SimulationResult:
 
 def creep_model_name(s: Scenario) -> str:
     """The creep model a scenario's simulation uses, as recorded in the provenance."""
-    grid = f"{FASTSIM_GRID[0]}x{FASTSIM_GRID[1]}"
-    return {"polach": "polach (Kalker coefficients of the patch, kA = kS = 1)",
-            "fastsim": f"fastsim {grid} (parabolic bound)",
-            "fastrip": f"fastrip {grid}",
-            "linear": "linear (Kalker's linear theory, no saturation)"}[s.creep]
-
-
-#: Code of each creep model in the parameter vector (``model.P_CREEP``).
-CREEP_CODE = {"polach": 0.0, "fastsim": 1.0, "fastrip": 2.0, "linear": 3.0}
+    return CreepModel.of(s.creep).description(FASTSIM_GRID)
 
 
 @lru_cache(maxsize=16)
@@ -447,8 +442,9 @@ def _track_model(s: Scenario, reference_model: bool) -> tuple[ComovingTrack, boo
     return ComovingTrack.from_parameters(tp), False, rail
 
 
-def build(scenario: Scenario, dt_s: float | None = None, *, reference_model: bool = False):
-    """Everything the integrator needs, as a dict of arrays and floats.
+def build(scenario: Scenario, dt_s: float | None = None, *,
+          reference_model: bool = False) -> Built:
+    """Everything the integrator needs: the model and the initial state (:class:`Built`).
 
     ``reference_model``: build the reference model whatever the scenario says: the co-moving
     rail masses at ratio 1 and the dynamic spin. Its equilibria are those of the other models
@@ -476,7 +472,7 @@ def build(scenario: Scenario, dt_s: float | None = None, *, reference_model: boo
     nu = v.contact_poisson_ratio
     P[m.P_GMOD] = shear_modulus_pa(nu)
     P[m.P_NU] = nu
-    P[m.P_CREEP] = CREEP_CODE[s.creep]
+    P[m.P_CREEP] = float(CreepModel.of(s.creep))
     P[m.P_FNX], P[m.P_FNY] = FASTSIM_GRID
     P[m.P_GTAB] = s.gauge_m
     P[m.P_YTAPE] = geo.y_tape_m
@@ -565,14 +561,40 @@ def build(scenario: Scenario, dt_s: float | None = None, *, reference_model: boo
     rail_tab *= 0.5 - 0.5 * np.cos(np.pi * win)
     tab_geo = np.array([[tab_l.y0, tab_l.dy, tab_l.roll0, tab_l.droll],
                         [tab_r.y0, tab_r.dy, tab_r.roll0, tab_r.droll]])
-    args = (P, lay_s.as_array(), mass, vm.body_i, vm.body_f, vm.own_i, vm.own_f, vm.ws_i,
-            vm.elem_i, vm.elem_f, lay.nodes_x_m, lay.nodes_curvature_1pm,
-            lay.nodes_superelevation_m, lay.nodes_gauge_m, float(lay.cant_sign),
-            float(irr.x_m[0]), float(irr.x_m[1] - irr.x_m[0]), rail_tab,
-            tab_l.data, tab_l.count, tab_r.data, tab_r.count, tab_geo, trk.params, s_start)
-    return {"x0": x0, "dt": dt_s, "n_steps": n_steps, "rec_every": rec_every, "args": args,
-            "layout": lay, "vehicle": v, "model": vm, "state": lay_s, "x_lead0": x_lead0,
-            "geometry": geo, "rail": rail}
+    model = m.Model(P, lay_s.as_array(), mass, vm.body_i, vm.body_f, vm.own_i, vm.own_f,
+                    vm.ws_i, vm.elem_i, vm.elem_f, lay.nodes_x_m, lay.nodes_curvature_1pm,
+                    lay.nodes_superelevation_m, lay.nodes_gauge_m, float(lay.cant_sign),
+                    float(irr.x_m[0]), float(irr.x_m[1] - irr.x_m[0]), rail_tab,
+                    tab_l.data, tab_l.count, tab_r.data, tab_r.count, tab_geo, trk.params,
+                    float(s_start))
+    return Built(x0, dt_s, n_steps, rec_every, model, lay, v, vm, lay_s, x_lead0, geo, rail)
+
+
+@dataclass(frozen=True, eq=False, repr=False)
+class Built:
+    """A scenario's model ready to run (:func:`build`): the static initial state ``x0``, the
+    step ``dt_s`` [s] and ``n_steps`` of the run, the recording interval ``rec_every``
+    (steps), the compiled :class:`~railwear.dynamics.model.Model`, the track layout, the
+    vehicle's parameters and assembled model (``railwear.vehicle.assembly.VehicleModel``), the
+    state layout, the leading wheelset's distance at t = 0 ``x_lead0_m`` [m], the wheelset-on-
+    track contact geometry and the rail model's description."""
+
+    x0: np.ndarray
+    dt_s: float
+    n_steps: int
+    rec_every: int
+    model: m.Model
+    layout: TrackLayout
+    vehicle: VehicleParameters
+    vehicle_model: VehicleModel
+    state: StateLayout
+    x_lead0_m: float
+    geometry: WheelsetOnTrack
+    rail: str
+
+    def __repr__(self) -> str:
+        return (f"Built({self.model!r}, dt {self.dt_s:g} s, {self.n_steps} steps, "
+                f"{self.rail})")
 
 
 #: simulated time per span of the integration [s]: between spans the run reports its progress
@@ -619,64 +641,57 @@ def _deliver(signum: int, handler) -> None:
     raise KeyboardInterrupt
 
 
-def _integrate(b: dict, n_steps: int, progress=None):
-    """The run's RK4 integration in spans of :data:`SPAN_S` (``model.rk4_advance``; the same
-    numbers as one span, tests/dynamics/test_simulate.py), with ``progress(x_m, total_m)``
-    called after each span and SIGINT/SIGTERM taken between spans."""
-    dt, every = b["dt"], b["rec_every"]
-    x = b["x0"].copy()
-    n_rec = n_steps // every + 1
-    recs = np.zeros((n_rec, b["state"].nrec))
-    times = np.zeros(n_rec)
-    span = max(1, int(round(SPAN_S / dt)))
-    V = float(b["args"][0][m.P_V])
-    total = n_steps * dt * V
-    _dxdt, _rec, work, cand = m.scratch(b["state"])
-    irec, step = 0, 0
+def _integrate(b: Built, n_steps: int, progress=None, solver: Integrator | None = None):
+    """The run's integration (``solver``, default :class:`ExplicitRK4`) in spans of
+    :data:`SPAN_S` (the same numbers as one span, tests/dynamics/test_simulate.py), with
+    ``progress(x_m, total_m)`` called after each span and SIGINT/SIGTERM taken between spans."""
+    solver = ExplicitRK4() if solver is None else solver
+    run = Run.start(b.model, b.x0, b.dt_s, n_steps, b.rec_every)
+    span = max(1, int(round(SPAN_S / b.dt_s)))
+    V = b.model.speed_ms
+    total = n_steps * b.dt_s * V
     with _deferred_interrupts() as pending:
-        while step < n_steps and not pending:
-            nxt = min(step + span, n_steps)
-            irec, stopped = m.rk4_advance(x, step, nxt, n_steps, dt, every, recs, times, irec,
-                                          work, cand, *b["args"])
-            step = nxt
+        while not run.done and not pending:
+            solver.advance(b.model, run, run.step + span)
             if progress is not None:
-                progress(step * dt * V, total)
-            if stopped:
-                break
-    return times[:irec], recs[:irec], x
+                progress(run.step * b.dt_s * V, total)
+    return run.times[:run.irec], run.recs[:run.irec], run.x
 
 
 def simulate(scenario: Scenario | dict, *, dt_s: float | None = None,
-             max_time_s: float | None = None, progress=None) -> SimulationResult:
+             max_time_s: float | None = None, progress=None,
+             solver: Integrator | None = None) -> SimulationResult:
     """Run one scenario; see the module docstring. ``dt_s`` defaults to
     :func:`default_dt_s`; ``max_time_s`` truncates the run (tests); ``progress(x_m, total_m)``,
-    if given, is called every :data:`SPAN_S` of simulated time with the distance covered."""
+    if given, is called every :data:`SPAN_S` of simulated time with the distance covered;
+    ``solver`` the time integrator (``railwear.dynamics.integrators``, default RK4)."""
     if isinstance(scenario, dict):
         scenario = Scenario.from_dict(scenario)
     if dt_s is None:
         dt_s = scenario_dt_s(scenario)
     t0 = time.perf_counter()
     b = build(scenario, dt_s)
-    n_steps = b["n_steps"]
+    n_steps = b.n_steps
     if max_time_s is not None:
         n_steps = min(n_steps, int(math.ceil(max_time_s / dt_s)))
     t1 = time.perf_counter()
     extra: dict = {}
-    times, recs, _xf = _integrate(b, n_steps, progress)
+    times, recs, _xf = _integrate(b, n_steps, progress, solver)
     wall = time.perf_counter() - t0
     extra["build_s"] = t1 - t0
     extra["integrate_s"] = wall - (t1 - t0)
     extra["steps"] = int(n_steps)
-    extra["massless_rail"] = bool(b["args"][0][m.P_RAIL_QS] > 0.5)
-    extra["rail"] = b["rail"]
-    outer_i = 1 if b["layout"].outer_side == "right" else 0
-    extra["two_point_band_m"] = b["geometry"].two_point_band_m(outer_i)
-    L = b["state"]
+    extra["massless_rail"] = bool(b.model.params[m.P_RAIL_QS] > 0.5)
+    extra["integrator"] = (solver or ExplicitRK4()).name
+    extra["rail"] = b.rail
+    outer_i = 1 if b.layout.outer_side == "right" else 0
+    extra["two_point_band_m"] = b.geometry.two_point_band_m(outer_i)
+    L = b.state
     nw = L.nw
     derailed = bool(np.isnan(recs[-1, L.rec_power])) or not np.all(
         np.isfinite(recs[:, :L.rec_power]))
     V = scenario.speed_kmh / 3.6
-    x_lead = b["x_lead0"] + V * times
+    x_lead = b.x_lead0_m + V * times
     nt = times.size
     Y = recs[:, L.rec_y:L.rec_y + 2 * nw].reshape(nt, nw, 2)
     Q = recs[:, L.rec_q:L.rec_q + 2 * nw].reshape(nt, nw, 2)
@@ -685,7 +700,7 @@ def simulate(scenario: Scenario | dict, *, dt_s: float | None = None,
     names = ("normal_N", "tgamma_N", "angle_rad", "wheel_s_m", "a_m", "b_m", "xi", "eta",
              "phi_per_m", "fx_N", "fy_N", "tgamma_x_N", "spin_work_N", "contact_y_m")
     patches = {nm: np.ascontiguousarray(patch[:, :, i]) for i, nm in enumerate(names)}
-    lay = b["layout"]
+    lay = b.layout
     measured = lay.measured_m
     if x_lead[-1] < measured[1]:
         measured = (measured[0], float(x_lead[-1]))
@@ -694,10 +709,10 @@ def simulate(scenario: Scenario | dict, *, dt_s: float | None = None,
     creep = recs[:, L.rec_creep:L.rec_creep + 6 * nw].reshape(nt, nw, 2, 3)
     fric = np.ascontiguousarray(recs[:, L.rec_fric:L.rec_fric + L.nfric_elements])
     guide = np.ascontiguousarray(recs[:, L.rec_guide:L.rec_guide + L.nguides])
-    groups = {name: recs_ for name, _st, recs_, _e in b["model"].friction_groups()}
+    groups = {name: recs_ for name, _st, recs_, _e in b.vehicle_model.friction_groups()}
     tg_wheel = recs[:, L.rec_tgw:L.rec_tgw + 2 * nw].reshape(nt, nw, 2)
     tg_corner = recs[:, L.rec_tgc:L.rec_tgc + 2 * nw].reshape(nt, nw, 2)
-    geo = b["geometry"]
+    geo = b.geometry
     rail_top = tuple(float(side.rail.y_top) for side in geo.sides)
     # each patch's position on its rail profile (the profile's own u, mirrored per side)
     rail_u = np.empty_like(patches["contact_y_m"])
@@ -707,7 +722,7 @@ def simulate(scenario: Scenario | dict, *, dt_s: float | None = None,
     patches["rail_u_m"] = rail_u
     return SimulationResult(scenario, times, x_lead, Y, Q, ws[:, :, 0], ws[:, :, 1], patches,
                             recs[:, L.rec_power:L.rec_power + 3], measured, lay.outer_side,
-                            b["vehicle"].static_axle_load_N, wall, dt_s, derailed,
+                            b.vehicle.static_axle_load_N, wall, dt_s, derailed,
                             creepages=np.ascontiguousarray(creep), friction_rate=fric,
                             guide_u_m=guide, friction_groups=groups, extra=extra,
                             tgamma_wheel_N=np.ascontiguousarray(tg_wheel),

@@ -20,7 +20,7 @@ perturbations scale with it: omega_p*(V) = omega_p*(V_ref) V / V_ref (omega_p* =
 1/r0), r_e the effective rolling radius of the centred wheel). The centripetal and gyroscopic
 terms vanish at rest on straight track. So one equilibrium solve at the scenario's speed gives
 the state at any speed (:meth:`StraightTrack.state_at`); the model's speed is the entry
-``P[model.P_V]`` of its arguments (:meth:`StraightTrack.args_at`), which also lets speeds above
+``P[model.P_V]`` of its model (:meth:`StraightTrack.model_at`), which also lets speeds above
 the scenario's 200 km/h limit be analysed.
 
 **Linearisation** (``railwear.dynamics.modes.linearise``): d(dx)/dt = A dx with A the central-
@@ -90,7 +90,7 @@ from railwear.dynamics import model as m
 from railwear.dynamics.modes import Mode, linear_modes, linearise
 from railwear.errors import InputError, SolverError, require_range
 from railwear.scenario import Scenario
-from railwear.vehicle.assembly import StateLayout, layout_of
+from railwear.vehicle.assembly import StateLayout
 
 __all__ = [
     "StraightTrack",
@@ -127,18 +127,18 @@ MAX_SPEED_KMH = 1000.0
 @dataclass(frozen=True, eq=False)
 class StraightTrack:
     """Equilibrium x* of a vehicle on ideal straight track at ``reference_speed_ms`` (module
-    docstring) with the model arguments ``args`` (a constant zero-curvature layout, no
+    docstring) with the model ``model`` (a constant zero-curvature layout, no
     irregularities) and the largest residual generalised force ``residual_N`` [N, N m]."""
 
     scenario: Scenario
     state: np.ndarray = field(repr=False)
-    args: tuple = field(repr=False)
+    model: m.Model = field(repr=False)
     reference_speed_ms: float
     residual_N: float
 
     @property
     def layout(self) -> StateLayout:
-        return layout_of(self.args)
+        return self.model.state_layout
 
     def state_at(self, speed_ms: float) -> np.ndarray:
         """x*(V): the equilibrium with the spin perturbations scaled by V / V_ref."""
@@ -148,12 +148,10 @@ class StraightTrack:
         x[L.spin:L.spin + L.nw] *= v / self.reference_speed_ms
         return x
 
-    def args_at(self, speed_ms: float) -> tuple:
+    def model_at(self, speed_ms: float) -> m.Model:
         """The model arguments with the running speed ``P[model.P_V]`` set to ``speed_ms``."""
         v = _speed_ms(speed_ms)
-        P = self.args[m.ARG_P].copy()
-        P[m.P_V] = v
-        return (P,) + tuple(self.args[1:])
+        return self.model.with_param(m.P_V, v)
 
 
 def _speed_ms(speed_ms: float) -> float:
@@ -203,7 +201,7 @@ def straight_track(source: Scenario | str | StraightTrack, *, creep: str | None 
     from railwear.dynamics.curving import steady_curving  # late: curving imports simulate
 
     r = steady_curving(s, friction=friction, tol_N=tol)
-    return StraightTrack(s, r.state.copy(), r.args, s.speed_kmh / 3.6, float(r.residual_N))
+    return StraightTrack(s, r.state.copy(), r.model, s.speed_kmh / 3.6, float(r.residual_N))
 
 
 # ---------------------------------------------------------------- hunting modes
@@ -224,7 +222,7 @@ def hunting_modes(track: StraightTrack, speed_ms: float, *,
     coordinate."""
     share = require_range("min_share", min_share, 0.0, 1.0, lo_open=True)
     v = _speed_ms(speed_ms)
-    modes = linear_modes(track.state_at(v), track.args_at(v), v, n_dominant=1 << 30)
+    modes = linear_modes(track.state_at(v), track.model_at(v), v, n_dominant=1 << 30)
     return [md for md in modes
             if md.frequency_hz >= MIN_FREQUENCY_HZ and running_gear_share(md) >= share]
 
@@ -336,10 +334,10 @@ def local_conicity(track: StraightTrack, wheelset: int = 0) -> float:
     if isinstance(wheelset, bool) or not isinstance(wheelset, int) or not 0 <= wheelset < L.nw:
         raise InputError(f"wheelset: expected an integer in [0, {L.nw - 1}], got {wheelset!r}")
     v = track.reference_speed_ms
-    args = track.args_at(v)
-    A, idx = linearise(track.state_at(v), args)
-    mass = args[m.ARG_MASS]
-    P = args[m.ARG_P]
+    model = track.model_at(v)
+    A, idx = linearise(track.state_at(v), model)
+    mass = model.mass
+    P = model.params
     col = {int(j): c for c, j in enumerate(idx)}
     npf = int(np.sum(idx < L.npos))
     base = L.ws + 4 * wheelset
@@ -389,7 +387,7 @@ def free_response(track: StraightTrack, speed_ms: float, *, lateral_m: float,
         x[L.ws + 4 * w] += a
     n_steps = int(math.ceil(t_end / dt))
     every = max(1, int(round(1.0 / (hz * dt))))
-    t, recs, _xf = m.integrate_rk4(x, dt, n_steps, every, *track.args_at(v))
+    t, recs, _xf = m.integrate_rk4(x, dt, n_steps, every, *track.model_at(v).args)
     if t.size < n_steps // every + 1 or np.isnan(recs[-1, L.rec_power]):
         raise SolverError(f"free response at {v * 3.6:.1f} km/h left the contact table at "
                           f"t = {t[-1]:.3f} s")

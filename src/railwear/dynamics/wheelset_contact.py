@@ -47,6 +47,7 @@ from railwear.contact.geometry import F_ANGLE, F_GAP, F_RADIUS, F_S, F_X, F_Y
 from railwear.contact.kalker import linear_forces
 from railwear.contact.polach import polach_forces_kalker
 from railwear.contact.tables import T_A1, T_B1, T_C11, T_C22, T_C23, T_KH, T_WEIGHT
+from railwear.conventions import CreepModel
 
 # ---------------------------------------------------------------- global parameter vector P
 (P_V, P_R0, P_MU, P_CC, P_GMOD, P_NU, P_CREEP, P_FNX, P_FNY, P_GTAB, P_YTAPE, P_NEXP,
@@ -188,18 +189,23 @@ def patch_forces(cand, n, rail_yd, rail_zd, P, pr, o):
         pr[r, R_RVT] = rvt
 
 
+#: the creep models' codes (``railwear.conventions.CreepModel``), constants of the kernel
+_POLACH, _FASTSIM, _FASTRIP = (int(CreepModel.POLACH), int(CreepModel.FASTSIM),
+                               int(CreepModel.FASTRIP))
+
+
 @njit(cache=True, inline="always")
 def creep_forces(a_, b_, fn, xi, eta, spin, c11, c22, c23, P):
-    """(Fx, Fy, Mz) of the creep model ``P[P_CREEP]`` (0 Polach, 1 FASTSIM, 2 FaStrip, 3 Kalker
-    linear; ``railwear.conventions.CreepModel``)."""
-    code = P[P_CREEP]
-    if code < 0.5:
+    """(Fx, Fy, Mz) of the creep model ``P[P_CREEP]`` (its code in
+    ``railwear.conventions.CreepModel``)."""
+    code = int(P[P_CREEP] + 0.5)
+    if code == _POLACH:
         return polach_forces_kalker(a_, b_, fn, P[P_GMOD], P[P_MU], xi, eta, spin, 1.0, 1.0,
                                     c11, c22, c23)
-    if code < 1.5:
+    if code == _FASTSIM:
         return fastsim_forces(a_, b_, fn, P[P_GMOD], P[P_NU], P[P_MU], xi, eta, spin,
                               int(P[P_FNX]), int(P[P_FNY]), False)
-    if code < 2.5:
+    if code == _FASTRIP:
         return fastrip_forces(a_, b_, fn, P[P_GMOD], P[P_NU], P[P_MU], xi, eta, spin,
                               int(P[P_FNX]), int(P[P_FNY]))
     return linear_forces(a_, b_, P[P_GMOD], P[P_NU], xi, eta, spin)

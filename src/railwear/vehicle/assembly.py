@@ -369,11 +369,6 @@ def pre_slip_displacement(type_code: int, p: Any) -> float:
     return math.nan
 
 
-def layout_of(args: tuple) -> StateLayout:
-    """The :class:`StateLayout` of a model argument tuple (its layout array is ``args[1]``)."""
-    return StateLayout(*(int(v) for v in args[1]))
-
-
 # ---------------------------------------------------------------- value references
 class _Refs:
     """Resolves value references against the file's entries and records which were used."""
