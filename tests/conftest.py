@@ -42,7 +42,7 @@ def guided_variant(tmp_path):
     path."""
     from importlib import resources
 
-    text = (resources.files("railwear") / "data" / "sgnss_y25.toml").read_text()
+    text = (resources.files("railwear") / "data" / "sgnss_y25_guided.toml").read_text()
 
     def make(k_guide: float) -> str:
         new = text.replace("stiffness_N_per_m = { value = 100.0e6",

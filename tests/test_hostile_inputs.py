@@ -37,7 +37,7 @@ def files(tmp_path_factory) -> dict[str, str]:
     # vehicle files (issue 21 item 2)
     from importlib import resources
 
-    veh = (resources.files("railwear") / "data" / "sgnss_y25.toml").read_text()
+    veh = (resources.files("railwear") / "data" / "sgnss_y25_guided.toml").read_text()
     (d / "deep.toml").write_text("a = " + "[" * 3000 + "]" * 3000 + "\n")
     (d / "huge.toml").write_text("# padding\n" * 300_000)
     (d / "dir.toml").mkdir()
@@ -61,7 +61,7 @@ def files(tmp_path_factory) -> dict[str, str]:
         'max = 1.46\nlevels = 2\n')
     from pathlib import Path
 
-    cal = Path(__file__).resolve().parents[1] / "examples" / "calibrate_sgnss_y25.toml"
+    cal = Path(__file__).resolve().parents[1] / "examples" / "calibrate_sgnss_y25_guided.toml"
     text = cal.read_text().replace(
             '[[parameter]]\npath = "axlebox_guide.clearance_m"',
             '[[parameter]]\npath = "secondary.side_bearer_preload_N"\nbounds = [20000.0, 9.0e6]\n'

@@ -126,4 +126,4 @@ def parse_rail_inclination(value: str | float) -> float:
 
 
 #: the vehicle parameter sets shipped with railwear (``src/railwear/data/<name>.toml``)
-BUNDLED_VEHICLES = ("sgnss_y25", "sgnss_y25_tare", "sgnss_y25_stops", "manchester_v1")
+BUNDLED_VEHICLES = ("sgnss_y25", "sgnss_y25_tare", "sgnss_y25_guided", "manchester_v1")

@@ -91,14 +91,18 @@ def _compare(steady, wheelsets_td, what):
 
 
 def test_steady_state_reproduces_the_settled_time_domain_run():
-    """Ideal 375 m curve (S 0.080 m, 51 km/h, 300 m of constant curve, fast creep): the
-    time-domain run settles (lateral std < 0.01 mm over the last quarter of the curve). With
+    """Ideal 375 m curve (S 0.080 m, 51 km/h, 300 m of constant curve, fast creep), the guided
+    Y25 (sgnss_y25_guided): the time-domain run settles (lateral std < 0.01 mm over the last
+    tenth of the run; the study's primary does not settle on ideal track: its boxes' pitch and
+    the wheelsets' longitudinal play form an 11 Hz mode with a damping ratio below 1e-3 once
+    the friction is stuck, docs/vehicle-track.md 13.6). With
     that run's friction memory (its final slider positions) the steady solver, started from its
     own quasi-static path state and moved to the run's memory by a homotopy, finds the run's
     state within the issue's tolerances (1 mm, 0.5 mrad, 10 % of Y); measured 0.01 mm, 0.01
     mrad, 0.1 kN. Without the run's memory the equilibrium differs: the Y25's friction keeps
     the history of the entry (docs/vehicle-track.md 11.4)."""
-    s = Scenario(creep="fast", irregularities="none", curve_length_m=300.0)
+    s = Scenario(vehicle="sgnss_y25_guided", creep="fast", irregularities="none",
+                 curve_length_m=300.0)
     b = build(s)
     times, recs, xf = m.integrate_rk4(b.x0, b.dt_s, b.n_steps, b.rec_every,
                                       *b.model.args)
@@ -123,9 +127,10 @@ def test_released_friction_matches_the_mean_of_the_run_on_irregular_track():
     """Normal track of the study (375 m, S 0.080 m, 1 km of curve, ERRI low, seed 1, fast
     creep): the irregularities make the friction elements slip back and forth (the Lenoir faces
     about half the time) until they carry no mean force; the steady state with the friction
-    released matches the run's means over the curve within the issue's tolerances (measured:
-    leading wheelset -12.87 against -12.86 mm, 4.63 against 4.67 mrad, outer Y 27.2 against
-    27.4 kN). Slow (a 1 km run, about 6 s)."""
+    released matches the run's means over the curve within the issue's tolerances (measured
+    with the study's primary: leading wheelset -7.87 against -7.99 mm, 0.24 against 0.25 mrad,
+    outer Y 3.6 against 4.1 kN; the guided Y25: -12.87 against -12.86 mm, 4.63 against 4.67
+    mrad, 27.2 against 27.4 kN). Slow (a 1 km run, about 6 s)."""
     s = Scenario(creep="fast")
     from railwear.dynamics.simulate import simulate
 
@@ -134,8 +139,8 @@ def test_released_friction_matches_the_mean_of_the_run_on_irregular_track():
            "Y_N": [wh["mean_Y_N"] for wh in w["wheels"]]} for w in d["wheelsets"]]
     r = steady_curving(s, friction="released")
     _compare(r, td, "released")
-    # the leading wheelset steers like a Y25's: outward attack of a few mrad
-    assert 2.0 < r.wheelsets()[0]["attack_outward_mrad"] < 6.0
+    # the leading wheelset steers: a small outward attack (the guided Y25: 4.4 mrad)
+    assert 0.0 < r.wheelsets()[0]["attack_outward_mrad"] < 1.0
 
 
 def test_curving_cli_json(capsys):
@@ -193,16 +198,20 @@ def test_steady_solver_converges_from_the_stiff_guide_to_a_soft_one(guided_varia
         assert lead["attack_outward_mrad"] < 1.0
 
 
-def test_steady_solver_converges_with_the_studys_primary_stops():
-    """sgnss_y25_stops (the study's primary: clearance then stop, no pusher): the steady state
-    on the study's curve converges, with the leading wheelset steering (attack below 1 mrad,
-    outer Y below 10 kN: the guided Y25 needs 4.4 mrad and 24-28 kN, docs/vehicle-track.md 13)."""
-    r = steady_curving(Scenario(vehicle="sgnss_y25_stops"), friction="released")
-    assert r.residual_N < 50.0
-    lead = r.wheelsets()[0]
-    assert 0.0 < lead["attack_outward_mrad"] < 1.0
-    outer = next(wh for wh in lead["wheels"] if wh["side"] == "outer")
-    assert abs(outer["Y_N"]) < 10.0e3
+def test_steady_solver_on_the_guided_and_the_studys_primary():
+    """The steady state on the study's curve (friction released) converges for both primaries:
+    with the study's (sgnss_y25, clearance then stop, no pusher) the leading wheelset steers
+    (attack below 1 mrad, outer Y below 10 kN); with the guided Y25 (sgnss_y25_guided) it is
+    yawed by 2-6 mrad and its outer wheel carries 20-35 kN on the flange root (measured 4.4 mrad
+    and 24-28 kN, docs/vehicle-track.md 13)."""
+    for vehicle, att, y_out in (("sgnss_y25", (0.0, 1.0), (0.0, 10.0e3)),
+                                ("sgnss_y25_guided", (2.0, 6.0), (20.0e3, 35.0e3))):
+        r = steady_curving(Scenario(vehicle=vehicle), friction="released")
+        assert r.residual_N < 50.0
+        lead = r.wheelsets()[0]
+        assert att[0] < lead["attack_outward_mrad"] < att[1], vehicle
+        outer = next(wh for wh in lead["wheels"] if wh["side"] == "outer")
+        assert y_out[0] < abs(outer["Y_N"]) < y_out[1], vehicle
 
 
 def test_results_print_as_one_line():

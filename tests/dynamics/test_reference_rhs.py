@@ -1,7 +1,8 @@
 """The readable right-hand side (railwear.dynamics.reference_rhs) holds the compiled one
 (railwear.dynamics.model.rhs) on random states (issue 10 item 3).
 
-States: both bundled vehicles on the default curve (375 m, cant 80 mm, ERRI low irregularities)
+States: the bundled vehicles (the Sgnss with the study's primary and with the guided Y25, the
+Manchester coach) on the default curve (375 m, cant 80 mm, ERRI low irregularities)
 with a gauge widening 1.435 -> 1.450 m over the 60 m transition, at the moment the carbody is at
 104.8 m: its rear bogie is on the cant ramp and its front bogie in the circular curve, so
 curvature, its slope, the cant difference between bodies and the gauge change are all non-zero.
@@ -12,8 +13,9 @@ spin and the friction sliders placed randomly within and somewhat beyond their p
   wheelset in flange contact);
 - ``static``: the static start x0 of ``build()`` put there (wheelsets centred, some wheels lifted
   by the irregularities);
-- ``two_point``: the trajectory with the leading wheelset moved 0.05 mm outward: a two-point
-  contact on its outer wheel, one of the two in a contact-jump cell of the table.
+- ``two_point``: the trajectory with the leading wheelset moved 0.05 mm outward, or further in
+  25 um steps until it has a two-point contact on its outer wheel, one of the two in a
+  contact-jump cell of the table.
 
 Tolerance: every component of dx/dt agrees within ``RTOL`` = 1e-9 of its own scale, the sum of
 the magnitudes of the terms that make it (``record["dxdt_scale"]``: forces and moments over the
@@ -56,7 +58,10 @@ from railwear.scenario import Scenario
 
 RTOL = 1e-9
 #: time at which the carbody is at 104.8 m (transition 50-110 m, curve from 110 m)
-VEHICLE_T = {"sgnss_y25": 6.8, "manchester_v1": 6.6}
+VEHICLE_T = {"sgnss_y25": 6.8, "sgnss_y25_guided": 6.8, "manchester_v1": 6.6}
+#: the largest contact angle the trajectory state reaches [rad]: the guided Y25 and the coach
+#: run on the steep flange (> 57 deg), the study's primary on the flange root (0.33 rad)
+FLANGE_ANGLE = {"sgnss_y25": 0.3, "sgnss_y25_guided": 1.0, "manchester_v1": 1.0}
 STATES = ("trajectory", "static", "two_point")
 
 
@@ -106,6 +111,20 @@ def _place_sliders(t, x, compiled, L, vm, rng):
     return x
 
 
+def _two_point_y(t, x, y_start, compiled, L):
+    """The leading wheelset's lateral position from ``y_start`` outward (toward the right rail,
+    the outer one) in 25 um steps up to 3 mm, until its outer wheel has two loaded contacts
+    with one in a contact-jump cell (the guided Y25 and the coach at the first step; the
+    study's primary, steering at the flange root, a little further)."""
+    x = x.copy()
+    for k in range(121):
+        x[L.ws] = y_start - 25e-6 * k
+        rec = reference_rhs(t, x, compiled)[1]
+        if rec["n_contacts"][0].max() >= 2 and rec["jump_cell"][0].any():
+            return x[L.ws]
+    return y_start
+
+
 @pytest.fixture(scope="module", params=list(VEHICLE_T))
 def case(request):
     vehicle = request.param
@@ -120,7 +139,7 @@ def case(request):
                            ("two_point", x_traj, 0.0)):
         x = _perturbed(base, L, rng, wy)
         if name == "two_point":
-            x[L.ws] = x_traj[L.ws] - 5e-5
+            x[L.ws] = _two_point_y(t, x, x_traj[L.ws] - 5e-5, compiled, L)
         states[name] = _place_sliders(t, x, compiled, L, vm, rng)
     return {"vehicle": vehicle, "t": t, "compiled": compiled, "L": L, "states": states,
             "model": vm}
@@ -184,7 +203,7 @@ def test_states_cover_the_contact_cases(case):
     a lifted wheel, sliders both stuck and sliding, the layout's terms non-zero."""
     t, compiled, L = case["t"], case["compiled"], case["L"]
     recs = {s: reference_rhs(t, x, compiled)[1] for s, x in case["states"].items()}
-    assert np.abs(recs["trajectory"]["patches"][:, 2]).max() > 1.0  # flange, > 57 deg
+    assert np.abs(recs["trajectory"]["patches"][:, 2]).max() > FLANGE_ANGLE[case["vehicle"]]
     assert recs["two_point"]["n_contacts"][0].max() >= 2
     assert recs["two_point"]["jump_cell"].any()
     assert (recs["static"]["n_contacts"] == 0).any()

@@ -44,7 +44,12 @@ def curve_runs():
 
 def test_static_equilibrium_loads_sum_to_weight(straight, vehicle):
     """On straight ideal track the wheel loads sum to the wagon's weight M g (within 0.05 %:
-    the vertical components of the small lateral creep forces of a centred coned wheelset)."""
+    the vertical components of the small lateral creep forces of a centred coned wheelset) and
+    the eight wheels carry equal loads (0.1 %). The run starts without longitudinal creep (each
+    wheelset spinning at V / r_c of its centred contact): started at V / r0, every wheelset took
+    a 13.6 kN creep force at t = 0, which rang the study's primary's box-pitch modes (damping
+    ratio about 1e-3) and left the wheelsets moving 0.63 mm in their longitudinal play, with
+    loads 0.13 % apart between the wheelsets of a bogie; now 8 um and 0.002 %."""
     q_sum = straight.Q_N.sum(axis=(1, 2))
     assert np.all(np.abs(q_sum / (vehicle.total_mass_kg * G) - 1.0) < 5e-4)
     # equal loads on all eight wheels
@@ -121,35 +126,50 @@ def _outer_contacts(r):
     return outer_flange, outer_tread
 
 
-def test_leading_wheelset_runs_in_outer_flange_contact(curve_runs):
+def test_leading_wheelset_steers_with_a_flange_root_contact(curve_runs):
     """On the study's 375 m curve at 51 km/h (S = 0.080 m, G = 1.440 m) the leading wheelset's
-    outer (right) wheel has a flange contact (|contact angle| >= the flange threshold) during
-    most of the curve, and the leading wheelset is yawed toward the outer rail by about the
-    rigid-bogie angle 2 a+ / R = 4.8 mrad (an estimate [C] from the wheelbase [Carrimerci-Y25]:
-    2.4 mrad with the bogie on the chord, up to about 5-6 mrad): between 2 and 6 mrad (issue 8
-    target), its trailing wheelset runs nearly radially (|attack| < 1.5 mrad)."""
+    outer (right) wheel has a flange-root contact (|contact angle| >= the tread/flange
+    boundary) during most of the curve, and with the study's primary the wheelsets steer: the
+    leading one is yawed toward the outer rail by a fraction of the rigid-bogie angle
+    2 a+ / R = 4.8 mrad (measured 0.27 mrad; the guided Y25 4.4 mrad, see
+    test_the_guided_y25_runs_yawed_on_its_flange), the trailing one nearly radially."""
     r = curve_runs[1.440]
     outer_flange, _tread = _outer_contacts(r)
     assert outer_flange.mean() > 0.5
     s = r.summary()
     assert s["wear_number_N"]["outer_flange"] > 0.0
     assert not r.derailed
-    assert 2.0 < s["leading_wheelset"]["mean_attack_outward_mrad"] < 6.0
+    assert 0.0 < s["leading_wheelset"]["mean_attack_outward_mrad"] < 1.5
     assert abs(s["wheelsets"][1]["mean_attack_outward_mrad"]) < 1.5
 
 
-@pytest.mark.xfail(strict=True, reason="study Fig. 8: two-point contact (tread + flange) on the "
-                   "outer wheel; the rigid Y25 of railwear pushes the leading wheelset into "
-                   "single-point flange contact (issue 8, docs/vehicle-track.md section 11)")
+def test_the_guided_y25_runs_yawed_on_its_flange():
+    """The guided Y25 (sgnss_y25_guided: the pusher holds each box on its guide face, the
+    wheelsets are locked in yaw to their frame): the leading wheelset is yawed toward the outer
+    rail by about the rigid-bogie angle 2 a+ / R = 4.8 mrad (an estimate [C] from the wheelbase
+    [Carrimerci-Y25]: 2.4 mrad with the bogie on the chord, up to about 5-6 mrad): between 2
+    and 6 mrad (issue 8), its outer wheel on the flange (single-point contact most of the time,
+    docs/vehicle-track.md 11 and 13), its trailing wheelset nearly radial."""
+    r = simulate(Scenario(vehicle="sgnss_y25_guided", gauge_m=1.440, **CURVE))
+    s = r.summary()
+    assert 2.0 < s["leading_wheelset"]["mean_attack_outward_mrad"] < 6.0
+    assert abs(s["wheelsets"][1]["mean_attack_outward_mrad"]) < 1.5
+    outer_flange, outer_tread = _outer_contacts(r)
+    assert outer_flange.mean() > 0.5 and (outer_flange & outer_tread).mean() < 0.1
+    outer, _inner = s["wheelsets"][0]["wheels"]
+    assert outer["mean_Y_N"] > 10e3
+
+
 def test_leading_wheelset_outer_wheel_two_point_contact(curve_runs):
+    """Study Fig. 8: two-point contact (tread + flange) on the leading outer wheel; with the
+    study's primary most of the time (measured 97 % on this 150 m curve)."""
     outer_flange, outer_tread = _outer_contacts(curve_runs[1.440])
-    assert (outer_flange & outer_tread).mean() > 0.3
+    assert (outer_flange & outer_tread).mean() > 0.5
 
 
-@pytest.mark.xfail(strict=True, reason="study Table 3: widening the gauge lowers the outer "
-                   "flange wear (-59 % at 1.450 m); with the rigid Y25 the leading wheelset "
-                   "stays in flange contact and its flange wear rises slightly (issue 8)")
 def test_gauge_widening_lowers_outer_flange_wear(curve_runs):
+    """Study Table 3: widening the gauge lowers the outer flange wear (-59 % at 1.450 m in the
+    study; here 1.440 -> 1.460 m on the 150 m curve: measured -9 %, 35.91 -> 32.55 N)."""
     w40 = curve_runs[1.440].summary()["wear_number_N"]
     w60 = curve_runs[1.460].summary()["wear_number_N"]
     assert w60["outer_flange"] < w40["outer_flange"]
@@ -164,13 +184,20 @@ def test_same_seed_same_numbers(curve_runs):
     assert other["wear_number_N"]["total"] != a["wear_number_N"]["total"]
 
 
-def test_step_halving_changes_wear_less_than_half_a_percent(curve_runs):
-    """Issue 4: halving the step changes the total wear number by less than 0.5 %."""
+def test_step_halving_changes_wear_less_than_one_percent(curve_runs):
+    """Issue 4: halving the step changes the total wear number by less than 0.5 % on the guided
+    Y25; with the study's primary by less than 1 % on this 150 m curve (measured 0.2 -> 0.1 ms
+    +0.17 %, 0.1 -> 0.05 ms -0.61 %: not the dt^4 fall of RK4's truncation error but the
+    irregular error of a wheelset that sits in its outer wheel's two-point band, where the
+    contact jumps between tread and flange root across table cells; the run is not chaotic: a
+    relative change of 1e-12 of mu moves the wear by 1e-12; 1 km averages it out: the fast
+    engine at 0.5 ms is within 0.05 % of the reference at 0.2 ms, docs/vehicle-track.md
+    13.6)."""
     fine = simulate(Scenario(gauge_m=1.440, **CURVE), dt_s=1.0e-4)
     coarse = curve_runs[1.440]
     a = coarse.summary()["wear_number_N"]["total"]
     b = fine.summary()["wear_number_N"]["total"]
-    assert abs(a / b - 1.0) < 5e-3
+    assert abs(a / b - 1.0) < 1e-2
 
 
 def test_energy_sanity(curve_runs):
@@ -192,20 +219,26 @@ def test_energy_sanity(curve_runs):
 
 def test_fastsim_and_polach_differ_as_their_creep_laws_do(curve_runs):
     """The reference creep mode (FASTSIM 10 x 10) against the fast mode (Polach) on a 60 m
-    curve: FASTSIM's wear number is higher in every zone that carries wear, by at most 20 %
-    (measured: total +9.9 %, inner tread +13.4 %, outer flange +7.5 %; on the 1 km normal track
-    +9.8 %, +13.7 %, +7.1 %, docs/vehicle-track.md 12.6). Why that band: against exact theory
-    (CONTACT) at the tread's 2-5 per mille creepage FASTSIM is up to 5 % and Polach up to 6 % off
-    of mu Fn, on opposite sides (measured for issue 10 on CONTACT's traction curve), so their
-    creep forces, and the T-gamma at nearly the same creepages, differ by up to about 11 % plus
-    the saturated flange; the vehicle's position hardly moves between them (lead attack within
-    0.3 mrad: measured 0.18 mrad here, 0.16 mrad on the 1 km track)."""
+    curve: on the saturated flange-root patch and in total FASTSIM's wear number is higher, by
+    at most 20 % (study's primary, measured: total +9.2 %, outer flange +4.6 %; the guided Y25
+    +9.9 % and +7.5 %, docs/vehicle-track.md 12.6). Why that band: against exact theory
+    (CONTACT) at 2-5 per mille creepage FASTSIM is up to 5 % and Polach up to 6 % off of mu Fn,
+    on opposite sides (measured for issue 10 on CONTACT's traction curve), so their creep
+    forces, and the T-gamma at nearly the same creepages, differ by up to about 11 % plus the
+    saturated flange. The treads of the steering wheelset carry little (3.7 and 5.6 N here)
+    and split differently: the inner tread within 15 % (measured FASTSIM -9 %: nearly linear
+    creep), the outer tread, the second patch of the two-point contact, higher with FASTSIM
+    (measured 1.7x: the two laws share the outer wheel's creep work between its two patches
+    differently). The vehicle's position hardly moves between them (lead attack within
+    0.3 mrad: measured 0.02 mrad)."""
     s = Scenario(gauge_m=1.440, creep="fastsim", curve_length_m=60.0)
     ref = simulate(s).summary()
     fast = simulate(s.replace(creep="polach")).summary()
-    for zone in ("inner_tread", "outer_flange", "total"):
+    for zone in ("outer_flange", "total"):
         ratio = ref["wear_number_N"][zone] / fast["wear_number_N"][zone]
         assert 1.0 < ratio < 1.2, (zone, ratio)
+    assert 0.85 < ref["wear_number_N"]["inner_tread"] / fast["wear_number_N"]["inner_tread"] < 1.15
+    assert ref["wear_number_N"]["outer_tread"] > fast["wear_number_N"]["outer_tread"]
     assert abs(ref["leading_wheelset"]["mean_attack_outward_mrad"]
                - fast["leading_wheelset"]["mean_attack_outward_mrad"]) < 0.3
 
@@ -240,7 +273,7 @@ def test_diagnostics_in_the_summary(curve_runs):
     # (Wickens, rigid-bogie flanging); their difference is the wheelset's net lateral force
     # F_y,L + F_y,R = Y_R - Y_L (EN 14363 convention of railwear.dynamics.evaluation)
     y_out, y_in = lead["wheels"][0]["mean_Y_N"], lead["wheels"][1]["mean_Y_N"]
-    assert y_out > 10e3 and y_in > 10e3
+    assert y_out > 1e3 and y_in > 1e3  # measured 4.4 and 4.1 kN (guided Y25: 24-28 kN)
     assert y_out - y_in == pytest.approx(r.Y_N[inside, 0].sum(axis=1).mean(), rel=1e-9)
     for w in s["wheelsets"]:
         for wh in w["wheels"]:
@@ -256,13 +289,14 @@ def test_diagnostics_in_the_summary(curve_runs):
     fr = s["friction_slip_fraction"]
     assert (len(fr["lenoir"]), len(fr["side_bearer"]), len(fr["centre_bowl"])) == (8, 4, 2)
     assert all(0.0 <= f <= 1.0 for v in fr.values() for f in v)
-    assert len(s["axlebox_off_guide_fraction"]) == 8
+    # the study's primary has no pusher-held guide: nothing to be off (the guided Y25: 8 boxes)
+    assert "axlebox_off_guide_fraction" not in s
 
 
 def test_mirror_symmetry_of_the_outward_attack():
     """Symmetry y -> -y: on ideal track a right-hand curve gives the same outward angle of
     attack and wear as the left-hand one, and the mirrored lateral displacement (the model is
-    symmetric: the Y25 pushers sit on the bogie-centre side of both boxes of a wheelset).
+    symmetric: the Lenoir links sit on the bogie-centre side of both boxes of a wheelset).
     The right-hand side itself is mirror-symmetric to round-off (test_declarative_vehicle);
     the runs differ by the order of floating-point sums, which the stick-slip friction
     amplifies: a 1e-13 m change of the start state moves the attack angle by 6e-4 and the wear
@@ -277,7 +311,7 @@ def test_mirror_symmetry_of_the_outward_attack():
         assert b["mean_attack_outward_mrad"] == pytest.approx(a["mean_attack_outward_mrad"],
                                                               rel=2e-3, abs=0.01)
         assert b["mean_lateral_mm"] == pytest.approx(-a["mean_lateral_mm"], abs=0.02)
-    assert left["leading_wheelset"]["mean_attack_outward_mrad"] > 2.0
+    assert left["leading_wheelset"]["mean_attack_outward_mrad"] > 0.1  # measured 0.44 mrad
     assert right["wear_number_N"]["total"] == pytest.approx(left["wear_number_N"]["total"],
                                                             rel=5e-3)
     for zone in ("outer_gauge_corner", "outer_crown", "inner_crown", "total"):
@@ -285,15 +319,16 @@ def test_mirror_symmetry_of_the_outward_attack():
             left["rail_wear_number_N"][zone], rel=5e-3, abs=0.5), zone
 
 
-def test_studys_primary_gives_two_point_contact_and_its_diagnostics():
-    """Issue 20: with the study's primary (sgnss_y25_stops: a longitudinal clearance and a stop
-    in place of the pusher-held guide) the leading wheelset steers and its outer wheel runs in
+def test_studys_primary_gives_two_point_contact_and_its_diagnostics(curve_runs):
+    """Issue 20: with the study's primary (sgnss_y25, a longitudinal clearance and a stop in
+    place of the pusher-held guide) the leading wheelset steers and its outer wheel runs in
     two-point contact, tread + flange root, as the study's Fig. 8 shows (measured on the 1 km
     normal track, FASTSIM: 99.5 % of the time; here the 150 m curve, Polach). The diagnostics
     count the contacts per wheel (two or more loaded patches = two-point contact; the count
     agrees with the tread and flange patches found directly) and place the wheelset against the
     outer wheel's rigid two-point band (7.05-7.55 mm at G 1.440, 1:40)."""
-    r = simulate(Scenario(vehicle="sgnss_y25_stops", **CURVE))
+    r = curve_runs[1.440]
+    assert r.scenario.vehicle == "sgnss_y25"
     s = r.summary()
     lead = s["wheelsets"][0]
     outer, inner = lead["wheels"]

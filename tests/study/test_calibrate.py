@@ -24,7 +24,7 @@ from railwear.vehicle.parameters import (
     read_parameter_file,
 )
 
-BASE = (resources.files("railwear") / "data" / "sgnss_y25.toml").read_text()
+BASE = (resources.files("railwear") / "data" / "sgnss_y25_guided.toml").read_text()
 
 
 def test_override_keeps_sources_and_marks_calibrated(tmp_path):
@@ -57,6 +57,7 @@ def _write(tmp_path: Path, body: str) -> Path:
 HEAD = """
 [calibration]
 name = "t"
+vehicle = "sgnss_y25_guided"
 model = "steady"
 [scenario]
 creep = "fast"
@@ -258,7 +259,7 @@ def test_calibration_recovers_a_known_parameter(tmp_path):
     from railwear.scenario import Scenario
     from railwear.study.calibrate import _sha256, _vehicle_path
 
-    vfile = str(_vehicle_path("sgnss_y25", tmp_path))
+    vfile = str(_vehicle_path("sgnss_y25_guided", tmp_path))
     sha = _sha256(Path(vfile))
 
     def model_value(case: dict, response: str) -> float:
@@ -333,20 +334,24 @@ def test_calibrate_cli_reports_a_bad_file(tmp_path, capsys):
     assert "parameter" in capsys.readouterr().err
 
 
-def test_the_shipped_example_has_the_issues_targets():
-    """examples/calibrate_sgnss_y25.toml: fit = Table 3 normal (3 zones + total) and Table 2's
-    four 1:40 layouts; held out = Table 3 optimised, Table 2's four 1:20 layouts and Fig. 13's
-    two optimal superelevations; every parameter has bounds with a source; --quick shortens."""
+@pytest.mark.parametrize("example, n_fit, quick_length", [
+    ("calibrate_sgnss_y25.toml", 10, 150.0), ("calibrate_sgnss_y25_guided.toml", 8, 200.0)])
+def test_the_shipped_examples_have_the_issues_targets(example, n_fit, quick_length):
+    """examples/calibrate_sgnss_y25.toml (the study's primary, issue 20 item 6): fit = Table 3
+    normal (3 zones, total, max (Y/Q)_2m, max (sum Y)_2m) and Table 2's four 1:40 layouts;
+    calibrate_sgnss_y25_guided.toml (issue 8): the same without the maxima. Held out in both:
+    Table 3 optimised, Table 2's four 1:20 layouts and Fig. 13's two optimal superelevations;
+    every parameter has bounds with a source; --quick shortens."""
     root = Path(__file__).resolve().parents[2]
-    spec = load_calibration(root / "examples" / "calibrate_sgnss_y25.toml")
+    spec = load_calibration(root / "examples" / example)
     fit = {t.name for t in spec.fit_targets}
     hold = {t.name for t in spec.holdout_targets}
-    assert len(fit) == 8 and len(hold) == 10 and not fit & hold
+    assert len(fit) == n_fit and len(hold) == 10 and not fit & hold
     assert {t.case.get("rail_inclination") for t in spec.fit_targets} == {"1:40"}
     assert sum(t.case.get("rail_inclination") == "1:20" for t in spec.holdout_targets) == 4
     assert sorted(t.value for t in spec.holdout_targets if t.kind == "optimum") == [0.068, 0.075]
     assert all(p.lo < p.hi and p.range_source for p in spec.parameters)
-    assert spec.confirm_scenario == {"creep": "fastsim"} and spec.screen_model == "simulation"
-    quick = load_calibration(root / "examples" / "calibrate_sgnss_y25.toml", quick=True)
+    assert spec.confirm_scenario["creep"] == "fastsim" and spec.screen_model == "simulation"
+    quick = load_calibration(root / "examples" / example, quick=True)
     assert quick.n_samples < spec.n_samples
-    assert quick.scenario["curve_length_m"] == 200.0
+    assert quick.scenario["curve_length_m"] == quick_length

@@ -19,7 +19,7 @@ from railwear.errors import InputError
 from railwear.vehicle.assembly import E_B, E_SAME, E_STATE
 from railwear.vehicle.parameters import load_vehicle
 
-VEHICLES = ("sgnss_y25", "sgnss_y25_stops", "manchester_v1")
+VEHICLES = ("sgnss_y25", "sgnss_y25_guided", "manchester_v1")
 
 
 @pytest.fixture(scope="module", params=VEHICLES)
@@ -64,8 +64,8 @@ def test_element_points_are_mirror_symmetric(vehicle):
             assert np.min(np.linalg.norm(pts - p, axis=1)) < 1e-12, gr.name
 
 
-def test_sgnss_element_counts_and_sliders():
-    vm = load_vehicle("sgnss_y25").model()
+def test_guided_sgnss_element_counts_and_sliders():
+    vm = load_vehicle("sgnss_y25_guided").model()
     counts = {g.name: len(g.rows) for g in vm.groups}
     assert counts == {"primary_spring_set": 16, "lenoir": 8, "axlebox_guide": 8,
                       "primary_stop_lateral": 8, "primary_stop_vertical": 8,
@@ -84,10 +84,11 @@ def test_sgnss_element_counts_and_sliders():
 
 
 def test_sgnss_with_stops_has_a_stop_in_place_of_the_guide():
-    """sgnss_y25_stops (issue 20 item 1): the study's primary, a longitudinal clearance and a
-    stop per axlebox; no pusher-held guide, so the wheelsets start on their nominal positions
-    and the state layout is the guided one's (a guide and a stop carry no slider state)."""
-    vm = load_vehicle("sgnss_y25_stops").model()
+    """sgnss_y25 (issue 20 item 1; named sgnss_y25_stops until its adoption): the study's
+    primary, a longitudinal clearance and a stop per axlebox; no pusher-held guide, so the
+    wheelsets start on their nominal positions and the state layout is the guided one's (a
+    guide and a stop carry no slider state)."""
+    vm = load_vehicle("sgnss_y25").model()
     counts = {g.name: len(g.rows) for g in vm.groups}
     assert counts == {"primary_spring_set": 16, "lenoir": 8, "primary_stop_longitudinal": 8,
                       "primary_stop_lateral": 8, "primary_stop_vertical": 8,
@@ -147,7 +148,7 @@ def test_manchester_has_no_friction_and_linear_elements():
     assert v.static_axle_load_N == pytest.approx((32000 + 5230 + 7252) * G_ACCEL / 4, rel=1e-12)
 
 
-def _text(name="sgnss_y25"):
+def _text(name="sgnss_y25_guided"):
     from importlib import resources
 
     return (resources.files("railwear") / "data" / f"{name}.toml").read_text()

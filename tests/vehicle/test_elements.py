@@ -16,7 +16,7 @@ from railwear.vehicle.elements import element_forces, element_forces_reference, 
 from railwear.vehicle.parameters import load_vehicle
 
 
-@pytest.mark.parametrize("name", ["sgnss_y25", "manchester_v1"])
+@pytest.mark.parametrize("name", ["sgnss_y25", "sgnss_y25_guided", "manchester_v1"])
 def test_compiled_kernels_match_their_references(name):
     vm = load_vehicle(name).model()
     rng = np.random.default_rng(7)
@@ -42,7 +42,8 @@ def test_compiled_kernels_match_their_references(name):
             np.testing.assert_allclose(got, ref, rtol=0, atol=1e-12 * scale,
                                        err_msg=f"{name} row {r} type {typ}")
         checked.add(typ)
-    expected = {0, 1, 4} if name == "manchester_v1" else {2, 3, 5, 6, 7, 8}
+    expected = {"manchester_v1": {0, 1, 4}, "sgnss_y25_guided": {2, 3, 5, 6, 7, 8},
+                "sgnss_y25": {2, 3, 5, 7, 8}}[name]  # the study's primary: stops, no guide
     assert checked == expected
 
 

@@ -90,7 +90,7 @@ def test_co_moving_rail_masses():
 
 
 def _bundled_text() -> str:
-    return (resources.files("railwear") / "data" / "sgnss_y25.toml").read_text()
+    return (resources.files("railwear") / "data" / "sgnss_y25_guided.toml").read_text()
 
 
 @pytest.mark.parametrize(

@@ -19,7 +19,13 @@ from functools import lru_cache
 
 import numpy as np
 
-from railwear.contact.geometry import F_ANGLE, F_GAP, WheelsetOnTrack, parse_rail_inclination
+from railwear.contact.geometry import (
+    F_ANGLE,
+    F_GAP,
+    F_RADIUS,
+    WheelsetOnTrack,
+    parse_rail_inclination,
+)
 from railwear.contact.table_cache import wheelset_tables
 from railwear.contact.tables import T_KH
 from railwear.contact.wear_zones import WEAR_ZONE_RULES, WearZoneRule
@@ -535,6 +541,13 @@ def build(scenario: Scenario, dt_s: float | None = None, *,
     # reaction, assembly): the wheelsets sit that far off their nominal positions
     for w in range(nw):
         x0[vm.ws_i[w, 4]] = vm.wheelset_x0_m[w]
+    # every wheelset rolls without longitudinal creep: spin rate V / r_c at the centred
+    # contact's rolling radius r_c (the taping point's contact on the inclined rail lies off the
+    # nominal r0: starting at V / r0 gave each wheelset a 13.6 kN longitudinal creep force at
+    # t = 0, a kick that rang the study's primary's lightly damped box-pitch modes)
+    omega_p0 = V / float(main[F_RADIUS]) - V / r0
+    for w in range(nw):
+        x0[lay_s.spin + w] = omega_p0
 
     x_front = max(vm.wheelset_positions_m)
     span = x_front - min(vm.wheelset_positions_m)

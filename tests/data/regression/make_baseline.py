@@ -42,7 +42,9 @@ def main() -> None:
     dirty = subprocess.run(["git", "status", "--porcelain", "src"], capture_output=True,
                            text=True, cwd=HERE).stdout.strip()
     res = {"commit": commit + (" + uncommitted changes in src" if dirty else ""), "note": note,
-           "cases": {name: record(c["scenario"]) for name, c in old["cases"].items()}}
+           # the guided Y25 of these cases is sgnss_y25_guided since issue 20
+           "cases": {name: record({**c["scenario"], "vehicle": "sgnss_y25_guided"})
+                     for name, c in old["cases"].items()}}
     out.write_text(json.dumps(res, indent=1) + "\n")
 
 
