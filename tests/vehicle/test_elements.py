@@ -72,3 +72,31 @@ def test_linear_spring_damper_limits():
     f = element_forces(0, -1, 1e-3, 2e-3, 3e-3, 0.1, 0.2, 0.3, 0, 0, 0, 0, 0, 0, p, 0.0, 0.0,
                        0.0, 4.0)
     np.testing.assert_allclose(f[:3], (-1e3 - 1.0, -4e3 - 4.0, 5e4 - 9e3 - 9.0), rtol=1e-14)
+
+
+def test_the_type_registry_says_what_each_law_reads_and_integrates():
+    """railwear.vehicle.element_types: per type, READS_ROTATIONS is 1 exactly for the laws
+    whose forces move with the relative rotations and their rates, and no law returns more
+    slider rates than its SLIDER_STATES (the kernels index these arrays, not bare codes);
+    every law of the three bundled vehicles is checked on random motions."""
+    from railwear.vehicle.element_types import BY_CODE, READS_ROTATIONS, SLIDER_STATES
+
+    rng = np.random.default_rng(11)
+    seen = set()
+    for name in ("sgnss_y25", "sgnss_y25_guided", "manchester_v1"):
+        vm = load_vehicle(name).model()
+        for r in range(vm.elem_i.shape[0]):
+            typ, direction = int(vm.elem_i[r, E_TYPE]), int(vm.elem_i[r, E_DIR])
+            p = vm.elem_f[r, 3:].copy()
+            d, v = rng.uniform(-0.01, 0.01, 3), rng.uniform(-0.1, 0.1, 3)
+            a, w = rng.uniform(-0.02, 0.02, 3), rng.uniform(-0.1, 0.1, 3)
+            s1, s2 = d[1] + 1e-4, d[2] - 1e-4
+            base = np.array(element_forces(typ, direction, *d, *v, *a, *w, p, s1, s2, 5e4, 4.0))
+            turned = np.array(element_forces(typ, direction, *d, *v, *(a + 0.01), *(w + 0.05),
+                                             p, s1, s2, 5e4, 4.0))
+            moves = bool(np.any(np.abs(turned[:6] - base[:6]) > 1e-9 * (1 + np.abs(base[:6]))))
+            assert moves == bool(READS_ROTATIONS[typ]), (name, BY_CODE[typ].name)
+            # slider rates only for the states the type has (a law without friction: none)
+            assert np.count_nonzero(base[6:8]) <= SLIDER_STATES[typ], (name, BY_CODE[typ].name)
+            seen.add(typ)
+    assert seen == set(BY_CODE)  # every type of the registry is used by a bundled vehicle

@@ -160,6 +160,7 @@ from railwear.vehicle.assembly import (
     QS_WARM_PER_WHEELSET,
     StateLayout,
 )
+from railwear.vehicle.element_types import READS_ROTATIONS, SLIDER_STATES
 from railwear.vehicle.elements import element_forces
 
 #: the contact-table columns the equations of motion use (the lookup interpolates only these)
@@ -487,7 +488,7 @@ def rhs(t, x, dxdt, P, L, mass, body_i, body_f, own_i, own_f, ws_i, elem_i, elem
                 q, v, body_i, body_f, bb, kk[sb], 0.0, V * dkk[sb], 0.0, px, py, pz)
             rot_done = False
         typ = elem_i[e, E_TYPE]
-        if (typ == 1 or typ == 8) and not rot_done:
+        if READS_ROTATIONS[typ] == 1 and not rot_done:
             pa, ta, sa_, pad, tad, sad = _body_rotation(q, v, body_i, ba, kk[sa], dphi_a,
                                                         V * dkk[sa], dcant_a,
                                                         px - body_f[ba, 0])
@@ -504,9 +505,10 @@ def rhs(t, x, dxdt, P, L, mass, body_i, body_f, own_i, own_f, ws_i, elem_i, elem
         ist = elem_i[e, E_STATE]
         s1 = 0.0
         s2 = 0.0
+        nst = SLIDER_STATES[typ]
         if ist >= 0:
             s1 = x[ist]
-            if typ == 5:
+            if nst == 2:
                 s2 = x[ist + 1]
         ir = elem_i[e, E_REG_IN]
         qload = reg[ir] if ir >= 0 else 0.0
@@ -533,11 +535,11 @@ def rhs(t, x, dxdt, P, L, mass, body_i, body_f, own_i, own_f, ws_i, elem_i, elem
             reg[io] += fz
         if ist >= 0:
             dxdt[ist] = r1
-            if typ == 5:
+            if nst == 2:
                 dxdt[ist + 1] = r2
             if record:
                 j = ist - fric0
-                if typ == 5:
+                if nst == 2:
                     rec[rec_fu + j] = ady - bdy
                     rec[rec_fu + j + 1] = adz - bdz
                     rec[rec_fric + elem_i[e, E_FRIC_REC]] = math.sqrt(r1 * r1 + r2 * r2)

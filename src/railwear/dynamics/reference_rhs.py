@@ -186,6 +186,7 @@ from railwear.vehicle.assembly import (
     NPF,
     StateLayout,
 )
+from railwear.vehicle.element_types import BY_CODE
 from railwear.vehicle.elements import element_forces_reference
 
 __all__ = ["reference_rhs", "pack_record", "element_motion", "polach_with_coefficients",
@@ -196,8 +197,6 @@ PATCH_FIELDS = ("normal_N", "tgamma_N", "angle_rad", "wheel_s_m", "a_m", "b_m", 
                 "phi_per_m", "fx_N", "fy_N", "tgamma_x_N", "spin_work_N", "contact_y_m")
 assert len(PATCH_FIELDS) == NPF
 
-# the element type with two sliders (railwear.vehicle.assembly.T_FRICTION_FACE)
-_FRICTION_FACE = 5
 
 # global parameter vector (railwear.dynamics.model.P_*: the argument layout, not the kernel)
 (_P_V, _P_R0, _P_MU, _P_CC, _P_GMOD, _P_NU, _P_CREEP, _P_FNX, _P_FNY, _P_GTAB, _P_YTAPE,
@@ -525,7 +524,7 @@ def _force_elements(model: _Model, gen: _GeneralisedForces, stations: list[_Stat
     for el, ka, kb in kin:
         ba, bb = model.bodies[el.body_a], model.bodies[el.body_b]
         s1 = x[el.state] if el.state >= 0 else 0.0
-        s2 = x[el.state + 1] if el.type == _FRICTION_FACE else 0.0
+        s2 = x[el.state + 1] if BY_CODE[el.type].states == 2 else 0.0
         q_load = loads[el.reg_in] if el.reg_in >= 0 else 0.0
         d = ka.u - kb.u
         force, moment, rates, out = element_forces_reference(
@@ -542,11 +541,11 @@ def _force_elements(model: _Model, gen: _GeneralisedForces, stations: list[_Stat
             loads[el.reg_out] += force[2]
         if el.state >= 0:
             j = el.state - lay.fric
-            nst = 2 if el.type == _FRICTION_FACE else 1
+            nst = BY_CODE[el.type].states
             for k in range(nst):
                 dxdt[el.state + k] = rates[k]
                 scale[el.state + k] = abs(rates[k])
-            if el.type == _FRICTION_FACE:
+            if nst == 2:  # the friction face: a 2-D slider in its (y, z) plane
                 rec["friction_u"][j:j + 2] = d[1:3]
                 rec["friction_rate"][el.fric_rec] = math.hypot(rates[0], rates[1])
             else:

@@ -10,7 +10,7 @@ The vehicle file (``src/railwear/data/*.toml``) holds the cited parameter entrie
 
     [[element]]
     name = "primary_spring_set"       # a group: one element per instance of ``per``
-    type = "nested_spring"            # the force law (ELEMENT_TYPES)
+    type = "nested_spring"            # the force law (element_types.ELEMENT_TYPES)
     between = ["bogie_frame", "axlebox"]   # body A (upper), body B (lower)
     per = "axlebox"                   # axlebox | wheelset_side | bogie | bogie_side
     x_m = ["geometry.spring_set_longitudinal_offset_m",
@@ -54,6 +54,20 @@ from scipy.optimize import brentq
 
 from railwear.conventions import G_ACCEL
 from railwear.errors import InputError
+from railwear.vehicle.element_types import (  # noqa: F401  (T_* re-exported)
+    BY_CODE,
+    ELEMENT_TYPES,
+    T_BUMP_STOP,
+    T_CENTRE_BOWL,
+    T_FRICTION_FACE,
+    T_GUIDE,
+    T_NESTED_SPRING,
+    T_ROTATIONAL_SPRING,
+    T_SIDE_BEARER,
+    T_SPRING_DAMPER,
+    T_TABLE_STOP,
+    ElementType,
+)
 from railwear.vehicle.elements import element_forces_reference
 from railwear.vehicle.force_elements import (
     axlebox_guide_reference,
@@ -70,17 +84,6 @@ __all__ = [
     "assemble",
 ]
 
-# ---------------------------------------------------------------- element types (kernel codes)
-T_SPRING_DAMPER = 0
-T_ROTATIONAL_SPRING = 1
-T_NESTED_SPRING = 2
-T_BUMP_STOP = 3
-T_TABLE_STOP = 4
-T_FRICTION_FACE = 5
-T_GUIDE = 6
-T_SIDE_BEARER = 7
-T_CENTRE_BOWL = 8
-
 #: number of float parameters per element row after the point (px, py, pz)
 NEP = 24
 #: element row, integer columns
@@ -93,54 +96,6 @@ NEI = 10
 NBI = 8
 
 _DIRS = {"x": 0, "y": 1, "z": 2}
-
-#: parameters of each element type: (key, required, default); order = kernel order
-ELEMENT_TYPES: dict[str, dict[str, Any]] = {
-    "spring_damper": {"code": T_SPRING_DAMPER, "states": 0, "params": [
-        ("k_x", False, 0.0), ("k_y", False, 0.0), ("k_z", False, 0.0),
-        ("c_x", False, 0.0), ("c_y", False, 0.0), ("c_z", False, 0.0)],
-        "doc": "linear spring-damper in x, y, z: F_A = f0 - k d - c v (f0: the static "
-               "vertical preload when k_z > 0)"},
-    "rotational_spring": {"code": T_ROTATIONAL_SPRING, "states": 0, "params": [
-        ("k_roll", False, 0.0), ("k_pitch", False, 0.0), ("k_yaw", False, 0.0),
-        ("c_roll", False, 0.0), ("c_pitch", False, 0.0), ("c_yaw", False, 0.0)],
-        "doc": "torsion spring-damper on the relative rotations (anti-roll bar, yaw "
-               "stiffness): M_A = -k theta_rel - c theta_rel'"},
-    "nested_spring": {"code": T_NESTED_SPRING, "states": 0, "params": [
-        ("k_outer", True, None), ("k_inner", True, None), ("inner_clearance", True, None),
-        ("smoothing", True, None), ("k_outer_shear", True, None), ("k_inner_shear", True, None),
-        ("c_vertical", False, 0.0)],
-        "doc": "two nested coils (force_elements.nested_springs) + vertical damper"},
-    "bump_stop": {"code": T_BUMP_STOP, "states": 0, "params": [
-        ("clearance_negative", True, None), ("clearance_positive", True, None),
-        ("stiffness", True, None), ("smoothing", True, None)],
-        "doc": "stop with clearances along one direction (force_elements.bump_stop)"},
-    "table_stop": {"code": T_TABLE_STOP, "states": 0, "params": [],
-                   "doc": "symmetric tabulated force-deflection stop along one direction"},
-    "friction_face": {"code": T_FRICTION_FACE, "states": 2, "params": [
-        ("friction_coefficient", True, None), ("link_angle", True, None),
-        ("load_share", True, None), ("slip_displacement", True, None)],
-        "doc": "Lenoir face: 2-D Coulomb friction in the plane normal to x, N = share Q "
-               "tan(alpha) from the load of the group ``load_from``"},
-    "guide": {"code": T_GUIDE, "states": 0, "params": [
-        ("link_angle", True, None), ("load_share", True, None), ("clearance", True, None),
-        ("stiffness", True, None), ("damping", True, None), ("smoothing", True, None)],
-        "doc": "longitudinal guidance with clearance, held by the pusher force N = share Q "
-               "tan(alpha) (force_elements.axlebox_guide)"},
-    "side_bearer": {"code": T_SIDE_BEARER, "states": 1, "params": [
-        ("preload", True, None), ("stiffness", True, None), ("clearance", True, None),
-        ("stop_stiffness", True, None), ("smoothing", True, None),
-        ("friction_coefficient", True, None), ("slip_displacement", True, None)],
-        "doc": "sprung side bearer with longitudinal friction"},
-    "centre_bowl": {"code": T_CENTRE_BOWL, "states": 1, "params": [
-        ("vertical_stiffness", True, None), ("lateral_stiffness", True, None),
-        ("damping", True, None), ("longitudinal_clearance", True, None),
-        ("longitudinal_stiffness", True, None), ("smoothing", True, None),
-        ("radius", True, None), ("roll_stiffness", True, None),
-        ("friction_coefficient", True, None), ("slip_displacement", True, None)],
-        "doc": "flat centre bowl: vertical contact, lateral pivot, longitudinal play, roll "
-               "restraint to the edge torque, yaw friction"},
-}
 
 _PER = ("axlebox", "wheelset_side", "bogie", "bogie_side")
 _BODY_CLASSES = ("carbody", "bogie_frame", "wheelset", "axlebox")
@@ -305,7 +260,7 @@ class VehicleModel:
         the recorded slider rates, the pre-slip displacement [m or rad] of its sliders)."""
         out = []
         for g in self.groups:
-            nst = ELEMENT_TYPES[g.type]["states"]
+            nst = ELEMENT_TYPES[g.type].states
             if not nst:
                 continue
             states = [int(self.elem_i[r, E_STATE]) - self.layout.fric + k
@@ -351,7 +306,7 @@ def slider_groups(elem_i: np.ndarray, elem_f: np.ndarray, fric: int
         if st < 0:
             continue
         typ = int(elem_i[r, E_TYPE])
-        states = [st - fric, st - fric + 1] if typ == T_FRICTION_FACE else [st - fric]
+        states = [st - fric + k for k in range(BY_CODE[typ].states)]
         out.append((states, pre_slip_displacement(typ, elem_f[r, 3:])))
     return out
 
@@ -441,7 +396,7 @@ class _GroupSpec:
 
     name: str
     typ: str
-    spec: dict[str, Any]
+    spec: ElementType
     between: list[str]
     per: str
     xv: list[float]
@@ -650,21 +605,21 @@ def _position(v: float, what: str) -> float:
     return v
 
 
-def _group_parameters(item: dict, typ: str, spec: dict[str, Any], refs: _Refs, w_el: str
+def _group_parameters(item: dict, typ: str, spec: ElementType, refs: _Refs, w_el: str
                       ) -> list[float]:
-    """The force-law parameters of a group in kernel order (``spec["params"]``): each the
+    """The force-law parameters of a group in kernel order (``spec.params``): each the
     entry it names, the default when optional and absent; unknown or missing ones are
     errors."""
     prm = item.get("parameters", {})
     if not isinstance(prm, dict):
         raise InputError(f"{w_el}: parameters must be a table")
-    allowed = [p for p, _r, _d in spec["params"]]
+    allowed = [p for p, _r, _d in spec.params]
     unknown = set(prm) - set(allowed)
     if unknown:
         raise InputError(f"{w_el}: unknown parameter(s) {', '.join(sorted(unknown))} for "
                          f"type {typ!r}; valid: {', '.join(allowed) or 'none'}")
     pv = []
-    for p, req, default in spec["params"]:
+    for p, req, default in spec.params:
         if p in prm:
             v = refs.value(prm[p], f"{w_el} parameters.{p}")
             if v < 0.0:
@@ -676,7 +631,7 @@ def _group_parameters(item: dict, typ: str, spec: dict[str, Any], refs: _Refs, w
             pv.append(v)
         elif req:
             raise InputError(f"{w_el}: parameter {p!r} is missing (type {typ!r} needs "
-                             f"{', '.join(q for q, r, _ in spec['params'] if r)})")
+                             f"{', '.join(q for q, r, _ in spec.params if r)})")
         else:
             pv.append(default)
     return pv
@@ -785,9 +740,9 @@ def _assign_slots(ri: list[int], g: _GroupSpec, inst_no: int, rows: _ElementRows
         ri[E_REG_OUT] = rows.regs[key]
     if g.typ in ("friction_face", "guide"):
         ri[E_REG_IN] = rows.regs[(g.load_from, inst_no)]
-    if g.spec["states"]:
+    if g.spec.states:
         ri[E_STATE] = rows.nstate
-        rows.nstate += g.spec["states"]
+        rows.nstate += g.spec.states
         ri[E_FRIC_REC] = rows.nfric_el
         rows.nfric_el += 1
     if g.typ == "guide":
@@ -798,7 +753,7 @@ def _assign_slots(ri: list[int], g: _GroupSpec, inst_no: int, rows: _ElementRows
 def _slip_displacement(typ: str, pv: list[float]) -> float:
     """The pre-slip displacement of a group's sliders [m; rad for a centre bowl's yaw]; nan
     for a group without friction."""
-    return pre_slip_displacement(ELEMENT_TYPES[typ]["code"], pv)
+    return pre_slip_displacement(ELEMENT_TYPES[typ].code, pv)
 
 
 def _expand_group(g: _GroupSpec, geo: _Geometry, rows: _ElementRows) -> None:
@@ -810,7 +765,7 @@ def _expand_group(g: _GroupSpec, geo: _Geometry, rows: _ElementRows) -> None:
         for xo in g.xv:
             for yo in g.yv:
                 px, py, ba, bb = _element_point(g, geo, ib, w, side, xo, yo)
-                ri = [g.spec["code"], ba, bb, -1, -1, -1, -1, -1, g.direction, 0]
+                ri = [g.spec.code, ba, bb, -1, -1, -1, -1, -1, g.direction, 0]
                 fl = [px, py, g.zv] + list(g.pv)
                 _assign_slots(ri, g, inst_no, rows)
                 idx.append(len(rows.rows_i))
@@ -956,7 +911,7 @@ def _static_preloads(groups_tmp: list[dict], elem_i: np.ndarray, elem_f: np.ndar
 
 
 #: element types that act in parallel with a guide in its static balance (no slider states)
-_PARALLEL_STATIC = (T_SPRING_DAMPER, T_NESTED_SPRING, T_BUMP_STOP, T_TABLE_STOP)
+_PARALLEL_STATIC = tuple(t.code for t in ELEMENT_TYPES.values() if t.static_parallel)
 
 
 def _guide_rest_penetration(r: int, elem_i: np.ndarray, elem_f: np.ndarray, n0: float) -> float:

@@ -3,7 +3,7 @@
 Each kernel maps the relative motion of its two bodies at the attachment point, expressed in the
 track frame at body B (``d = r_A - r_B`` [m], its rate ``v`` [m/s]; the relative rotations
 ``a = (phi, theta, psi)_A - (...)_B`` [rad] and their rates ``w`` [rad/s]), its parameter row
-``p`` (the order of ``assembly.ELEMENT_TYPES``, then the derived values the assembly adds), its
+``p`` (the order of ``element_types.ELEMENT_TYPES``, then the derived values the assembly adds), its
 slider states ``s1, s2`` and, for the friction face and the guide, the vertical load ``q`` [N]
 of the group it takes its normal force from, to
 
@@ -23,6 +23,17 @@ import math
 
 from numba import njit
 
+from railwear.vehicle.element_types import (
+    T_BUMP_STOP,
+    T_CENTRE_BOWL,
+    T_FRICTION_FACE,
+    T_GUIDE,
+    T_NESTED_SPRING,
+    T_ROTATIONAL_SPRING,
+    T_SIDE_BEARER,
+    T_SPRING_DAMPER,
+    T_TABLE_STOP,
+)
 from railwear.vehicle.force_elements import (
     axlebox_guide,
     bump_stop,
@@ -33,8 +44,10 @@ from railwear.vehicle.force_elements import (
     side_bearer_vertical,
 )
 
-# type codes (railwear.vehicle.assembly.T_*)
-_SD, _ROT, _NEST, _BUMP, _TAB, _FACE, _GUIDE, _SB, _BOWL = range(9)
+# type codes (railwear.vehicle.element_types, the registry)
+_SD, _ROT, _NEST, _BUMP, _TAB = (T_SPRING_DAMPER, T_ROTATIONAL_SPRING, T_NESTED_SPRING,
+                                 T_BUMP_STOP, T_TABLE_STOP)
+_FACE, _GUIDE, _SB, _BOWL = T_FRICTION_FACE, T_GUIDE, T_SIDE_BEARER, T_CENTRE_BOWL
 
 
 @njit(cache=True)
