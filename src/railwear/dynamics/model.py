@@ -389,13 +389,17 @@ def _body_rotation(q, v, body_i, bi, kb, dphi, vdk, dcant, ax):
             v[body_i[bi, B_PHI]] - dcant, thd, v[body_i[bi, B_PSI]] - vdk * ax)
 
 
-# Complexity cap (C901) waived: compiled hot path: the equations of motion in one loop, held to
-# reference_rhs.py.
 @njit(cache=True)
-def rhs(t, x, dxdt, P, L, mass, body_i, body_f, own_i, own_f, ws_i, elem_i, elem_f, lay_x,  # noqa: C901
+def rhs(t, x, dxdt, P, L, mass, body_i, body_f, own_i, own_f, ws_i, elem_i, elem_f, lay_x,
         lay_k, lay_s, lay_g, cant_sign, irr_x0, irr_dx, irr_tab, tabL, cntL, tabR, cntR,
         tab_geo, trk_par, s_start, rec, record, work, cand):
-    """Compiled right-hand side dx/dt of the full model (module docstring).
+    """Compiled right-hand side dx/dt of the full model (module docstring), in stages, each
+    held to its readable counterpart of ``reference_rhs`` by tests/dynamics/test_reference_rhs:
+    the track at every body station (:func:`_track_stations`; ``_station``), the inertial
+    loads (:func:`_inertial_stage`; ``_inertial_loads``), the force elements
+    (:func:`_element_stage`; ``_force_elements``), the wheel-rail contact and the track
+    (:func:`_contact_stage`; ``_contact``), the solved spin's gyroscopic terms and the
+    assembly (:func:`_assemble`).
 
     ``x`` state, ``dxdt`` output, ``P`` global parameters (NPAR,), ``L`` the layout
     (``StateLayout.as_array``), ``mass`` generalised masses, the vehicle tables of
@@ -405,15 +409,9 @@ def rhs(t, x, dxdt, P, L, mass, body_i, body_f, own_i, own_f, ws_i, elem_i, elem
     ``work`` (nwork,) and ``cand`` (2 NC, NCAND_COLS) are scratch arrays (no allocation here).
     """
     V = P[P_V]
-    nw = L[L_NW]
     npos = L[L_NPOS]
     nvel = L[L_NVEL]
     nslot = L[L_NSLOT]
-    spin0 = L[L_SPIN]
-    rec_fric = L[L_REC_FRIC]
-    rec_guide = L[L_REC_GUIDE]
-    rec_fu = L[L_REC_FU]
-    fric0 = L[L_FRIC]
     q = x[:npos]
     v = x[npos:2 * npos]
     f = work[0:nvel]
@@ -432,10 +430,26 @@ def rhs(t, x, dxdt, P, L, mass, body_i, body_f, own_i, own_f, ws_i, elem_i, elem
         reg[i] = 0.0
     o += L[L_NREG]
     s_c = s_start + V * t
-    r0 = P[P_R0]
-    nexp = P[P_NEXP]
-    # -------- track at every body slot (carbody, frames, wheelsets)
-    for sl in range(nslot):
+    _track_stations(s_c, own_f, lay_x, lay_k, lay_s, lay_g, cant_sign, kk, dkk, phk, gg, dph,
+                    dgg)
+    _inertial_stage(f, x, v, P, L, own_i, own_f, ws_i, kk, dkk, phk)
+    _element_stage(x, q, v, dxdt, f, reg, P, L, body_i, body_f, elem_i, elem_f, kk, dkk, phk,
+                   dph, rec, record)
+    o_contact = o
+    _contact_stage(x, f, P, L, ws_i, own_f, kk, gg, dgg, irr_x0, irr_dx, irr_tab, tabL, cntL,
+                   tabR, cntR, tab_geo, trk_par, s_c, rec, record, work, o_contact, cand)
+    warm = work[o_contact + CONTACT_WORK_FIXED:]
+    if P[P_SPIN_QS] > 0.5:
+        _solved_spin_gyroscopic(f, v, V, nslot, own_i, own_f, ws_i, kk, warm)
+    _assemble(dxdt, f, v, mass, P, L, ws_i, warm)
+
+
+@njit(cache=True, inline="always")
+def _track_stations(s_c, own_f, lay_x, lay_k, lay_s, lay_g, cant_sign, kk, dkk, phk, gg, dph,
+                    dgg):
+    """The layout at every body station (carbody, frames, wheelsets) at the carbody's distance
+    ``s_c`` [m]: curvature and its slope, cant angle and its rate, gauge and its slope."""
+    for sl in range(kk.size):
         k_, dk_, _s, ph_, dph_, g_, dg_ = track_lookup(s_c + own_f[sl, 0], lay_x, lay_k, lay_s,
                                                        lay_g, cant_sign)
         kk[sl] = k_
@@ -444,22 +458,73 @@ def rhs(t, x, dxdt, P, L, mass, body_i, body_f, own_i, own_f, ws_i, elem_i, elem
         gg[sl] = g_
         dph[sl] = dph_
         dgg[sl] = dg_
-    # -------- inertial (centripetal + gravity) loads, frame rotation, gyroscopic terms
-    for sl in range(nslot):
+
+
+@njit(cache=True, inline="always")
+def _inertial_stage(f, x, v, P, L, own_i, own_f, ws_i, kk, dkk, phk):
+    """Centripetal and gravity loads, the frame's yaw acceleration and (dynamic spin) the
+    wheelsets' gyroscopic terms, added to ``f``."""
+    V = P[P_V]
+    r0 = P[P_R0]
+    spin0 = L[L_SPIN]
+    dynamic_spin = P[P_SPIN_QS] <= 0.5  # a solved spin: after the contact stage
+    for sl in range(kk.size):
         m_ = own_f[sl, 1]
         ph_ = phk[sl]
         f[own_i[sl, 0]] += m_ * (-G_ACCEL * math.sin(ph_) - V * V * kk[sl] * math.cos(ph_))
         f[own_i[sl, 1]] += m_ * (-G_ACCEL * math.cos(ph_) + V * V * kk[sl] * math.sin(ph_))
         f[own_i[sl, 2]] -= own_f[sl, 2] * V * V * dkk[sl]
         w = own_i[sl, 4]
-        if w >= 0 and P[P_SPIN_QS] <= 0.5:  # a solved spin: after the contact stage
-            omega = V / r0 + x[spin0 + w]
-            iph = ws_i[w, 2]
-            ips = ws_i[w, 3]
-            f[iph] += own_f[sl, 3] * omega * (v[ips] + V * kk[sl])
-            f[ips] -= own_f[sl, 3] * omega * v[iph]
-    # -------- force elements (E_SAME: same bodies and point as the previous element: its
-    # kinematics are reused and the forces summed before they are applied once)
+        if w >= 0 and dynamic_spin:
+            _gyroscopic(f, v, V, own_f[sl, 3], V / r0 + x[spin0 + w], ws_i[w, 2], ws_i[w, 3],
+                        kk[sl])
+
+
+@njit(cache=True, inline="always")
+def _gyroscopic(f, v, V, i_spin, omega, iph, ips, k):
+    """The spinning wheelset's gyroscopic moments: roll + I Omega (psi' + V k), yaw
+    - I Omega phi'."""
+    f[iph] += i_spin * omega * (v[ips] + V * k)
+    f[ips] -= i_spin * omega * v[iph]
+
+
+@njit(cache=True, inline="always")
+def _solved_spin_gyroscopic(f, v, V, nslot, own_i, own_f, ws_i, kk, warm):
+    """The gyroscopic terms of the quasi-static spin, at the spin the contact stage solved
+    (its warm-start block ``warm``)."""
+    for sl in range(nslot):
+        w = own_i[sl, 4]
+        if w >= 0:
+            _gyroscopic(f, v, V, own_f[sl, 3], warm[QS_WARM_PER_WHEELSET * w + W_U],
+                        ws_i[w, 2], ws_i[w, 3], kk[sl])
+
+
+@njit(cache=True, inline="always")
+def _assemble(dxdt, f, v, mass, P, L, ws_i, warm):
+    """dx/dt: the positions' rates are the velocities, the velocities' the generalised forces
+    over the masses; the massless rails' lateral deflection moves at its solved rate (the rest
+    of the massless rail is solved, its rates zero)."""
+    npos = L[L_NPOS]
+    for i in range(npos):
+        dxdt[i] = v[i]
+    for i in range(L[L_NVEL]):
+        dxdt[npos + i] = f[i] / mass[i]
+    if P[P_RAIL_QS] > 0.5:
+        for w in range(L[L_NW]):
+            ti0 = ws_i[w, 5]
+            for side in range(2):
+                dxdt[ti0 + 2 * side] = warm[QS_WARM_PER_WHEELSET * w + W_U + 3 + side]
+                dxdt[ti0 + 2 * side + 1] = 0.0
+
+
+@njit(cache=True)
+def _element_stage(x, q, v, dxdt, f, reg, P, L, body_i, body_f, elem_i, elem_f, kk, dkk, phk,
+                   dph, rec, record):
+    """The force elements in table order, added to ``f``, their slider rates to ``dxdt`` and
+    their load registers to ``reg`` (E_SAME: same bodies and point as the previous element:
+    its kinematics are reused and the forces summed before they are applied once)."""
+    V = P[P_V]
+    nexp = P[P_NEXP]
     ne = elem_i.shape[0]
     sfx = 0.0
     sfy = 0.0
@@ -480,36 +545,23 @@ def rhs(t, x, dxdt, P, L, mass, body_i, body_f, own_i, own_f, ws_i, elem_i, elem
         dphi_a = phk[sb] - phk[sa]
         dcant_a = V * (dph[sb] - dph[sa])
         if elem_i[e, E_SAME] == 0:
-            py = elem_f[e, 1]
-            pz = elem_f[e, 2]
             adx, ady, adz, avx, avy, avz, arx, ary, arz = _point(
-                q, v, body_i, body_f, ba, kk[sa], dphi_a, V * dkk[sa], dcant_a, px, py, pz)
+                q, v, body_i, body_f, ba, kk[sa], dphi_a, V * dkk[sa], dcant_a, px,
+                elem_f[e, 1], elem_f[e, 2])
             bdx, bdy, bdz, bvx, bvy, bvz, brx, bry, brz = _point(
-                q, v, body_i, body_f, bb, kk[sb], 0.0, V * dkk[sb], 0.0, px, py, pz)
+                q, v, body_i, body_f, bb, kk[sb], 0.0, V * dkk[sb], 0.0, px, elem_f[e, 1],
+                elem_f[e, 2])
             rot_done = False
         typ = elem_i[e, E_TYPE]
         if READS_ROTATIONS[typ] == 1 and not rot_done:
-            pa, ta, sa_, pad, tad, sad = _body_rotation(q, v, body_i, ba, kk[sa], dphi_a,
-                                                        V * dkk[sa], dcant_a,
-                                                        px - body_f[ba, 0])
-            pb, tb, sb_, pbd, tbd, sbd = _body_rotation(q, v, body_i, bb, kk[sb], 0.0,
-                                                        V * dkk[sb], 0.0,
-                                                        px - body_f[bb, 0])
-            a0 = pa - pb
-            a1 = ta - tb
-            a2 = sa_ - sb_
-            w0 = pad - pbd
-            w1 = tad - tbd
-            w2 = sad - sbd
+            a0, a1, a2, w0, w1, w2 = _relative_rotation(q, v, body_i, body_f, ba, bb, kk[sa],
+                                                        kk[sb], dphi_a, V * dkk[sa],
+                                                        V * dkk[sb], dcant_a, px)
             rot_done = True
         ist = elem_i[e, E_STATE]
-        s1 = 0.0
-        s2 = 0.0
         nst = SLIDER_STATES[typ]
-        if ist >= 0:
-            s1 = x[ist]
-            if nst == 2:
-                s2 = x[ist + 1]
+        s1 = x[ist] if ist >= 0 else 0.0
+        s2 = x[ist + 1] if nst == 2 else 0.0
         ir = elem_i[e, E_REG_IN]
         qload = reg[ir] if ir >= 0 else 0.0
         fx, fy, fz, mx, my, mz, r1, r2, out = element_forces(
@@ -524,60 +576,45 @@ def rhs(t, x, dxdt, P, L, mass, body_i, body_f, own_i, own_f, ws_i, elem_i, elem
         if e == ne - 1 or elem_i[e + 1, E_SAME] == 0:
             _apply(f, body_i, ba, q, sfx, sfy, sfz, smx, smy, smz, arx, ary, arz, dphi_a)
             _apply(f, body_i, bb, q, -sfx, -sfy, -sfz, -smx, -smy, -smz, brx, bry, brz, 0.0)
-            sfx = 0.0
-            sfy = 0.0
-            sfz = 0.0
-            smx = 0.0
-            smy = 0.0
-            smz = 0.0
+            sfx = sfy = sfz = smx = smy = smz = 0.0
         io = elem_i[e, E_REG_OUT]
         if io >= 0:
             reg[io] += fz
         if ist >= 0:
-            dxdt[ist] = r1
-            if nst == 2:
-                dxdt[ist + 1] = r2
-            if record:
-                j = ist - fric0
-                if nst == 2:
-                    rec[rec_fu + j] = ady - bdy
-                    rec[rec_fu + j + 1] = adz - bdz
-                    rec[rec_fric + elem_i[e, E_FRIC_REC]] = math.sqrt(r1 * r1 + r2 * r2)
-                else:
-                    rec[rec_fu + j] = out
-                    rec[rec_fric + elem_i[e, E_FRIC_REC]] = abs(r1)
+            _slider_rates(dxdt, rec, record, L, elem_i[e, E_FRIC_REC], ist, nst, r1, r2,
+                          ady - bdy, adz - bdz, out)
         if record and elem_i[e, E_GUIDE_REC] >= 0:
-            rec[rec_guide + elem_i[e, E_GUIDE_REC]] = out
-    # -------- wheel-rail contact and track
-    o_contact = o
-    _contact_stage(x, f, P, L, ws_i, own_f, kk, gg, dgg, irr_x0, irr_dx, irr_tab, tabL, cntL,
-                   tabR, cntR, tab_geo, trk_par, s_c, rec, record, work, o_contact, cand)
-    if P[P_SPIN_QS] > 0.5:
-        # gyroscopic terms of the solved spin (the contact stage's warm block)
-        warm_s = work[o_contact + CONTACT_WORK_FIXED:]
-        for sl in range(nslot):
-            w = own_i[sl, 4]
-            if w >= 0:
-                omega = warm_s[QS_WARM_PER_WHEELSET * w + W_U]
-                iph = ws_i[w, 2]
-                ips = ws_i[w, 3]
-                f[iph] += own_f[sl, 3] * omega * (v[ips] + V * kk[sl])
-                f[ips] -= own_f[sl, 3] * omega * v[iph]
-    # -------- assemble
-    for i in range(npos):
-        dxdt[i] = v[i]
-    for i in range(nvel):
-        dxdt[npos + i] = f[i] / mass[i]
-    if P[P_RAIL_QS] > 0.5:
-        # massless rails: the lateral deflection moves at its solved rate, the rest is solved
-        warm = work[o_contact + CONTACT_WORK_FIXED:]
-        for w in range(nw):
-            ti0 = ws_i[w, 5]
-            for side in range(2):
-                dxdt[ti0 + 2 * side] = warm[QS_WARM_PER_WHEELSET * w + W_U + 3 + side]
-                dxdt[ti0 + 2 * side + 1] = 0.0
+            rec[L[L_REC_GUIDE] + elem_i[e, E_GUIDE_REC]] = out
 
 
+@njit(cache=True, inline="always")
+def _relative_rotation(q, v, body_i, body_f, ba, bb, k_a, k_b, dphi_a, vdk_a, vdk_b, dcant_a,
+                       px):
+    """Relative rotations (roll, pitch, yaw) of body A against body B at the element's
+    longitudinal position ``px`` [rad] and their rates [rad/s]."""
+    pa, ta, sa_, pad, tad, sad = _body_rotation(q, v, body_i, ba, k_a, dphi_a, vdk_a, dcant_a,
+                                                px - body_f[ba, 0])
+    pb, tb, sb_, pbd, tbd, sbd = _body_rotation(q, v, body_i, bb, k_b, 0.0, vdk_b, 0.0,
+                                                px - body_f[bb, 0])
+    return pa - pb, ta - tb, sa_ - sb_, pad - pbd, tad - tbd, sad - sbd
+
+
+@njit(cache=True, inline="always")
+def _slider_rates(dxdt, rec, record, L, fric_rec, ist, nst, r1, r2, dy, dz, out):
+    """A friction element's slider rates into ``dxdt`` and, when recording, its element
+    displacement (the face's y, z; the others' own) and slip speed."""
+    dxdt[ist] = r1
+    if nst == 2:
+        dxdt[ist + 1] = r2
+    if record:
+        j = ist - L[L_FRIC]
+        if nst == 2:
+            rec[L[L_REC_FU] + j] = dy
+            rec[L[L_REC_FU] + j + 1] = dz
+            rec[L[L_REC_FRIC] + fric_rec] = math.sqrt(r1 * r1 + r2 * r2)
+        else:
+            rec[L[L_REC_FU] + j] = out
+            rec[L[L_REC_FRIC] + fric_rec] = abs(r1)
 
 
 @njit(cache=True)
