@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import math
 import os
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -35,9 +36,8 @@ def files(tmp_path_factory) -> dict[str, str]:
     (d / "a_file").write_text("x")
     (d / "empty_study").mkdir()
     # vehicle files (issue 21 item 2)
-    from importlib import resources
 
-    veh = (resources.files("railwear") / "data" / "sgnss_y25_guided.toml").read_text()
+    veh = (Path(__file__).parent / "data" / "vehicles" / "sgnss_y25_guided_full.toml").read_text()
     (d / "deep.toml").write_text("a = " + "[" * 3000 + "]" * 3000 + "\n")
     (d / "huge.toml").write_text("# padding\n" * 300_000)
     (d / "dir.toml").mkdir()
@@ -59,7 +59,6 @@ def files(tmp_path_factory) -> dict[str, str]:
         f'"{d / "feather.toml"}"\ncurve_length_m = 30.0\n[variables.superelevation_m]\n'
         'min = 0.04\nmax = 0.12\nlevels = 2\n[variables.gauge_m]\nmin = 1.44\n'
         'max = 1.46\nlevels = 2\n')
-    from pathlib import Path
 
     cal = Path(__file__).resolve().parents[1] / "examples" / "calibrate_sgnss_y25_guided.toml"
     text = cal.read_text().replace(

@@ -19,6 +19,7 @@ range; ``railwear.vehicle.parameters`` builds the vehicles.
 from __future__ import annotations
 
 import dataclasses
+import json
 import math
 import re
 import tomllib
@@ -31,7 +32,8 @@ from typing import Any
 from railwear.errors import InputError
 
 __all__ = ["UNIT_RANGES", "UNIT_SUFFIXES", "Entry", "build_dataclass", "check_value",
-           "data_path", "load_toml", "override_parameter_text", "read_parameter_file", "unit_of"]
+           "data_path", "load_toml", "override_parameter_text", "parameter_entries",
+           "read_parameter_file", "unit_of"]
 
 UNIT_SUFFIXES = ("kgm2", "kg_per_m", "kg", "Nm_per_rad", "Ns_per_m", "N_per_m", "Nm2", "N",
                  "rad", "ratio", "m")
@@ -111,7 +113,15 @@ def read_parameter_file(path: str | Path, skip: tuple[str, ...] = ("structure", 
     """Parse a parameter TOML into (meta, {section_key: Entry}) with format checks only;
     the top-level tables in ``skip`` (a vehicle's structure) are left out."""
     p = Path(path)
-    raw = load_toml(p)
+    return parameter_entries(load_toml(p), p, skip)
+
+
+def parameter_entries(raw: dict[str, Any], p: Path, skip: tuple[str, ...] = ("structure",
+                                                                             "element")
+                      ) -> tuple[dict[str, str], dict[str, Entry]]:
+    """(meta, entries) of a parsed parameter file ``raw`` (read from ``p``, named in the
+    messages), as :func:`read_parameter_file`."""
+    raw = dict(raw)
     meta = {k: str(v) for k, v in raw.pop("meta", {}).items()}
     for k in skip:
         raw.pop(k, None)
@@ -151,13 +161,16 @@ _VALUE = re.compile(r"(\bvalue\s*=\s*)([-+0-9.eE_]+|inf|nan)")
 
 def override_parameter_text(text: str, values: dict[str, float], *,
                             calibrated: str | None = None,
-                            meta_name: str | None = None) -> str:
+                            meta_name: str | None = None,
+                            inherited: Mapping[str, Entry] | None = None) -> str:
     """A parameter file's text with some values replaced, everything else (sources, comments,
     layout) kept: ``values`` maps "section.key" to the new value [SI unit of the key]. With
     ``calibrated``, each replaced entry gains ``calibrated = "<calibrated>"`` beside its
     source (the original source stays: it states where the value range came from); with
     ``meta_name`` the [meta] name is replaced. Every key must exist in the text, on one line
-    (the bundled files' layout); a missing one is an :class:`InputError` naming it."""
+    (the bundled files' layout); a missing one is an :class:`InputError` naming it, unless the
+    file ``extends`` a base and ``inherited`` (the resolved entries, ``section_key``) has it:
+    it is then written into the file with the base's source."""
     lines = text.splitlines()
     section = ""
     todo = dict(values)
@@ -187,10 +200,43 @@ def override_parameter_text(text: str, values: dict[str, float], *,
             body = re.sub(r',\s*calibrated\s*=\s*"[^"]*"', "", body)
             body = body.rstrip() + f', calibrated = "{calibrated}" '
         lines[i] = f"{mt.group(1)}{mt.group(2)}{mt.group(3)}{body}}}{mt.group(5) or ''}"
+    if todo and inherited:
+        lines = _inherited_entries(lines, todo, inherited, calibrated)
+        todo = {}
     if todo:
         raise InputError(f"parameter file: no entry {', '.join(sorted(todo))} (expected "
                          "'section.key' of an existing one-line entry)")
     return "\n".join(lines) + "\n"
+
+
+def _inherited_entries(lines: list[str], todo: dict[str, float],
+                       inherited: Mapping[str, Entry], calibrated: str | None) -> list[str]:
+    """The lines of a file that ``extends`` a base, with the entries of ``todo`` that only the
+    base defines written into it (value replaced, the base's source kept): inside the file's
+    own ``[section]`` when it has one, else in a new ``[section]`` table at the end."""
+    lines = list(lines)
+    by_section: dict[str, list[str]] = {}
+    for dotted, v in todo.items():
+        section, _, key = dotted.partition(".")
+        entry = inherited.get(f"{section}_{key}")
+        if entry is None:
+            raise InputError(f"parameter file: no entry {dotted} in the file or its base")
+        v = float(v)
+        if not math.isfinite(v):
+            raise InputError(f"{dotted}: value {v!r} is not finite")
+        fields = [f"value = {v!r}", f"source = {json.dumps(entry.source)}"]
+        if entry.estimate:
+            fields.append("estimate = true")
+        if calibrated is not None:
+            fields.append(f"calibrated = {json.dumps(calibrated)}")
+        by_section.setdefault(section, []).append(f"{key} = {{ {', '.join(fields)} }}")
+    for section, new in by_section.items():
+        head = next((i for i, ln in enumerate(lines) if ln.strip() == f"[{section}]"), None)
+        if head is None:
+            lines += ["", f"[{section}]"] + new
+        else:
+            lines[head + 1:head + 1] = new
+    return lines
 
 
 def check_value(name: str, v: float, allow_zero: frozenset[str],

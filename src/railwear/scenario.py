@@ -31,6 +31,7 @@ Validation rules (each raises :class:`railwear.errors.InputError` naming the fie
 from __future__ import annotations
 
 import dataclasses
+import hashlib
 import math
 import os
 import tomllib
@@ -85,6 +86,24 @@ def equilibrium_superelevation_m(speed_kmh: float, radius_m: float) -> float:
     if math.isinf(radius_m):
         return 0.0
     return EQUILIBRIUM_CANT_CONSTANT * speed_kmh**2 / radius_m / 1000.0
+
+
+def input_file_sha256(field: str, path: Path) -> str:
+    """The content hash of an input file; for a vehicle that ``extends`` another, of the whole
+    chain of files its numbers come from (``vehicle.parameters.vehicle_file_chain``: the
+    file's own hash when it extends nothing, so the keys of existing cases do not change)."""
+    own = _cached_sha256(str(path))
+    if field != "vehicle" or path.suffix != ".toml":
+        return own
+    from railwear.vehicle.parameters import vehicle_file_chain
+
+    chain = vehicle_file_chain(path)
+    if len(chain) == 1:
+        return own
+    digest = hashlib.sha256()
+    for p in chain:
+        digest.update(_cached_sha256(str(p)).encode())
+    return digest.hexdigest()
 
 
 def _cached_sha256(path: str) -> str:
@@ -496,7 +515,7 @@ class Scenario:
             if path.is_dir():
                 raise InputError(f"{name}: {str(path)!r} is a directory, not a file")
             try:
-                out[name] = {"path": str(path), "sha256": _cached_sha256(str(path))}
+                out[name] = {"path": str(path), "sha256": input_file_sha256(name, path)}
             except OSError as exc:
                 raise InputError(f"{name}: cannot read {str(path)!r} ({exc.strerror or exc})"
                                  ) from None

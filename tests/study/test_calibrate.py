@@ -5,7 +5,6 @@ targets and predict a held-out target it never saw."""
 from __future__ import annotations
 
 import json
-from importlib import resources
 from pathlib import Path
 
 import pytest
@@ -24,7 +23,8 @@ from railwear.vehicle.parameters import (
     read_parameter_file,
 )
 
-BASE = (resources.files("railwear") / "data" / "sgnss_y25_guided.toml").read_text()
+BASE = (Path(__file__).parents[1] / "data" / "vehicles" / "sgnss_y25_guided_full.toml"
+        ).read_text()
 
 
 def test_override_keeps_sources_and_marks_calibrated(tmp_path):

@@ -10,6 +10,7 @@ the validation of malformed structures.
 from __future__ import annotations
 
 import re
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -148,9 +149,16 @@ def test_manchester_has_no_friction_and_linear_elements():
     assert v.static_axle_load_N == pytest.approx((32000 + 5230 + 7252) * G_ACCEL / 4, rel=1e-12)
 
 
-def _text(name="sgnss_y25_guided"):
+FULL_GUIDED = Path(__file__).parents[1] / "data" / "vehicles" / "sgnss_y25_guided_full.toml"
+
+
+def _text(name=None):
+    """A complete vehicle file's text: by default the guided Sgnss as one file
+    (tests/data/vehicles; the bundled one extends sgnss_y25), else a bundled vehicle."""
     from importlib import resources
 
+    if name is None:
+        return FULL_GUIDED.read_text()
     return (resources.files("railwear") / "data" / f"{name}.toml").read_text()
 
 

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import dataclasses
 import re
-from importlib import resources
+from pathlib import Path
 
 import pytest
 
@@ -90,7 +90,9 @@ def test_co_moving_rail_masses():
 
 
 def _bundled_text() -> str:
-    return (resources.files("railwear") / "data" / "sgnss_y25_guided.toml").read_text()
+    """The guided Sgnss as one complete file (tests/data/vehicles)."""
+    return (Path(__file__).parents[1] / "data" / "vehicles" / "sgnss_y25_guided_full.toml"
+            ).read_text()
 
 
 @pytest.mark.parametrize(
@@ -145,3 +147,117 @@ def test_bad_parameter_files(tmp_path, edit, message):
 def test_missing_file():
     with pytest.raises(InputError, match=r"parameter file: 'nothere.toml' not found"):
         read_parameter_file("nothere.toml")
+
+
+# ---------------------------------------------------------------- extends (issue 22 item 4)
+def test_an_extends_file_is_the_vehicle_it_describes():
+    """The bundled guided and tare sets are written as their differences to sgnss_y25; each is
+    the same vehicle as its complete file (the guided one as railwear 0.3 shipped it,
+    tests/data/vehicles): every entry with its source, every element row, mass and body."""
+    import numpy as np
+
+    a = load_vehicle("sgnss_y25_guided")
+    b = load_vehicle(str(Path(__file__).parents[1] / "data" / "vehicles"
+                         / "sgnss_y25_guided_full.toml"))
+    assert {k: (e.value, e.source) for k, e in a.entries.items()} == {
+        k: (e.value, e.source) for k, e in b.entries.items()}
+    ma, mb = a.model(), b.model()
+    for f in ("elem_i", "elem_f", "body_i", "body_f", "mass", "ws_i", "wheelset_x0_m"):
+        np.testing.assert_array_equal(getattr(ma, f), getattr(mb, f), err_msg=f)
+    assert [g.name for g in ma.groups] == [g.name for g in mb.groups]
+    assert a.name == "sgnss_y25_guided"
+    tare, laden = load_vehicle("sgnss_y25_tare"), load_vehicle("sgnss_y25")
+    changed = {k for k in laden.entries if tare.entries[k] != laden.entries[k]}
+    assert changed == {"carbody_mass_kg", "carbody_roll_inertia_kgm2", "carbody_pitch_inertia_kgm2",
+                       "carbody_yaw_inertia_kgm2", "carbody_cog_height_m",
+                       "secondary_side_bearer_preload_N"}
+
+
+def _write(tmp_path, name, text):
+    p = tmp_path / name
+    p.write_text(text)
+    return str(p)
+
+
+def test_extends_replaces_adds_and_removes(tmp_path):
+    """An entry of the file replaces the base's; [meta] remove drops a section; an element of
+    the base's name is replaced in place, one with remove = true dropped, a new one put before
+    the element ``before`` names; the chain is what the vehicle is made of."""
+    from railwear.vehicle.parameters import vehicle_file_chain
+
+    f = _write(tmp_path, "soft.toml", '[meta]\nextends = "sgnss_y25"\nname = "soft"\n'
+               '[axlebox_stop]\nstiffness_N_per_m = { value = 5.0e6, source = "test" }\n')
+    v = load_vehicle(f)
+    assert v.axlebox_stop_stiffness_N_per_m == 5.0e6 and v.name == "soft"
+    assert v.entries["axlebox_stop_clearance_m"].value == 0.002  # inherited
+    assert [p.name for p in vehicle_file_chain(f)] == ["soft.toml", "sgnss_y25.toml"]
+    # a file that extends an extends file: three in the chain
+    g = _write(tmp_path, "softer.toml", '[meta]\nextends = "soft.toml"\n'
+               '[carbody]\nmass_kg = { value = 60000.0, source = "test" }\n')
+    assert load_vehicle(g).carbody_mass_kg == 60000.0
+    assert len(vehicle_file_chain(g)) == 3
+    # the guided set moves its guide to the stop's place in the element order
+    names = [g.name for g in load_vehicle("sgnss_y25_guided").model().groups]
+    base = [g.name for g in load_vehicle("sgnss_y25").model().groups]
+    assert names == [("axlebox_guide" if n == "primary_stop_longitudinal" else n) for n in base]
+
+
+@pytest.mark.parametrize(("text", "message"), [
+    ('[meta]\nextends = "nothing_here"\n', r"extends 'nothing_here': neither a bundled vehicle"),
+    ('[meta]\nextends = "loop.toml"\n', r"a cycle of extends"),
+    ('[meta]\nextends = "sgnss_y25"\nremove = ["axlebox_guide"]\n',
+     r"remove 'axlebox_guide': the base has no such"),
+    ('[meta]\nextends = "sgnss_y25"\nremove = "axlebox_stop"\n', r"remove: expected a list"),
+    ('[meta]\nremove = ["carbody"]\n', r"remove needs extends"),
+    ('[meta]\nextends = "sgnss_y25"\n[[element]]\nname = "pusher"\nremove = true\n',
+     r"element 'pusher': remove = true, but the base has no element"),
+    ('[meta]\nextends = "sgnss_y25"\n[[element]]\nname = "x"\nbefore = "nope"\n',
+     r"before = 'nope' names no element"),
+    ('[meta]\nextends = 3\n', r"extends: expected a vehicle name or file"),
+    # the merged file is checked like any other: the guide's entries without its element
+    ('[meta]\nextends = "sgnss_y25"\n[axlebox_guide]\n'
+     'clearance_m = { value = 0.002, source = "t" }\n', r"used by no body or element"),
+])
+def test_bad_extends_files_name_the_problem(tmp_path, text, message):
+    _write(tmp_path, "loop.toml", '[meta]\nextends = "loop.toml"\n')
+    with pytest.raises(InputError, match=message):
+        load_vehicle(_write(tmp_path, "v.toml", text))
+
+
+def test_a_changed_base_is_a_changed_vehicle(tmp_path):
+    """A case's identity hashes the whole chain: editing the base of an extends file changes
+    the scenario's vehicle hash (a vehicle that extends nothing keeps its file's own hash)."""
+    from railwear.provenance import file_sha256
+    from railwear.scenario import Scenario
+
+    base = _write(tmp_path, "base.toml", _bundled_text())
+    child = _write(tmp_path, "child.toml", '[meta]\nextends = "base.toml"\n')
+    h1 = Scenario(vehicle=child).input_hashes()["vehicle"]["sha256"]
+    assert Scenario(vehicle=base).input_hashes()["vehicle"]["sha256"] == file_sha256(base)
+    Path(base).write_text(_bundled_text().replace("value = 1121.0", "value = 1122.0"))
+    import os
+
+    os.utime(base, (1, 1))  # a new mtime for the hash cache
+    h2 = Scenario(vehicle=child).input_hashes()["vehicle"]["sha256"]
+    assert h1 != h2 and Path(child).read_text() == '[meta]\nextends = "base.toml"\n'
+
+
+def test_calibrating_an_inherited_entry_writes_it_with_its_source():
+    """override_parameter_text on a file that extends a base: an entry only the base has is
+    written into the file's own section (or a new one) with the base's source and the mark."""
+    from importlib import resources
+
+    from railwear.parameter_files import override_parameter_text
+
+    text = (resources.files("railwear") / "data" / "sgnss_y25_guided.toml").read_text()
+    inherited = load_vehicle("sgnss_y25_guided").entries
+    out = override_parameter_text(text, {"lenoir.link_angle_rad": 0.4,
+                                         "axlebox_guide.stiffness_N_per_m": 5.0e7},
+                                  calibrated="c.toml", inherited=inherited)
+    assert "link_angle_rad = { value = 0.4, source = " in out and "[lenoir]" in out
+    assert out.count("[axlebox_guide]") == 1 and "value = 50000000.0" in out
+    import tomllib
+
+    assert tomllib.loads(out)["lenoir"]["link_angle_rad"]["calibrated"] == "c.toml"
+    with pytest.raises(InputError, match="no entry lenoir.nothing_rad in the file or its base"):
+        override_parameter_text(text, {"lenoir.nothing_rad": 1.0}, inherited=inherited)

@@ -152,7 +152,19 @@ class CalibrationSpec:
 
 
 def _sha256(path: Path) -> str:
-    return hashlib.sha256(path.read_bytes()).hexdigest()
+    """The vehicle file's content hash, with the files it ``extends`` (a change of the base is
+    a change of the vehicle)."""
+    from railwear.scenario import input_file_sha256
+
+    return input_file_sha256("vehicle", Path(path))
+
+
+def _inherited(vehicle_file: str) -> dict:
+    """The resolved entries of a vehicle file (those of the files it ``extends`` included):
+    a calibrated value of an inherited entry is written into the variant with its source."""
+    from railwear.vehicle.parameters import load_vehicle
+
+    return dict(load_vehicle(vehicle_file).entries)
 
 
 def _vehicle_path(name_or_path: str, base_dir: Path) -> Path:
@@ -473,7 +485,7 @@ def _read_confirm(raw: dict[str, Any], scen: dict[str, Any]) -> tuple[str, dict[
 def load_calibration(path: str | Path, *, quick: bool = False) -> CalibrationSpec:
     """Read and validate a calibration file (module docstring); every bad entry is an
     :class:`InputError` naming it."""
-    from railwear.vehicle.parameters import read_parameter_file
+    from railwear.vehicle.parameters import parameter_entries, resolved_vehicle_toml
 
     p = Path(path)
     raw = _read_toml(p)
@@ -481,7 +493,8 @@ def load_calibration(path: str | Path, *, quick: bool = False) -> CalibrationSpe
     if quick:
         raw = _merge_quick(raw)
     name, vfile, cal = _read_calibration(raw, p.parent)
-    _, entries = read_parameter_file(vfile)
+    # the vehicle's entries with those of the files it extends
+    _, entries = parameter_entries(resolved_vehicle_toml(vfile)[0], vfile)
     calibration = read_options("calibration", cal, _CALIBRATION_OPTIONS)
     model = calibration["model"]
     scen = _read_scenario(raw)
@@ -505,10 +518,10 @@ def _variant_file(base_file: str, base_sha: str, values: dict[str, float]) -> st
     from railwear.vehicle.parameters import override_parameter_text
 
     text = Path(base_file).read_text()
-    if hashlib.sha256(text.encode()).hexdigest() != base_sha:
+    if _sha256(Path(base_file)) != base_sha:
         raise RuntimeError(f"the base vehicle file {base_file} changed since the calibration "
                            "was planned; rerun the calibration")
-    out = override_parameter_text(text, values)
+    out = override_parameter_text(text, values, inherited=_inherited(base_file))
     h = hashlib.sha256(out.encode()).hexdigest()[:20]
     folder = Path(tempfile.gettempdir()) / f"railwear-variants-{__version__}"
     folder.mkdir(exist_ok=True)
@@ -930,7 +943,8 @@ def _write_calibrated_file(spec: CalibrationSpec, out: Path, best: dict[str, flo
     stamp = f"{Path(spec.path).name}, {time.strftime('%Y-%m-%d', time.gmtime())}"
     text = override_parameter_text(Path(spec.vehicle_file).read_text(),
                                    {p: v for p, v in best.items() if v != base[p]},
-                                   calibrated=stamp, meta_name=spec.name)
+                                   calibrated=stamp, meta_name=spec.name,
+                                   inherited=_inherited(spec.vehicle_file))
     atomic_write_text(out / f"{spec.name}.toml", text)
 
 

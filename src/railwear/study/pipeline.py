@@ -80,20 +80,22 @@ def stale_entries(plan: list[PlannedCase]) -> list[tuple[PlannedCase, list[str]]
     """Planned cases whose input files changed (or vanished) since they were planned: each
     with the changed fields ("vehicle (path)", ...). Their stored results belong to the old
     inputs; the next run computes them anew."""
-    from railwear.provenance import file_sha256
+    from railwear.scenario import input_file_sha256
 
-    seen: dict[str, str | None] = {}
+    seen: dict[tuple[str, str], str | None] = {}
     out = []
     for e in plan:
         changed = []
         for field_, ref in e.inputs.items():
             path = ref["path"]
-            if path not in seen:
+            # "vehicle@member" is a vehicle: hashed with the files it extends
+            key = (field_.split("@")[0], path)
+            if key not in seen:
                 try:
-                    seen[path] = file_sha256(path)
-                except OSError:
-                    seen[path] = None
-            if seen[path] != ref["sha256"]:
+                    seen[key] = input_file_sha256(key[0], Path(path))
+                except (OSError, InputError):
+                    seen[key] = None
+            if seen[key] != ref["sha256"]:
                 changed.append(f"{field_} ({path})")
         if changed:
             out.append((e, changed))

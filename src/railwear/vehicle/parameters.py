@@ -29,11 +29,15 @@ from railwear.parameter_files import (  # noqa: F401 (Entry, read_parameter_file
     data_path,
     load_toml,
     override_parameter_text,
+    parameter_entries,
     read_parameter_file,
 )
 from railwear.track.parameters import TrackParameters, load_track  # noqa: F401 (re-exported)
 
 __all__ = [
+    "parameter_entries",
+    "resolved_vehicle_toml",
+    "vehicle_file_chain",
     "TrackParameters",
     "VehicleParameters",
     "load_track",
@@ -203,15 +207,150 @@ def _vehicle_from_file(path: Path) -> VehicleParameters:
 
 def _read_vehicle_file(path: Path):
     """(meta, entries, structure) of a vehicle file: the parameter entries as
-    :func:`read_parameter_file`, ``[structure]`` and the ``[[element]]`` list apart."""
+    :func:`read_parameter_file`, ``[structure]`` and the ``[[element]]`` list apart; a file
+    that ``extends`` another is merged over it first (:func:`resolved_vehicle_toml`)."""
+    raw, _chain = resolved_vehicle_toml(path)
+    structure = raw.get("structure", {})
+    structure = dict(structure)
+    structure["element"] = raw.get("element", [])
+    meta, entries = parameter_entries(raw, path, skip=("structure", "element"))
+    return meta, entries, structure
+
+
+#: how many files a vehicle's ``extends`` chain may have (the file itself included)
+MAX_EXTENDS_DEPTH = 5
+
+
+def vehicle_file_chain(path: str | Path) -> list[Path]:
+    """The files a vehicle file is made of: itself, then the file it ``extends``, and so on
+    (what its numbers depend on: a case's identity hashes them all)."""
+    return resolved_vehicle_toml(Path(path))[1]
+
+
+def resolved_vehicle_toml(path: Path, _seen: tuple[Path, ...] = ()
+                          ) -> tuple[dict[str, Any], list[Path]]:
+    """A vehicle file's TOML with its base merged in, and the chain of files read.
+
+    ``[meta] extends = "<vehicle>"`` (a bundled name, or a path relative to the file) makes
+    the file a set of changes to another vehicle (issue 22 item 4):
+
+    - ``[meta] remove = ["section", "section.key", ...]`` drops sections or entries of the base;
+    - every ``[section]`` entry of the file replaces or adds to the base's (by key), every
+      ``[structure]`` key likewise;
+    - an ``[[element]]`` with a base element's ``name`` replaces it in place; ``remove = true``
+      drops it; a new name is added at the end, or before the element named by ``before``
+      (order matters: elements are evaluated in table order, docs/vehicle-track.md 12);
+    - ``[meta]`` is the file's own (its ``name`` and ``description``).
+
+    A missing base, a cycle, more than :data:`MAX_EXTENDS_DEPTH` files, or a removal or
+    ``before`` that names nothing of the base is an InputError naming the file."""
+    path = Path(path)
     raw = load_toml(path)
     structure = raw.get("structure", {})
     if not isinstance(structure, dict):
         raise InputError(f"{path.name}: [structure] must be a table")
-    structure = dict(structure)
-    structure["element"] = raw.get("element", [])
-    meta, entries = read_parameter_file(path, skip=("structure", "element"))
-    return meta, entries, structure
+    meta = raw.get("meta", {})
+    if not isinstance(meta, dict):
+        raise InputError(f"{path.name}: [meta] must be a table")
+    base_name = meta.get("extends")
+    if base_name is None:
+        if "remove" in meta:
+            raise InputError(f"{path.name}: [meta] remove needs extends (a base to remove from)")
+        return raw, [path]
+    if not isinstance(base_name, str) or not base_name.strip():
+        raise InputError(f"{path.name}: [meta] extends: expected a vehicle name or file, got "
+                         f"{base_name!r}")
+    base = _base_path(base_name, path)
+    seen = _seen + (path.resolve(),)
+    if base.resolve() in seen:
+        raise InputError(f"{path.name}: [meta] extends {base_name!r}: a cycle of extends")
+    if len(seen) >= MAX_EXTENDS_DEPTH:
+        raise InputError(f"{path.name}: [meta] extends: more than {MAX_EXTENDS_DEPTH} files "
+                         "in the chain")
+    base_raw, chain = resolved_vehicle_toml(base, seen)
+    return _merged(base_raw, raw, path), [path] + chain
+
+
+def _base_path(name: str, path: Path) -> Path:
+    """The file a vehicle ``extends``: a bundled vehicle or a path relative to ``path``."""
+    if name in BUNDLED_VEHICLES:
+        return data_path(name, "vehicle")
+    cand = Path(name)
+    if not cand.is_absolute():
+        cand = path.parent / cand
+    if not cand.exists():
+        raise InputError(f"{path.name}: [meta] extends {name!r}: neither a bundled vehicle "
+                         f"({', '.join(BUNDLED_VEHICLES)}) nor an existing file")
+    return cand
+
+
+def _merged(base: dict[str, Any], raw: dict[str, Any], path: Path) -> dict[str, Any]:
+    """``raw`` merged over ``base`` (:func:`resolved_vehicle_toml`)."""
+    out = {k: (dict(v) if isinstance(v, dict) else v) for k, v in base.items()}
+    meta = dict(raw.get("meta", {}))
+    remove = meta.pop("remove", [])
+    meta.pop("extends", None)
+    if not isinstance(remove, list) or not all(isinstance(r, str) for r in remove):
+        raise InputError(f"{path.name}: [meta] remove: expected a list of \"section\" or "
+                         f"\"section.key\" names, got {remove!r}")
+    for item in remove:
+        section, _, key = item.partition(".")
+        table = out.get(section)
+        if section in ("meta", "structure", "element") or not isinstance(table, dict) or (
+                key and key not in table):
+            raise InputError(f"{path.name}: [meta] remove {item!r}: the base has no such "
+                             "parameter section or entry")
+        if key:
+            del table[key]
+        else:
+            del out[section]
+    out["meta"] = meta
+    for section, table in raw.items():
+        if section in ("meta", "element"):
+            continue
+        if isinstance(table, dict) and isinstance(out.get(section), dict):
+            out[section] = {**out[section], **table}
+        else:
+            out[section] = table
+    out["element"] = _merged_elements(list(base.get("element", [])),
+                                      raw.get("element", []), path)
+    return out
+
+
+def _merged_elements(base: list, changes: Any, path: Path) -> list:
+    """The base's ``[[element]]`` list with the file's changes (:func:`resolved_vehicle_toml`)."""
+    if not isinstance(changes, list):
+        raise InputError(f"{path.name}: element must be an array of [[element]] tables")
+    elements = list(base)
+    for k, el in enumerate(changes):
+        if not isinstance(el, dict) or not isinstance(el.get("name"), str):
+            raise InputError(f"{path.name}: element[{k}]: a named [[element]] table is needed "
+                             "to change a base")
+        names = [e.get("name") for e in elements]
+        el = dict(el)
+        drop = el.pop("remove", False)
+        before = el.pop("before", None)
+        if drop is not False and drop is not True:
+            raise InputError(f"{path.name}: element {el['name']!r}: remove must be true or "
+                             "false")
+        if el["name"] in names:
+            i = names.index(el["name"])
+            if drop:
+                del elements[i]
+            else:
+                elements[i] = el
+            continue
+        if drop:
+            raise InputError(f"{path.name}: element {el['name']!r}: remove = true, but the base "
+                             "has no element of that name")
+        if before is None:
+            elements.append(el)
+        elif before in names:
+            elements.insert(names.index(before), el)
+        else:
+            raise InputError(f"{path.name}: element {el['name']!r}: before = {before!r} names "
+                             "no element of the base")
+    return elements
 
 
 def load_vehicle(name_or_path: str = "sgnss_y25") -> VehicleParameters:
