@@ -355,3 +355,29 @@ def test_the_shipped_examples_have_the_issues_targets(example, n_fit, quick_leng
     quick = load_calibration(root / "examples" / example, quick=True)
     assert quick.n_samples < spec.n_samples
     assert quick.scenario["curve_length_m"] == quick_length
+
+
+def test_variants_of_a_vehicle_that_extends_a_relative_base_resolve(tmp_path):
+    """A calibration of a user's vehicle written as a change of another file (``extends`` by a
+    relative path): the variant, written to the temporary folder, names its base by the
+    absolute path, carries the calibrated inherited entry with the base's source, and its
+    hash follows the base."""
+    from railwear.study.calibrate import _sha256, _variant_file
+    from railwear.vehicle.parameters import load_vehicle
+
+    (tmp_path / "base.toml").write_text(BASE)
+    child = tmp_path / "child.toml"
+    child.write_text('[meta]\nextends = "base.toml"\nname = "child"\n'
+                     '[carbody]\nmass_kg = { value = 65000.0, source = "test" }\n')
+    out = _variant_file(str(child), _sha256(child), {"lenoir.link_angle_rad": 0.4})
+    v = load_vehicle(out)
+    assert v.lenoir_link_angle_rad == 0.4 and v.carbody_mass_kg == 65000.0
+    assert v.entries["lenoir_link_angle_rad"].source == load_vehicle(
+        str(child)).entries["lenoir_link_angle_rad"].source
+    assert str(tmp_path / "base.toml") in Path(out).read_text()
+    before = _sha256(child)
+    (tmp_path / "base.toml").write_text(BASE.replace("value = 1121.0", "value = 1122.0"))
+    import os
+
+    os.utime(tmp_path / "base.toml", (2, 2))
+    assert _sha256(child) != before

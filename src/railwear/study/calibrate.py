@@ -52,6 +52,7 @@ import hashlib
 import io
 import json
 import math
+import re
 import sys
 import tempfile
 import time
@@ -157,6 +158,24 @@ def _sha256(path: Path) -> str:
     from railwear.scenario import input_file_sha256
 
     return input_file_sha256("vehicle", Path(path))
+
+
+_EXTENDS_LINE = re.compile(r'^(\s*extends\s*=\s*)"([^"]*)"(.*)$', re.M)
+
+
+def _anchored(text: str, vehicle_file: str) -> str:
+    """A vehicle file's text to be written elsewhere (a variant, the calibrated file): a base
+    it ``extends`` by a relative path is named by its absolute path, so it still resolves."""
+    from railwear.conventions import BUNDLED_VEHICLES
+
+    def fix(m: re.Match) -> str:
+        name = m.group(2)
+        if name in BUNDLED_VEHICLES or Path(name).is_absolute():
+            return m.group(0)
+        return f'{m.group(1)}{json.dumps(str((Path(vehicle_file).parent / name).resolve()))}' \
+               f'{m.group(3)}'
+
+    return _EXTENDS_LINE.sub(fix, text, count=1)
 
 
 def _inherited(vehicle_file: str) -> dict:
@@ -521,7 +540,8 @@ def _variant_file(base_file: str, base_sha: str, values: dict[str, float]) -> st
     if _sha256(Path(base_file)) != base_sha:
         raise RuntimeError(f"the base vehicle file {base_file} changed since the calibration "
                            "was planned; rerun the calibration")
-    out = override_parameter_text(text, values, inherited=_inherited(base_file))
+    out = _anchored(override_parameter_text(text, values, inherited=_inherited(base_file)),
+                    base_file)
     h = hashlib.sha256(out.encode()).hexdigest()[:20]
     folder = Path(tempfile.gettempdir()) / f"railwear-variants-{__version__}"
     folder.mkdir(exist_ok=True)
@@ -945,6 +965,7 @@ def _write_calibrated_file(spec: CalibrationSpec, out: Path, best: dict[str, flo
                                    {p: v for p, v in best.items() if v != base[p]},
                                    calibrated=stamp, meta_name=spec.name,
                                    inherited=_inherited(spec.vehicle_file))
+    text = _anchored(text, spec.vehicle_file)
     atomic_write_text(out / f"{spec.name}.toml", text)
 
 
