@@ -33,6 +33,22 @@ def test_simulate_json_interface(capsys, tmp_path):
     assert set(doc["friction_slip_fraction"]) == {"lenoir", "side_bearer", "centre_bowl"}
 
 
+@pytest.mark.parametrize("vehicle", ["sgnss_y25", "sgnss_y25_tare", "sgnss_y25_guided",
+                                     "manchester_v1"])
+def test_plot_works_for_every_bundled_vehicle(vehicle, tmp_path, capsys):
+    """Issue 22: `simulate --plot` for each bundled vehicle (their friction groups differ: the
+    coach has none of the wagon's Lenoir faces, side bearers and bowls), on 30 m of curve."""
+    from railwear.conventions import BUNDLED_VEHICLES
+
+    assert vehicle in BUNDLED_VEHICLES and len(BUNDLED_VEHICLES) == 4
+    code = main(["simulate", "--vehicle", vehicle, "--curve-length-m", "30", "--creep", "fast",
+                 "--irregularities", "none", "--json", "--plot", str(tmp_path)])
+    assert code == 0, capsys.readouterr().err
+    assert json.loads(capsys.readouterr().out)["inputs"]["scenario"]["vehicle"] == vehicle
+    for name in ("histories.png", "diagnostics.png"):
+        assert (tmp_path / name).stat().st_size > 10_000, name
+
+
 @pytest.mark.parametrize("argv, message", [
     (["--radius-m", "-5"], "radius_m: -5 m is outside the allowed range"),
     (["--superelevation-m", "80"], "superelevation is in metres"),
