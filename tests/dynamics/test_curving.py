@@ -222,3 +222,35 @@ def test_results_print_as_one_line():
     text = repr(r)
     assert "\n" not in text and len(text) < 300
     assert text.startswith("CurvingResult(R 1500 m, 51 km/h") and "wear" in text
+
+
+def test_the_yaw_balance_explains_the_steering():
+    """Issue 20 item 2: in the steady state (normal track, friction released) the yaw moments
+    on each wheelset and frame, split by source, sum to its equilibrium residual (within the
+    solver's 50 N m), and they say what holds the leading wheelset against the creep forces'
+    steering moment: with the study's primary the longitudinal stops (measured 2.67 kN m
+    against -2.73 kN m of the contact), with the guided Y25 the guides, about 7x more
+    (19.0 kN m): the yaw restraint of docs/vehicle-track.md 13."""
+    held = {}
+    for vehicle, restraint in (("sgnss_y25", "primary_stop_longitudinal"),
+                               ("sgnss_y25_guided", "axlebox_guide")):
+        r = steady_curving(Scenario(vehicle=vehicle, creep="fast"), friction="released")
+        balance = {b.body: b for b in r.yaw_balance()}
+        assert set(balance) == {"bogie frame 0", "bogie frame 1", "wheelset 0", "wheelset 1",
+                                "wheelset 2", "wheelset 3"}
+        res = equilibrium_residual(r.state, r.model)
+        sign = r.outward_sign
+        from railwear.vehicle.parameters import load_vehicle
+
+        vm = load_vehicle(vehicle).model()
+        for body in vm.bodies:
+            if body.name in balance:
+                b = balance[body.name]
+                assert b.total_Nm == pytest.approx(sign * res[body.dofs[5]], abs=0.01)
+                assert abs(b.total_Nm) < 50.0
+        lead = balance["wheelset 0"].moments_Nm
+        assert lead["contact"] < -1e3  # the creep forces turn the leading end inward
+        assert lead[restraint] > 0.9 * -lead["contact"]  # the restraint holds it
+        held[vehicle] = lead[restraint]
+        assert r.to_dict()["yaw_balance"][0]["body"] == "bogie frame 0"
+    assert held["sgnss_y25_guided"] > 4.0 * held["sgnss_y25"]

@@ -151,10 +151,21 @@ class CurvingResult:
                             rail_inclination_rad=parse_rail_inclination(
                                 self.scenario.rail_inclination))
 
+    def yaw_balance(self) -> list:
+        """What turns each wheelset and bogie frame in this steady state, by source
+        (``railwear.dynamics.yaw_balance``: the creep forces, each element group, inertial
+        terms; outward sense)."""
+        from railwear.dynamics.yaw_balance import yaw_balance
+        from railwear.vehicle.parameters import load_vehicle
+
+        return yaw_balance(self.state, self.model, load_vehicle(self.scenario.vehicle).model(),
+                           self.outer_side)
+
     def to_dict(self) -> dict:
         s = self.scenario
         wear = self.wear_numbers()
         return {"wheelsets": self.wheelsets(), "friction_state": self.friction_state,
+                "yaw_balance": [b.to_dict() for b in self.yaw_balance()],
                 "wear_number_N": {k: wear[k] for k in ("inner_tread", "outer_tread",
                                                        "outer_flange", "total")},
                 "residual_N": self.residual_N, "iterations": self.iterations,

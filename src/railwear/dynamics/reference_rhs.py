@@ -252,6 +252,7 @@ class _Element:
     reg_in: int
     fric_rec: int
     guide_rec: int
+    row: int = -1  # its row of the element tables
 
 
 @dataclass(frozen=True)
@@ -316,7 +317,7 @@ def _model(compiled: Model) -> _Model:
                  np.array(elem_f[e, :3], dtype=float), np.array(elem_f[e, 3:], dtype=float),
                  int(elem_i[e, E_DIR]), int(elem_i[e, E_STATE]), int(elem_i[e, E_REG_OUT]),
                  int(elem_i[e, E_REG_IN]), int(elem_i[e, E_FRIC_REC]),
-                 int(elem_i[e, E_GUIDE_REC]))
+                 int(elem_i[e, E_GUIDE_REC]), e)
         for e in range(elem_i.shape[0]))
     wheelsets = []
     for w in range(lay.nw):
@@ -440,12 +441,20 @@ class _GeneralisedForces:
     def __init__(self, n: int):
         self.f = np.zeros(n)
         self.scale = np.zeros(n)
+        #: what is being added now ("inertial", "gyroscopic", "element:<row>", "contact",
+        #: "track"), and the generalised forces by what they come from (the yaw balance)
+        self.source = ""
+        self.by_source: dict[str, np.ndarray] = {}
 
     def add(self, i: int, value: float, magnitude: float | None = None) -> None:
         if i < 0:
             return
         self.f[i] += value
         self.scale[i] += abs(value) if magnitude is None else magnitude
+        part = self.by_source.get(self.source)
+        if part is None:
+            part = self.by_source[self.source] = np.zeros(self.f.size)
+        part[i] += value
 
 
 def _apply(gen: _GeneralisedForces, body: _Body, q: np.ndarray, force: np.ndarray,
@@ -478,6 +487,7 @@ def _inertial_loads(model: _Model, gen: _GeneralisedForces, stations: list[_Stat
     """Section 4: gravity, centripetal and frame-rotation loads, wheelset gyroscopics."""
     V = model.speed
     lay = model.layout
+    gen.source = "inertial"
     for body in model.bodies:
         if body.hosted:
             continue
@@ -489,6 +499,7 @@ def _inertial_loads(model: _Model, gen: _GeneralisedForces, stations: list[_Stat
         gen.add(iz, m * (-G_ACCEL * math.cos(st.phi) + V * V * st.k * math.sin(st.phi)),
                 m * (G_ACCEL * abs(math.cos(st.phi)) + V * V * abs(st.k * math.sin(st.phi))))
         gen.add(ipsi, -model.mass[ipsi] * V * V * st.dk)
+    gen.source = "gyroscopic"
     for w, ws in enumerate(model.wheelsets):
         st = stations[ws.slot]
         i_spin = model.mass[lay.npos + w]
@@ -522,6 +533,7 @@ def _force_elements(model: _Model, gen: _GeneralisedForces, stations: list[_Stat
     kin = sorted(_element_motions(model, stations, q, v, opt),
                  key=lambda item: item[0].reg_in >= 0)
     for el, ka, kb in kin:
+        gen.source = f"element:{el.row}"
         ba, bb = model.bodies[el.body_a], model.bodies[el.body_b]
         s1 = x[el.state] if el.state >= 0 else 0.0
         s2 = x[el.state + 1] if BY_CODE[el.type].states == 2 else 0.0
@@ -636,6 +648,7 @@ def _empty_patch(angle: float = 0.0, s: float = 0.0, y: float = 0.0) -> np.ndarr
 def _contact(model: _Model, gen: _GeneralisedForces, stations: list[_Station], t: float,
              x: np.ndarray, q: np.ndarray, v: np.ndarray, rec: dict, opt: _Options) -> None:
     """Section 5 for every wheel, then the track (section 6)."""
+    gen.source = "contact"
     V = model.speed
     lay = model.layout
     s_c = model.s_start + V * t
@@ -738,8 +751,10 @@ def _contact(model: _Model, gen: _GeneralisedForces, stations: list[_Station], t
         f_track = comoving_track_forces_reference(q[it], v[it], model.track)
         _, k_mat, c_mat = model.track.matrices()
         track_scale = np.abs(k_mat) @ np.abs(q[it]) + np.abs(c_mat) @ np.abs(v[it])
+        gen.source = "track"
         for r in range(7):
             gen.add(ws.track0 + r, f_track[r], track_scale[r])
+        gen.source = "contact"
         rec["wheelset_y_m"][w] = y_w
         rec["wheelset_psi_rad"][w] = psi_w
     rec["power_W"][:] = power
@@ -769,7 +784,12 @@ def reference_rhs(t: float, x: np.ndarray, compiled: Model, *, layout_rates: boo
     the wheel's table lookup fell in a contact-jump cell (weights below 1), and ``dxdt_scale``
     (nstate,): per component the sum of the magnitudes of the terms that make it (forces over
     the generalised mass; |v| for a position; |rate| for a slider), the yardstick of its
-    round-off. :func:`pack_record` lays the record out as the kernel's ``rec``.
+    round-off, and ``generalised_by_source``: the generalised forces (nvel,) [N, N m] by what
+    they come from, ``"inertial"``, ``"gyroscopic"``, ``"element:<row>"`` (a row of the
+    element tables), ``"contact"`` (wheel-rail normal and creep forces, on the wheelsets and
+    the rails) and ``"track"`` (the track's springs and dampers); they sum to the generalised
+    forces (the yaw balance of ``railwear.dynamics.yaw_balance``). :func:`pack_record` lays
+    the record out as the kernel's ``rec``.
     """
     model = _model(compiled)
     lay = model.layout
@@ -801,6 +821,7 @@ def reference_rhs(t: float, x: np.ndarray, compiled: Model, *, layout_rates: boo
     dxdt[lay.npos:lay.npos + lay.nvel] = gen.f / model.mass[:lay.nvel]
     scale[lay.npos:lay.npos + lay.nvel] = gen.scale / model.mass[:lay.nvel]
     rec["dxdt_scale"] = scale
+    rec["generalised_by_source"] = gen.by_source
     return dxdt, rec
 
 
