@@ -101,6 +101,20 @@ def test_contact_geometry_example_runs_in_quick_mode(tmp_path):
         assert sum(1 for _ in fh) > 30
 
 
+def test_safety_example_runs_in_quick_mode(tmp_path):
+    """examples/safety_like_for_like.py (docs/vehicle-track.md 13.8): per wheelset maxima on
+    ideal and irregular track; the irregularities raise (sum Y)_2m, and most of the sum-Y
+    variance inside the curve lies in 1-3 Hz, the carbody's lateral mode."""
+    import json
+
+    out = _run_example("safety_like_for_like.py", tmp_path)
+    res = json.loads(out.strip().splitlines()[-1])
+    assert res == json.loads((tmp_path / "safety.json").read_text())
+    assert max(res["erri-low"]["max_sum_Y_2m_kN"]) > max(res["none"]["max_sum_Y_2m_kN"])
+    assert min(res["erri-low"]["sum_Y_variance_share_1_3_Hz"]) > 0.5
+    assert len(res["none"]["max_Y_over_Q_per_wheelset"]) == 4
+
+
 def test_creep_curves_example_runs_in_quick_mode(tmp_path):
     """Every model's largest difference from FaStrip is printed and stays within 10 % of
     mu Fn on the tread patch (FASTSIM and Polach within 5-6 % of exact theory there)."""

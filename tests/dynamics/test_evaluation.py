@@ -234,3 +234,27 @@ def test_zone_rule_inputs_are_checked(name, boundary, message):
         WearZoneRule(name, boundary)
     with pytest.raises(InputError, match=message):
         Scenario(wear_zone_rule=name, wear_zone_boundary=boundary)
+
+
+def test_each_wheelset_is_evaluated_where_it_is():
+    """EN 14363 evaluates a wheelset's forces at its own track position: with offsets the 2 m
+    windows of a rear wheelset are placed by x - offset. A force pulse that the first wheelset
+    meets at 40 m and a wheelset 16 m behind it at the same track position (so at x_first =
+    56 m) is in the zone [30, 50] m for both only with the offsets; without them the rear
+    wheelset's pulse falls outside (at 56 m) and another, at x_first = 45 m (the rear one
+    at 29 m, before the zone), inside."""
+    x = np.arange(0.0, 100.0, 0.05)
+    t = x / 14.0
+    y = np.zeros((x.size, 2, 2))
+    q = np.full((x.size, 2, 2), 50e3)
+    y[(x > 39.0) & (x < 41.0), 0, 0] = 10e3   # first wheelset at 40 m
+    y[(x > 55.0) & (x < 57.0), 1, 0] = 10e3   # second one at 40 m of track (x_first 56)
+    y[(x > 44.0) & (x < 46.0), 1, 0] = 20e3   # second one at 29 m of track (x_first 45)
+    with_off = ev.safety_summary(t, x, y, q, 195e3, zone_m=(30.0, 50.0), offsets_m=[0.0, 16.0])
+    plain = ev.safety_summary(t, x, y, q, 195e3, zone_m=(30.0, 50.0))
+    assert with_off.max_sum_Y_2m_per_wheelset_N[1] == pytest.approx(
+        with_off.max_sum_Y_2m_per_wheelset_N[0], rel=0.02)
+    assert with_off.max_sum_Y_2m_per_wheelset_N[1] < 12e3
+    assert plain.max_sum_Y_2m_per_wheelset_N[1] > 15e3  # the pulse before the zone
+    with pytest.raises(InputError, match="offsets_m"):
+        ev.safety_summary(t, x, y, q, 195e3, offsets_m=[0.0, -1.0])

@@ -224,26 +224,55 @@ def _as_wheel_array(name: str, a: np.ndarray, n_t: int) -> np.ndarray:
 def safety_summary(t_s: np.ndarray, x_m: np.ndarray, lateral_force_N: np.ndarray,
                    vertical_force_N: np.ndarray, static_axle_load_N: float,
                    zone_m: tuple[float, float] | None = None, alpha: float = 1.0,
-                   cutoff_hz: float = 20.0) -> SafetyResult:
+                   cutoff_hz: float = 20.0, offsets_m: np.ndarray | None = None
+                   ) -> SafetyResult:
     """Y/Q and sum-Y per EN 14363 practice (module docstring, steps 1-4).
 
     ``lateral_force_N`` and ``vertical_force_N``: (n_t, n_wheelsets, 2) or (n_t, 2) forces of
     the rails on the wheels [N] (lateral along track y, vertical Q >= 0 upward on the wheel);
-    ``static_axle_load_N`` P0 [N]; ``zone_m`` the evaluated zone (default all).
+    ``static_axle_load_N`` P0 [N]; ``zone_m`` the evaluated zone (default all). ``x_m`` is the
+    position of the first wheelset; ``offsets_m`` (n_wheelsets,) the distance of each wheelset
+    behind it [m] (default 0): every wheelset is evaluated where it is, its 2 m windows placed
+    by its own position x_m - offset (EN 14363 evaluates a wheelset's forces at its own track
+    position; placing all by the first wheelset put a bogie's rear wheelsets, 16 m behind, in
+    the transition while the first was in the curve). The windows are those of the part of
+    the zone that every wheelset covers; a history too short for that (a truncated run) is
+    evaluated by the first wheelset's position.
     """
     dt = _check_dt(t_s)
     n_t = len(t_s)
     fy = _as_wheel_array("lateral_force_N", lateral_force_N, n_t)
     q = _as_wheel_array("vertical_force_N", vertical_force_N, n_t)
+    nw = fy.shape[1]
+    off = np.zeros(nw) if offsets_m is None else np.asarray(offsets_m, dtype=np.float64)
+    if off.shape != (nw,) or not np.all(np.isfinite(off)) or np.any(off < 0.0):
+        raise InputError(f"offsets_m: expected {nw} finite distances >= 0 [m], got {off!r}")
     fy_f = lowpass(fy, dt, cutoff_hz)
     q_f = lowpass(q, dt, cutoff_hz)
     guide = fy_f * GUIDE_SIGN
     yq = guide / np.maximum(q_f, Q_FLOOR_N)
     sum_y = fy_f.sum(axis=2)
-    centres, yq2 = sliding_mean(x_m, yq, zone_m=zone_m)
-    _, sy2 = sliding_mean(x_m, sum_y, zone_m=zone_m)
-    x = np.asarray(x_m)
-    inside = np.ones(n_t, bool) if zone_m is None else (x >= zone_m[0]) & (x <= zone_m[1])
+    x = np.asarray(x_m, dtype=np.float64)
+    lo = x[0] if zone_m is None else zone_m[0]
+    hi = x[-1] if zone_m is None else zone_m[1]
+    zone = (max(lo, x[0] - off.min()), min(hi, x[-1] - off.max()))
+    if zone[1] - zone[0] < 2.0 and np.any(off > 0.0):
+        # a history too short for every wheelset to cover a window of the zone (a truncated
+        # run): each evaluated by the first wheelset's position, as a whole-history check
+        off = np.zeros(nw)
+        zone = (max(lo, x[0]), min(hi, x[-1]))
+    yq2, sy2, peak = [], [], []
+    centres = np.zeros(0)
+    for w in range(nw):
+        xw = x - off[w]
+        centres, yq2_w = sliding_mean(xw, yq[:, w], zone_m=zone)
+        _, sy2_w = sliding_mean(xw, sum_y[:, w], zone_m=zone)
+        yq2.append(yq2_w)
+        sy2.append(sy2_w)
+        inside = (xw >= zone[0]) & (xw <= zone[1])
+        peak.append(guide[inside, w].max(axis=0))
+    yq2 = np.stack(yq2, axis=1)
+    sy2 = np.stack(sy2, axis=1)
     per_wheel = yq2.max(axis=0)
     per_ws = np.abs(sy2).max(axis=0)
     return SafetyResult(
@@ -252,7 +281,7 @@ def safety_summary(t_s: np.ndarray, x_m: np.ndarray, lateral_force_N: np.ndarray
         sum_Y_limit_N=alpha * (10.0e3 + static_axle_load_N / 3.0),
         max_Y_over_Q_per_wheel=per_wheel,
         max_sum_Y_2m_per_wheelset_N=per_ws,
-        max_guiding_force_N=guide[inside].max(axis=0),
+        max_guiding_force_N=np.stack(peak),
         window_centres_m=centres,
         y_over_q_2m=yq2,
         sum_y_2m_N=sy2,

@@ -154,6 +154,9 @@ class SimulationResult:
     tgamma_gauge_corner_N: np.ndarray | None = None
     rail_top_y_m: tuple[float, float] = (0.0, 0.0)
     rail_inclination_rad: float = 0.0
+    #: each wheelset's distance behind the first [m] (``x_m`` is the first's position): the
+    #: safety evaluation places each by its own position (empty: all at ``x_m``)
+    wheelset_offsets_m: tuple[float, ...] = ()
 
     def _inside(self) -> np.ndarray:
         return (self.x_m >= self.measured_m[0]) & (self.x_m <= self.measured_m[1])
@@ -325,7 +328,9 @@ class SimulationResult:
 
     def safety(self):
         return safety_summary(self.t_s, self.x_m, self.Y_N, self.Q_N, self.static_axle_load_N,
-                              zone_m=self.measured_m)
+                              zone_m=self.measured_m,
+                              offsets_m=(np.array(self.wheelset_offsets_m)
+                                         if self.wheelset_offsets_m else None))
 
     def summary(self) -> dict:
         s = self.scenario
@@ -671,6 +676,12 @@ def _integrate(b: Built, n_steps: int, progress=None, solver: Integrator | None 
     return run.times[:run.irec], run.recs[:run.irec], run.x
 
 
+def wheelset_offsets(vm: VehicleModel) -> tuple[float, ...]:
+    """Each wheelset's distance behind the first along the vehicle [m]."""
+    front = max(vm.wheelset_positions_m)
+    return tuple(float(front - p) for p in vm.wheelset_positions_m)
+
+
 def simulate(scenario: Scenario | dict, *, dt_s: float | None = None,
              max_time_s: float | None = None, progress=None,
              solver: Integrator | None = None) -> SimulationResult:
@@ -741,4 +752,5 @@ def simulate(scenario: Scenario | dict, *, dt_s: float | None = None,
                             tgamma_wheel_N=np.ascontiguousarray(tg_wheel),
                             tgamma_gauge_corner_N=np.ascontiguousarray(tg_corner),
                             rail_top_y_m=rail_top,
-                            rail_inclination_rad=float(geo.rail_inclination_rad))
+                            rail_inclination_rad=float(geo.rail_inclination_rad),
+                            wheelset_offsets_m=wheelset_offsets(b.vehicle_model))
