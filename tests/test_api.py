@@ -132,3 +132,26 @@ def test_csv_study_example_finds_the_known_minimum(tmp_path):
     wear = float(out.split("wear number")[1].split("(")[0])
     assert wear == pytest.approx(0.3979, rel=0.05)
     assert (tmp_path / "study" / "report" / "index.html").is_file()
+
+
+def test_the_own_curve_example_runs_with_its_sample_profile():
+    """examples/my_curve.toml (600 m, 70 km/h) with examples/profiles/s1002_sample.csv, the
+    two-column sample whose header documents the format: the file is S1002 at its points
+    (to the 6 decimals it is written with), the scenario resolves the profile against its own
+    folder and runs (0.3 s here; the whole run: docs/examples.md)."""
+    import numpy as np
+
+    from railwear.dynamics.simulate import simulate
+    from railwear.profiles.loaders import load_two_column
+    from railwear.profiles.standard import s1002_wheel
+    from railwear.scenario import Scenario
+
+    csv = ROOT / "examples" / "profiles" / "s1002_sample.csv"
+    sample = load_two_column(csv, "wheel", "mm")
+    ref = s1002_wheel()
+    np.testing.assert_allclose(sample.f, np.interp(sample.s, ref.s, ref.f), atol=1e-9)
+    assert sample.s.min() == pytest.approx(-0.070) and sample.s.max() == pytest.approx(0.060)
+    s = Scenario.from_toml(ROOT / "examples" / "my_curve.toml")
+    assert s.radius_m == 600.0 and s.wheel == str(csv.parent / "s1002_sample.csv")
+    r = simulate(s, max_time_s=0.3)
+    assert not r.derailed and r.summary()["inputs"]["files"]["wheel"]["path"] == s.wheel

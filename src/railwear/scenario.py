@@ -452,7 +452,8 @@ class Scenario:
         """Read a TOML file: the fields at top level or in a ``[scenario]`` table.
 
         ``radius_m = inf`` (TOML's infinity) or ``"inf"`` gives straight track. A relative
-        ``irregularities``, ``vehicle`` or ``track`` path is resolved against the file's folder.
+        ``irregularities``, ``vehicle``, ``track``, ``wheel`` or ``rail`` path is resolved
+        against the file's folder.
         """
         p = Path(path)
         try:
@@ -465,8 +466,10 @@ class Scenario:
         if "scenario" in data and isinstance(data["scenario"], dict):
             data = data["scenario"]
         data = dict(data)
+        profiles = ("S1002", "UIC60E1", "60E1", "UIC60")
         for key, keywords in (("irregularities", IRREGULARITY_KEYWORDS),
-                              ("vehicle", BUNDLED_VEHICLES), ("track", BUNDLED_TRACKS)):
+                              ("vehicle", BUNDLED_VEHICLES), ("track", BUNDLED_TRACKS),
+                              ("wheel", profiles), ("rail", profiles)):
             v = data.get(key)
             if isinstance(v, str) and v not in keywords and not Path(v).is_absolute():
                 cand = p.parent / v

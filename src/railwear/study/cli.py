@@ -72,6 +72,19 @@ def register(subparsers: Any) -> None:
     x.add_argument("--json", action="store_true", help="print one JSON object")
     x.set_defaults(func=cmd_crosscheck)
 
+    i = sub.add_parser("init", help="write a study file for your own curve",
+                       description="Write a layout-study file for a curve of radius R at speed "
+                       "V: the cant range about the equilibrium cant, the gauge range, the "
+                       "wear objective and the EN 14363 constraints, no published values "
+                       "(railwear.study.template).")
+    i.add_argument("--radius-m", type=float, required=True, help="curve radius [m], 50-100000")
+    i.add_argument("--speed-kmh", type=float, required=True, help="speed [km/h], 5-400")
+    i.add_argument("--vehicle", default="sgnss_y25",
+                   help="bundled vehicle or vehicle file (default sgnss_y25)")
+    i.add_argument("--name", default=None, help="study name (default curve_R<R>_V<V>)")
+    i.add_argument("--out", required=True, help="the study file to write (refused if it exists)")
+    i.set_defaults(func=cmd_init)
+
     c = subparsers.add_parser(
         "calibrate", help="calibrate vehicle parameters against published results",
         description="Calibrate vehicle parameters (each inside its physical range) against "
@@ -102,6 +115,23 @@ def _install_stop_handlers() -> list[tuple[int, Any]]:
 def _restore(old: list[tuple[int, Any]]) -> None:
     for sig, handler in old:
         signal.signal(sig, handler)
+
+
+def cmd_init(args: argparse.Namespace) -> int:
+    from pathlib import Path
+
+    from railwear.study.template import study_template
+
+    out = Path(args.out)
+    if out.exists():
+        raise InputError(f"--out: {str(out)!r} exists; give a new file name")
+    if out.suffix != ".toml":
+        raise InputError(f"--out: {str(out)!r} must end in .toml")
+    text = study_template(args.radius_m, args.speed_kmh, vehicle=args.vehicle, name=args.name)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text(text)
+    print(f"study file written: {out}")
+    return 0
 
 
 def cmd_run(args: argparse.Namespace) -> int:
