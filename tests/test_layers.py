@@ -123,3 +123,19 @@ def test_the_check_sees_a_back_edge(tmp_path, monkeypatch):
     monkeypatch.setattr("tests.test_layers.SRC", tmp_path / "railwear")
     found = violations()
     assert len(found) == 2 and "higher layer" in found[0] and "command-line" in found[1]
+
+
+def test_import_linter_contracts_are_kept():
+    """Issue 22 item 6: the layers of docs/architecture.md and the absence of import cycles
+    between the modules of each package, as import-linter contracts ([tool.importlinter] in
+    pyproject.toml; `lint-imports`), beside the AST check above (which also sees the
+    function-level imports the way this project counts them)."""
+    import subprocess
+    import sys
+
+    exe = Path(sys.executable).parent / "lint-imports"
+    assert exe.is_file(), "import-linter is a test dependency (pyproject.toml [test])"
+    res = subprocess.run([str(exe), "--no-cache"], capture_output=True, text=True,
+                         cwd=SRC.parents[1], timeout=300)
+    assert res.returncode == 0, res.stdout[-3000:] + res.stderr[-2000:]
+    assert "2 kept, 0 broken" in res.stdout

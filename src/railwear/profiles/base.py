@@ -162,3 +162,13 @@ class RailProfile:
     def height(self, u: np.ndarray | float, nu: int = 0) -> np.ndarray:
         """h(u) [m] (``nu`` = 1: slope [-], 2: second derivative [1/m])."""
         return self._spline(u, nu)
+
+
+def spline_top(u: np.ndarray, h: np.ndarray) -> tuple[float, float]:
+    """Highest point of the cubic spline through (u, h), u strictly increasing (to ~1e-8 m):
+    a rail head's top (used by the loaders and the sanity checks alike)."""
+    spline = CubicSpline(u, h)
+    j = int(np.argmax(h))
+    uu = np.linspace(u[max(j - 2, 0)], u[min(j + 2, u.size - 1)], 4001)
+    k = int(np.argmax(spline(uu)))
+    return float(uu[k]), float(spline(uu[k]))

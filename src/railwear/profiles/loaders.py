@@ -74,7 +74,7 @@ from scipy.interpolate import CubicSpline
 from scipy.optimize import minimize_scalar
 
 from railwear.errors import InputError, require_choice, require_range
-from railwear.profiles.base import RailProfile, WheelProfile
+from railwear.profiles.base import RailProfile, WheelProfile, spline_top
 
 __all__ = ["load_simpack", "load_two_column", "load_profile", "uncant_rail_points"]
 
@@ -122,15 +122,6 @@ def _numbers(fields: list[str]) -> list[float] | None:
         return None
 
 
-def _spline_top(u: np.ndarray, h: np.ndarray) -> tuple[float, float]:
-    """Highest point of the cubic spline through (u, h), u strictly increasing (to ~1e-8 m)."""
-    spline = CubicSpline(u, h)
-    j = int(np.argmax(h))
-    uu = np.linspace(u[max(j - 2, 0)], u[min(j + 2, u.size - 1)], 4001)
-    k = int(np.argmax(spline(uu)))
-    return float(uu[k]), float(spline(uu[k]))
-
-
 def _symmetry_axis(u: np.ndarray, h: np.ndarray, u_top: float) -> float:
     """Lateral position [m] about which h(u) is most nearly symmetric, near ``u_top``.
 
@@ -174,7 +165,7 @@ def uncant_rail_points(
     require_choice("rail_axis", axis, ("symmetry", "top"))
     t = math.atan(1.0 / inclination)
     if np.all(np.diff(u) > 0.0):
-        u_top, h_top = _spline_top(u, h)
+        u_top, h_top = spline_top(u, h)
     else:
         i = int(np.argmax(h))
         u_top, h_top = float(u[i]), float(h[i])
@@ -183,7 +174,7 @@ def uncant_rail_points(
     hr = -du * math.sin(t) + dh * math.cos(t)
     if not np.all(np.diff(ur) > 0.0):
         return ur, hr, math.nan
-    u0, _h0 = _spline_top(ur, hr)
+    u0, _h0 = spline_top(ur, hr)
     if axis == "symmetry":
         u0 = _symmetry_axis(ur, hr, u0)
     h0 = float(CubicSpline(ur, hr)(u0))

@@ -56,9 +56,9 @@ OUTLIER_POLICIES = ("refuse", "smooth", "accept")
 def _asymmetry(u: np.ndarray, h: np.ndarray) -> float:
     from scipy.interpolate import CubicSpline
 
-    from railwear.profiles.loaders import _spline_top
+    from railwear.profiles.base import spline_top
 
-    u_top, h_top = _spline_top(u, h)
+    u_top, h_top = spline_top(u, h)
     sel = h >= h_top - HEAD_DEPTH_M
     idx = np.flatnonzero(sel)
     lo, hi = idx[0], idx[-1]
