@@ -139,3 +139,22 @@ def test_missing_study_file():
 def test_quick_table_must_be_a_partial_study():
     with pytest.raises(InputError, match="quick.size: unknown key"):
         loads_study(MINIMAL + "[quick]\nsize = 3\n", quick=True)
+
+
+def test_published_values_only_for_their_own_curve(tmp_path):
+    """Issue 22: the paper's study file declares the curve its Table 2 and Table 3 values were
+    published for (375 m, 51 km/h); a copy for a 600 m curve at 70 km/h keeps its validation
+    and comparison cases but leaves their reference values out, and says so in their source."""
+    text = (EXAMPLES / "paper_375m.toml").read_text()
+    spec = load_study(EXAMPLES / "paper_375m.toml")
+    assert spec.comparison[0]["reference"]["wear_number_N"] == 128.0
+    mine = tmp_path / "mine.toml"
+    mine.write_text(text.replace("radius_m = 375.0\nspeed_kmh = 51.0",
+                                 "radius_m = 600.0\nspeed_kmh = 70.0"))
+    other = load_study(mine)
+    assert other.scenario["radius_m"] == 600.0
+    assert len(other.comparison) == 2 and len(other.validation) == 8
+    assert all(c["reference"] == {} for c in other.comparison + other.validation)
+    assert all(v["surrogate_reference"] == {} for v in other.validation)
+    assert "left out: published for radius_m 375, speed_kmh 51" in other.comparison[0]["source"]
+    assert "radius_m 600, speed_kmh 70" in other.comparison[0]["source"]

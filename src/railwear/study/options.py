@@ -120,6 +120,14 @@ STUDY_OPTIONS = (
            help="what computes a case's responses"),
     Option("seed", "int", 1, 0, SEED_MAX, help="the study's seed (sampling and PSO default)"),
     Option("description", "str", "", help="free text"),
+    Option("published_radius_m", "float", None, 1.0, 1.0e6, default_text="none",
+           help="the curve radius the [[validation]] and [[comparison]] reference values "
+                "were published for [m]: when the scenario's differs, the references are left "
+                "out of the summary and the report (a copied study file of another curve "
+                "shows no paper values)"),
+    Option("published_speed_kmh", "float", None, 1.0, 1000.0, default_text="none",
+           help="the speed those reference values were published for [km/h] (as "
+                "published_radius_m)"),
 )
 
 #: [variables.NAME]: a continuous design variable (NAME a numeric scenario field)

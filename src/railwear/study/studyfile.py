@@ -281,6 +281,7 @@ def study_from_dict(data: dict[str, Any], *, base_dir: str | Path = ".",
         raw=raw, base_dir=str(base_dir), quick=quick, description=st["description"],
         _evaluator=ev, pareto=_read_pareto(data, st["seed"]), traffic=members,
     )
+    _published_for(st, scen, spec.validation + spec.comparison)
     names = [c["name"] for c in spec.comparison]
     if len(set(names)) != len(names):
         raise InputError(f"comparison: repeated name in {names}")
@@ -293,6 +294,27 @@ def study_from_dict(data: dict[str, Any], *, base_dir: str | Path = ".",
                 full_case({**spec.scenario, **level, **dict(zip(vnames, corner, strict=True)),
                            **run})
     return spec
+
+
+def _published_for(st: dict[str, Any], scen: dict[str, Any], items: list[dict[str, Any]]
+                   ) -> None:
+    """Leave out the published reference values of ``items`` (validation and comparison
+    cases) when the study declares the curve they were published for (``[study]
+    published_radius_m`` / ``published_speed_kmh``) and its scenario is another: their
+    ``source`` says so (issue 22: a copy of the paper's study file for another curve showed
+    the paper's Table 3 beside it)."""
+    pub = {"radius_m": st.get("published_radius_m"), "speed_kmh": st.get("published_speed_kmh")}
+    here = {k: float(full_case(scen)[k]) for k in pub}
+    differ = [k for k, v in pub.items() if v is not None and abs(v - here[k]) > 1e-9]
+    if not differ:
+        return
+    what = ", ".join(f"{k} {pub[k]:g}" for k in pub if pub[k] is not None)
+    this = ", ".join(f"{k} {here[k]:g}" for k in pub if pub[k] is not None)
+    for item in items:
+        item["reference"] = {}
+        item["surrogate_reference"] = {}
+        item["source"] = (f"{item['source']} (reference values left out: published for "
+                          f"{what}, this study's curve has {this})")
 
 
 def _read_traffic(data: dict[str, Any], evaluator: str, base_dir: str | Path
