@@ -24,6 +24,7 @@ import json
 import platform
 import sys
 import time
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -138,10 +139,17 @@ def _write_plan(out: Path, plan: list[PlannedCase]) -> None:
     write_plan(out, [e.to_dict() for e in plan])
 
 
+#: a sweep's progress: the bar (True), none (False) or a callable (done, total, failed)
+ProgressArg = bool | Callable[[int, int, int], None]
+
+
 # --------------------------------------------------------------------------- sweep
 def sweep(store: CaseStore, entries: list[PlannedCase], runner: Any, run_id: str,
-          out: Path, *, progress: bool = True, retry_failed: bool = False) -> dict[str, Any]:
-    """Run every planned case that is not in the store; each result is stored as it finishes."""
+          out: Path, *, progress: ProgressArg = True,
+          retry_failed: bool = False) -> dict[str, Any]:
+    """Run every planned case that is not in the store; each result is stored as it finishes.
+    ``progress``: show the bar (True), not (False), or a callable ``progress(done, total,
+    failed)`` called after every case (and the bar shown too)."""
     cases: dict[str, dict[str, Any]] = {}
     want: dict[str, bool] = {}
     for e in entries:
@@ -150,7 +158,9 @@ def sweep(store: CaseStore, entries: list[PlannedCase], runner: Any, run_id: str
     stored = {k: r.status for k, r in store.finished(cases).items()}
     todo = [(k, cases[k], want[k]) for k in cases
             if k not in stored or (retry_failed and stored[k] == "failed")]
-    bar = Progress(len(cases), len(cases) - len(todo), enabled=progress)
+    bar = Progress(len(cases), len(cases) - len(todo), enabled=bool(progress),
+                   callback=progress if callable(progress) else None)
+    bar.start("(the first cases also build the contact tables and compile the kernels)")
     (out / "history").mkdir(exist_ok=True)
 
     def on_result(key: str, res: dict[str, Any]) -> None:
@@ -173,10 +183,13 @@ def sweep(store: CaseStore, entries: list[PlannedCase], runner: Any, run_id: str
 
 # --------------------------------------------------------------------------- main entry
 def run_study(spec: StudySpec, out: str | Path, *, workers: int | None = None,
-              scheduler: str | None = None, runner: Any = None, progress: bool = True,
+              scheduler: str | None = None, runner: Any = None,
+              progress: ProgressArg = True,
               retry_failed: bool = False, command: str = "") -> dict[str, Any]:
     """Run (or resume) the study into folder ``out`` and return the summary (also written to
-    ``out/summary.json``)."""
+    ``out/summary.json``). ``progress``: the bar on stderr (True), none (False), or a callable
+    ``progress(done, total, failed)`` called after every case of the sweep (from Python: a
+    notebook's bar, a log), the bar shown too."""
     t_all = time.perf_counter()
     out = Path(out)
     ev = spec.evaluator
@@ -215,7 +228,7 @@ def _write_study_file(spec: StudySpec, out: Path) -> None:
 
 
 def _run_locked(spec: StudySpec, out: Path, plan: list[PlannedCase], runner: Any,
-                store: CaseStore, t_all: float, progress: bool, retry_failed: bool,
+                store: CaseStore, t_all: float, progress: ProgressArg, retry_failed: bool,
                 command: str) -> dict[str, Any]:
     ev = spec.evaluator
     _write_study_file(spec, out)
@@ -276,7 +289,8 @@ def adaptive_settings(spec: StudySpec) -> AdaptiveSettings:
 
 
 def adaptive_sweeps(spec: StudySpec, plan: list[PlannedCase], store: CaseStore, runner: Any,
-                    run_id: str, out: Path, timings: dict[str, Any], *, progress: bool = True,
+                    run_id: str, out: Path, timings: dict[str, Any], *,
+                    progress: ProgressArg = True,
                     retry_failed: bool = False) -> tuple[list[PlannedCase], dict[str, str]]:
     """The adaptive plan's batches (:mod:`railwear.study.adaptive`): per factor level, fit the
     objective's and the constrained responses' models on the level's finished sample cases,

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import sys
 import time
+from collections.abc import Callable
 from typing import TextIO
 
 
@@ -25,7 +26,8 @@ class Progress:
 
     def __init__(self, total: int, already: int = 0, *, stream: TextIO | None = None,
                  width: int = 30, min_interval: float = 0.2, log_interval: float = 10.0,
-                 enabled: bool = True) -> None:
+                 enabled: bool = True,
+                 callback: Callable[[int, int, int], None] | None = None) -> None:
         self.total = total
         self.already = already
         self.computed = 0
@@ -37,6 +39,21 @@ class Progress:
         self.enabled = enabled and total > 0
         self.t0 = time.perf_counter()
         self._last = -1e9
+        #: called as ``callback(done, total, failed)`` after every case (``run_study`` from
+        #: Python: a notebook's own bar, a log); the bar itself still follows ``enabled``
+        self.callback = callback
+
+    def start(self, note: str = "") -> None:
+        """Show the bar before the first case finishes (the first cases of a run also build
+        the contact tables and compile the kernels: a minute or more on a fresh machine),
+        with ``note`` after it."""
+        if self.enabled and self.already < self.total:
+            self.stream.write(self.line() + (f"  {note}" if note else "")
+                              + ("\r" if self.tty else "\n"))
+            self.stream.flush()
+            self._last = time.perf_counter()
+        if self.callback is not None:
+            self.callback(self.already, self.total, 0)
 
     def line(self) -> str:
         done = self.already + self.computed
@@ -52,6 +69,8 @@ class Progress:
     def update(self, failed: bool = False) -> None:
         self.computed += 1
         self.failed += int(failed)
+        if self.callback is not None:
+            self.callback(self.already + self.computed, self.total, self.failed)
         now = time.perf_counter()
         if self.enabled and (now - self._last >= self.interval
                              or self.already + self.computed >= self.total):
