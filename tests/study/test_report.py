@@ -158,3 +158,26 @@ def test_an_optimum_on_a_bound_is_said_in_words():
     assert "upper bound of gauge_m (1.46)" in notes[1]
     doc["optimum"]["by_level"] = {"1:40": {"superelevation_m": 0.07, "gauge_m": 1.45}}
     assert optimum_bound_notes(StudySummary.from_dict(doc)) == []
+
+
+def test_the_wear_panels_are_named_inner_and_outer(tmp_path, monkeypatch):
+    """Issue 22: the wheel-wear panels say inner and outer (and the rail side), the outer
+    side from the study's curve direction; the depth axis says its distance basis."""
+    import matplotlib.axes
+
+    from railwear.study.records import StudySummary
+    from railwear.study.report import _outer_side
+
+    titles, labels = [], []
+    monkeypatch.setattr(matplotlib.axes.Axes, "set_title",
+                        lambda self, t, *a, **k: titles.append(t))
+    monkeypatch.setattr(matplotlib.axes.Axes, "set_ylabel",
+                        lambda self, t, *a, **k: labels.append(t))
+    path, _note = wear_distribution_figure({"normal": _history()}, tmp_path / "w.png",
+                                           outer_side="right")
+    assert path is not None
+    assert set(titles) == {"inner wheel (left)", "outer wheel (right)"}
+    assert "wear depth over the measured curve [um]" in labels
+    left = StudySummary.from_dict({"provenance": {"scenario": {"curve_direction": "left"}}})
+    right = StudySummary.from_dict({"provenance": {"scenario": {"curve_direction": "right"}}})
+    assert _outer_side(left) == "right" and _outer_side(right) == "left"

@@ -203,8 +203,8 @@ def plot_optimal(maps: dict[str, np.ndarray], response: str, variables: list[str
 
 # --------------------------------------------------------------------------- Fig. 14
 #: Fields of a contact-patch history (per wheel side) that railwear.contact.wear needs.
-def wear_distribution_figure(histories: dict[str, Any], out_png: Path
-                             ) -> tuple[Path | None, str]:
+def wear_distribution_figure(histories: dict[str, Any], out_png: Path,
+                             outer_side: str = "right") -> tuple[Path | None, str]:
     """Wear distribution over the wheel profile of the leading wheelset (study Fig. 14): the
     depths of :func:`railwear.study.wear_profiles.wear_profiles` drawn per side. Returns
     (figure path or None, a note saying what was drawn or why not). Called only when the
@@ -213,12 +213,13 @@ def wear_distribution_figure(histories: dict[str, Any], out_png: Path
     if not profiles:
         return None, note
     _profile_figure(profiles, "s_m", 1e6, "wheel", "wheel coordinate S [mm] (flange toward "
-                    "negative S)", "wear depth [um]", out_png)
+                    "negative S)", "wear depth over the measured curve [um]", out_png,
+                    outer_side=outer_side)
     return out_png, note
 
 
-def rail_wear_distribution_figure(histories: dict[str, Any], out_png: Path
-                                  ) -> tuple[Path | None, str]:
+def rail_wear_distribution_figure(histories: dict[str, Any], out_png: Path,
+                                  outer_side: str = "right") -> tuple[Path | None, str]:
     """The rails' analogue of Fig. 14: the wear depth over each rail profile under the leading
     wheelset's patches (:func:`railwear.study.wear_profiles.rail_wear_profiles`), per
     passage, in the rail profile's own coordinate u. Returns (figure path or None, note)."""
@@ -227,14 +228,15 @@ def rail_wear_distribution_figure(histories: dict[str, Any], out_png: Path
         return None, note
     _profile_figure(profiles, "u_m", 1e9, "rail", "rail coordinate u [mm] (gauge side "
                     "negative)", "depth per passage [nm]", out_png,
-                    mark_mm=-25.988)
+                    mark_mm=-25.988, outer_side=outer_side)
     return out_png, note + "; dotted: the 60E1 R80/R13 tangent (gauge corner beyond)"
 
 
 def _profile_figure(profiles: dict[str, Any], coord: str, depth_scale: float, body: str,
-                    xlabel: str, ylabel: str, out_png: Path, mark_mm: float | None = None
-                    ) -> None:
-    """Depth over a profile coordinate, one panel per side, one line per case."""
+                    xlabel: str, ylabel: str, out_png: Path, mark_mm: float | None = None,
+                    outer_side: str = "right") -> None:
+    """Depth over a profile coordinate, one panel per side (named inner or outer: the outer
+    side is ``outer_side``, the rail on the outside of the curve), one line per case."""
     plt = _plt()
     fig, axs = plt.subplots(1, 2, figsize=(11, 4), sharey=True)
     for name, sides in profiles.items():
@@ -242,7 +244,7 @@ def _profile_figure(profiles: dict[str, Any], coord: str, depth_scale: float, bo
             if side not in sides:
                 continue
             ax.plot(sides[side][coord] * 1e3, sides[side]["depth_m"] * depth_scale, label=name)
-            ax.set_title(f"{side} {body}")
+            ax.set_title(f"{'outer' if side == outer_side else 'inner'} {body} ({side})")
             ax.set_xlabel(xlabel)
     axs[0].set_ylabel(ylabel)
     for ax in axs:
@@ -481,7 +483,7 @@ def write_report(folder: str | Path) -> Path:
     parts += _pareto_section(s, out)
     parts += _validation_section(s)
     parts += _comparison_section(s)
-    parts += _wear_distribution_section(hist_files, out)
+    parts += _wear_distribution_section(hist_files, out, _outer_side(s))
     parts += _failures_section(s)
     parts += _provenance_section(s, runs)
     page = (f"<!doctype html><html><head><meta charset='utf-8'><title>{html.escape(title)}"
@@ -713,7 +715,15 @@ def _history_files(s: StudySummary, folder: Path) -> dict[str, Path]:
     return hist_cases
 
 
-def _wear_distribution_section(hist_cases: dict[str, Path], out: Path) -> list[str]:
+def _outer_side(s: StudySummary) -> str:
+    """The side of the outer rail of the study's curve (a left-hand curve: the right rail)."""
+    sc = s.provenance.get("scenario") if isinstance(s.provenance, dict) else None
+    left_hand = not isinstance(sc, dict) or sc.get("curve_direction", "left") != "right"
+    return "right" if left_hand else "left"
+
+
+def _wear_distribution_section(hist_cases: dict[str, Path], out: Path,
+                               outer_side: str = "right") -> list[str]:
     """The study's Fig. 14 from the stored patch histories of the comparison cases and the
     re-simulated optimum (a history that is not plain data is refused, and said so)."""
     parts = ["<h3>Wear distribution over the wheel profile (study Fig. 14)</h3>"]
@@ -732,10 +742,12 @@ def _wear_distribution_section(hist_cases: dict[str, Path], out: Path) -> list[s
             parts.append(f"<p class='note'>History of {html.escape(n)} refused: "
                          f"{html.escape(str(exc))}</p>")
     if histories:
-        fig, note = wear_distribution_figure(histories, out / "wear_distribution.png")
+        fig, note = wear_distribution_figure(histories, out / "wear_distribution.png",
+                                             outer_side)
         parts.append((_img(fig) if fig else "") + f"<p class='small'>{html.escape(note)}</p>")
         parts.append("<h3>Wear distribution over the rail profiles (the rails' Fig. 14)</h3>")
-        fig, note = rail_wear_distribution_figure(histories, out / "rail_wear_distribution.png")
+        fig, note = rail_wear_distribution_figure(histories, out / "rail_wear_distribution.png",
+                                                  outer_side)
         parts.append((_img(fig) if fig else "") + f"<p class='small'>{html.escape(note)}</p>")
     return parts
 
