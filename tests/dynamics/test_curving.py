@@ -254,3 +254,32 @@ def test_the_yaw_balance_explains_the_steering():
         held[vehicle] = lead[restraint]
         assert r.to_dict()["yaw_balance"][0]["body"] == "bogie frame 0"
     assert held["sgnss_y25_guided"] > 4.0 * held["sgnss_y25"]
+
+
+def test_the_continuation_reports_its_progress():
+    """Issue 22 item 2: steady_curving(progress=...) is called after every accepted increment
+    of the loading path with the load factor (rising to 1) and the residual evaluations so
+    far; `railwear curving` draws it on a terminal (a fake one here) and nothing in a pipe."""
+    import io
+
+    from railwear.dynamics.cli import _StepProgress
+
+    seen = []
+    steady_curving(Scenario(creep="fast", radius_m=1500.0, superelevation_m=0.02),
+                   friction="released", progress=lambda lam, n: seen.append((lam, n)))
+    lams = [lam for lam, _n in seen]
+    assert len(seen) >= 20 and lams == sorted(lams) and lams[0] == 0.0 and lams[-1] == 1.0
+    assert seen[-1][1] >= seen[0][1] > 0
+
+    class Tty(io.StringIO):
+        def isatty(self):
+            return True
+
+    tty, pipe = Tty(), io.StringIO()
+    for stream in (tty, pipe):
+        bar = _StepProgress("curving", stream)
+        bar.phase("building the model")
+        bar.step("load factor 0.500 of the entry path, 12 residual evaluations")
+        bar.close()
+    assert "\rcurving: load factor 0.500" in tty.getvalue() and tty.getvalue().endswith("\n")
+    assert pipe.getvalue() == ""

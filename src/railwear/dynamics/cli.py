@@ -93,8 +93,16 @@ def _scenario(args: argparse.Namespace):
 def run_curving(args: argparse.Namespace) -> int:
     from railwear.dynamics.curving import steady_curving
 
-    result = steady_curving(_scenario(args), path=args.path, friction=args.friction,
-                            steps=args.steps)
+    bar = _StepProgress("curving")
+    bar.phase("building the model (contact tables and compiling on first use)")
+    try:
+        result = steady_curving(_scenario(args), path=args.path, friction=args.friction,
+                                steps=args.steps,
+                                progress=lambda lam, n: bar.step(
+                                    f"load factor {lam:.3f} of the entry path, {n} "
+                                    "residual evaluations"))
+    finally:
+        bar.close()
     d = result.to_dict()
     if args.json:
         json.dump(_jsonable(d), sys.stdout, indent=1)
@@ -113,6 +121,34 @@ def run_curving(args: argparse.Namespace) -> int:
     print("friction elements sliding at their limit: "
           + (", ".join(d["friction_state"]["sliding_at_limit"]) or "none"))
     return 0
+
+
+class _StepProgress:
+    """A one-line status redrawn in place on a terminal (stderr: a phase, then steps); silent
+    when stderr is not a terminal (a log, a pipe, the tests)."""
+
+    def __init__(self, name: str, stream=None) -> None:
+        self.name = name
+        self.stream = stream if stream is not None else sys.stderr
+        self.on = bool(getattr(self.stream, "isatty", lambda: False)())
+        self.t0 = time.perf_counter()
+        self.shown = False
+
+    def phase(self, text: str) -> None:
+        self.step(text)
+
+    def step(self, text: str) -> None:
+        if not self.on:
+            return
+        el = time.perf_counter() - self.t0
+        self.stream.write(f"\r{self.name}: {text} ({el:.0f} s)\033[K")
+        self.stream.flush()
+        self.shown = True
+
+    def close(self) -> None:
+        if self.on and self.shown:
+            self.stream.write("\n")
+            self.stream.flush()
 
 
 class _DistanceProgress:
@@ -145,6 +181,10 @@ def run(args: argparse.Namespace) -> int:
 
     scenario = _scenario(args)
     bar = _DistanceProgress()
+    if bar.on:
+        bar.stream.write("simulate: building the model (contact tables and compiling on first "
+                         "use)\r")
+        bar.stream.flush()
     try:
         result = simulate(scenario, dt_s=args.dt_s, progress=bar)
     finally:

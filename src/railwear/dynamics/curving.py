@@ -338,7 +338,7 @@ def _newton(mod: _Increment, z: np.ndarray, tol: float, max_iter: int = 8,
 
 
 def _follow(x: np.ndarray, s_old: np.ndarray, model_at, memory_at, steps: int, tol: float,
-            min_increment: float, released: bool, verbose: bool):
+            min_increment: float, released: bool, verbose: bool, progress=None):
     """Continuation in a load factor lambda from 0 to 1 (``model_at(lambda)`` the model
     at lambda) in ``steps`` increments, each cut in half where its equilibrium is not found.
     The friction memory is carried along the path (the sliders of the last equilibrium), or,
@@ -370,6 +370,8 @@ def _follow(x: np.ndarray, s_old: np.ndarray, model_at, memory_at, steps: int, t
         if ok:
             x, at_limit = mod.place_sliders(mod.unpack(z))
             s_old = x[mod.L.fric:mod.L.nstate].copy()
+            if progress is not None:
+                progress(lam, iterations)
             if lam >= 1.0:
                 return x, s_old, at_limit, iterations, mod
             lam_prev = lam
@@ -463,7 +465,7 @@ def _curving_method(released: bool, fixed_memory: bool, path: str, steps: int) -
 def steady_curving(scenario: Scenario | dict, *, path: str = "transition",
                    friction: str = "memory", sliders: np.ndarray | None = None,
                    steps: int | None = None, tol_N: float = 50.0, min_increment: float = 1e-4,
-                   verbose: bool = False) -> CurvingResult:
+                   verbose: bool = False, progress=None) -> CurvingResult:
     """Steady curving state of ``scenario``'s vehicle on an ideal curve of its radius, cant,
     gauge and rail inclination (module docstring).
 
@@ -484,7 +486,8 @@ def steady_curving(scenario: Scenario | dict, *, path: str = "transition",
     The
     equilibrium is accepted when every generalised force is below ``tol_N`` [N, N m] (default
     50 N: 0.05 % of a static wheel load, far below the 10 % of Y of the cross-check); the
-    intermediate states of the path at 10 ``tol_N``."""
+    intermediate states of the path at 10 ``tol_N``. ``progress(load_factor, evaluations)``,
+    if given, is called after every accepted increment of the path (load factor 0 to 1)."""
     if isinstance(scenario, dict):
         scenario = Scenario.from_dict(scenario)
     if path not in PATHS:
@@ -519,7 +522,7 @@ def steady_curving(scenario: Scenario | dict, *, path: str = "transition",
     tol = tol_N * _F_SCALE
     x, s_old, at_limit, iterations, mod = _follow(
         x, x[L.fric:L.nstate].copy(), model_at, None, steps, tol, min_increment, released,
-        verbose)
+        verbose, progress)
     if fixed_memory:
         # homotopy on the constant curve from the path's friction memory to the given one
         s_path = s_old.copy()
