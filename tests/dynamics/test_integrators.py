@@ -45,6 +45,9 @@ def test_model_changes_are_copies():
     mod = b.model
     fast = mod.with_param(m.P_V, 20.0)
     assert fast.speed_ms == 20.0 and mod.speed_ms == pytest.approx(SHORT.speed_kmh / 3.6)
+    _ = mod.args  # built once and kept: a changed record builds its own
+    assert fast.args[0][m.P_V] == 20.0 and mod.args[0][m.P_V] != 20.0
+    assert dataclasses.replace(mod, s_start_m=3.0).args[-1] == 3.0 != mod.args[-1]
     curve = mod.on_constant_curve(1 / 300, 0.1, 1.45, -1.0)
     assert curve.nodes_curvature_1pm.tolist() == [1 / 300, 1 / 300]
     assert curve.cant_sign == -1.0 and not np.any(curve.irr_table)

@@ -41,6 +41,7 @@ def test_the_cant_range_stays_within_the_standards_bound():
 @pytest.mark.parametrize("argv, message", [
     (["--radius-m", "-5", "--speed-kmh", "70"], "radius_m: -5 m is outside"),
     (["--radius-m", "600", "--speed-kmh", "900"], "speed_kmh: 900 km/h is outside"),
+    (["--radius-m", "20", "--speed-kmh", "40"], "radius_m: 20 m is outside"),
     (["--radius-m", "600", "--speed-kmh", "70", "--vehicle", "nope"], "vehicle"),
     (["--radius-m", "600", "--speed-kmh", "70", "--name", "a b"], "name: 'a b'"),
 ])

@@ -59,6 +59,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, fields, replace
+from functools import cached_property
 
 import numpy as np
 from numba import njit
@@ -232,9 +233,11 @@ class Model:
     track_params: np.ndarray
     s_start_m: float
 
-    @property
+    @cached_property
     def args(self) -> tuple:
-        """The fields as the positional arguments of :func:`rhs` / :func:`rk4_advance`."""
+        """The fields as the positional arguments of :func:`rhs` / :func:`rk4_advance` (built
+        once per record: the steady solver and the linearisation call ``rhs`` thousands of
+        times; a changed model is a new record, ``replace``)."""
         return tuple(getattr(self, f.name) for f in fields(self))
 
     @property

@@ -78,7 +78,7 @@ def register(subparsers: Any) -> None:
                        "wear objective and the EN 14363 constraints, no published values "
                        "(railwear.study.template).")
     i.add_argument("--radius-m", type=float, required=True, help="curve radius [m], 50-100000")
-    i.add_argument("--speed-kmh", type=float, required=True, help="speed [km/h], 5-400")
+    i.add_argument("--speed-kmh", type=float, required=True, help="speed [km/h], (0, 200]")
     i.add_argument("--vehicle", default="sgnss_y25",
                    help="bundled vehicle or vehicle file (default sgnss_y25)")
     i.add_argument("--name", default=None, help="study name (default curve_R<R>_V<V>)")

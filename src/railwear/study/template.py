@@ -2,8 +2,10 @@
 
 :func:`study_template` writes the TOML of a layout study of a curve of radius R at speed V:
 the cant range centred on the equilibrium cant S_e = 11.8 V^2 / R [mm] ([Study] eq. 9) and
-kept within [0, 160 mm] (EN 13803's largest applied cant on ballasted standard-gauge track), a
-gauge range from the nominal 1.435 m to 1.450 m, the study's wear number and EN 14363
+kept within [0, 160 mm] (the largest applied cant on ballasted standard-gauge track as
+commonly quoted from [EN13803], flagged there as to be checked), a gauge range from the nominal
+1.435 m to 1.450 m (a starting choice to edit, not a standard's value: the study's 375 m curve
+ranged 1.440-1.460 m), the study's wear number and EN 14363
 constraints, and no published values: the paper's Table 2 and Table 3 belong to its own curve
 (``examples/paper_375m.toml``), a report of another curve shows none. The file loads with
 ``railwear.study.studyfile.load_study`` (a test) and is meant to be edited.
@@ -11,10 +13,11 @@ constraints, and no published values: the paper's Table 2 and Table 3 belong to 
 
 from __future__ import annotations
 
-from railwear.errors import InputError, require_range
+from railwear.errors import InputError
 from railwear.scenario import EQUILIBRIUM_CANT_CONSTANT, Scenario
 
-#: the largest cant the template's range reaches [m] (EN 13803, ballasted standard gauge)
+#: the largest cant the template's range reaches [m] ([EN13803] as commonly quoted, ballasted
+#: standard gauge; docs/references.md flags its EN 13803 values as to be checked)
 MAX_CANT_M = 0.160
 #: half width of the cant range about the equilibrium cant [m]
 CANT_HALF_RANGE_M = 0.040
@@ -38,9 +41,10 @@ def cant_range_m(radius_m: float, speed_kmh: float) -> tuple[float, float]:
 def study_template(radius_m: float, speed_kmh: float, *, vehicle: str = "sgnss_y25",
                    name: str | None = None) -> str:
     """The study file (module docstring) as TOML text."""
-    radius_m = require_range("radius_m", radius_m, 50.0, 100_000.0, "m")
-    speed_kmh = require_range("speed_kmh", speed_kmh, 5.0, 400.0, "km/h")
-    Scenario(radius_m=radius_m, speed_kmh=speed_kmh, vehicle=vehicle).input_hashes()
+    # the scenario's own checks (radius, speed, vehicle file): one set of ranges
+    scenario = Scenario(radius_m=float(radius_m), speed_kmh=float(speed_kmh), vehicle=vehicle)
+    scenario.input_hashes()
+    radius_m, speed_kmh = scenario.radius_m, scenario.speed_kmh
     s_e = equilibrium_cant_m(radius_m, speed_kmh)
     lo, hi = cant_range_m(radius_m, speed_kmh)
     levels = max(5, int(round((hi - lo) / 0.004)) + 1)
