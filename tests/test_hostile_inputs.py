@@ -85,6 +85,8 @@ CASES = [
     (["simulate", "--gauge-m", "1440"], "gauge"),
     (["simulate", "--curve-length-m", "1e-6"], "curve_length_m"),
     (["simulate", "--curve-length-m", "12"], "curve_length_m: 12 m is shorter than the vehicle"),
+    (["simulate", "--lead-in-m", "10", "--curve-length-m", "40"],
+     "lead_in_m: 10 m is shorter than the vehicle needs"),
     (["simulate", "--rail-inclination", "1/20"], "1:N"),
     (["simulate", "--irregularities", "bumpy"], "irregularities"),
     (["simulate", "--creep", "magic"], "creep"),

@@ -453,6 +453,22 @@ def _track_model(s: Scenario, reference_model: bool) -> tuple[ComovingTrack, boo
     return ComovingTrack.from_parameters(tp), False, rail
 
 
+def _check_start_on_straight(s: Scenario, lay, x_lead0_m: float) -> None:
+    """The run starts from the vehicle's static equilibrium on straight, uncanted track (the
+    initial state of :func:`build`), so every wheelset must stand on such track at t = 0: the
+    rear wheelset starts 0.5 m into the track, the leading one at ``x_lead0_m``. A shorter
+    lead-in starts the front wheelsets in the transition out of equilibrium: at the fast
+    engine's step that start was unstable (derailed after a few milliseconds)."""
+    x = np.linspace(0.0, x_lead0_m, 64)
+    curv = np.interp(x, lay.nodes_x_m, lay.nodes_curvature_1pm)
+    cant = np.interp(x, lay.nodes_x_m, lay.nodes_superelevation_m)
+    if np.any(np.abs(curv) > 1e-12) or np.any(np.abs(cant) > 1e-9):
+        raise InputError(
+            f"lead_in_m: {s.lead_in_m:g} m is shorter than the vehicle needs: its wheelsets "
+            f"start at 0.5-{x_lead0_m:g} m along the track, in static equilibrium on straight "
+            f"track, so the lead-in must be at least {math.ceil(x_lead0_m):g} m for this vehicle")
+
+
 def build(scenario: Scenario, dt_s: float | None = None, *,
           reference_model: bool = False) -> Built:
     """Everything the integrator needs: the model and the initial state (:class:`Built`).
@@ -565,6 +581,7 @@ def build(scenario: Scenario, dt_s: float | None = None, *,
         raise InputError(f"curve_length_m: {s.curve_length_m:g} m is shorter than the vehicle "
                          f"({span:g} m between its outer wheelsets): no part of the curve has "
                          "the whole vehicle in it")
+    _check_start_on_straight(s, lay, x_lead0)
     require_range("dt_s", dt_s, 1e-6, 2e-3, "s")
     n_steps = int(math.ceil(t_end / dt_s))
     rec_every = max(1, int(round(1.0 / (OUTPUT_HZ * dt_s))))

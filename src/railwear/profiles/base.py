@@ -14,7 +14,11 @@ Coordinates (docs/nomenclature.md, "Profiles"), SI units:
 Both are single-valued functions on a strictly increasing abscissa. They are interpolated by a
 C2 cubic spline (scipy ``CubicSpline``, not-a-knot ends) through the points, which gives height,
 slope and curvature everywhere on the profile; analytic profiles are sampled densely (0.05 mm) so
-the spline error is far below a micrometre.
+the spline error is far below a micrometre. A profile read from a file carries its
+:class:`~railwear.profiles.smoothing.ProfileSmoothing` (``smoothing``): then the height and slope
+are the cubic Hermite interpolant of the smoothed heights and slopes at the points, and the
+second derivative (used only for the Hertz curvatures) is the smoothed curvature term,
+interpolated linearly; the points ``s, f`` / ``u, h`` stay as measured.
 """
 
 from __future__ import annotations
@@ -23,9 +27,10 @@ from dataclasses import dataclass, field
 from functools import cached_property
 
 import numpy as np
-from scipy.interpolate import CubicSpline
+from scipy.interpolate import CubicHermiteSpline, CubicSpline
 
 from railwear.errors import InputError
+from railwear.profiles.smoothing import ProfileSmoothing
 
 #: Fewest points a profile may have.
 MIN_POINTS = 20
@@ -65,6 +70,7 @@ class WheelProfile:
     f: np.ndarray
     name: str = "wheel"
     source: str = ""
+    smoothing: ProfileSmoothing | None = field(default=None, repr=False, compare=False)
     _spline: CubicSpline = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
@@ -93,15 +99,16 @@ class WheelProfile:
             )
         object.__setattr__(self, "s", s)
         object.__setattr__(self, "f", f)
-        object.__setattr__(self, "_spline", CubicSpline(s, f))
+        object.__setattr__(self, "_spline", _interpolant(s, f, self.smoothing, what))
 
     @property
     def s_range(self) -> tuple[float, float]:
         return float(self.s[0]), float(self.s[-1])
 
     def height(self, s: np.ndarray | float, nu: int = 0) -> np.ndarray:
-        """f(s) [m] (``nu`` = 1: slope df/ds [-], 2: d2f/ds2 [1/m])."""
-        return self._spline(s, nu)
+        """f(s) [m] (``nu`` = 1: slope df/ds [-], 2: d2f/ds2 [1/m], the smoothed curvature
+        term of a file's profile)."""
+        return _evaluate(self._spline, self.smoothing, s, nu)
 
     @cached_property
     def flange_tip_s(self) -> float:
@@ -126,6 +133,7 @@ class RailProfile:
     #: the head's own cant [rad] found in a measured file (railwear.profiles.sanity; 0 for an
     #: upright or analytic profile): a head already inclined must not be inclined again
     head_cant_rad: float = 0.0
+    smoothing: ProfileSmoothing | None = field(default=None, repr=False, compare=False)
     _spline: CubicSpline = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
@@ -153,15 +161,33 @@ class RailProfile:
             )
         object.__setattr__(self, "u", u)
         object.__setattr__(self, "h", h)
-        object.__setattr__(self, "_spline", CubicSpline(u, h))
+        object.__setattr__(self, "_spline", _interpolant(u, h, self.smoothing, what))
 
     @property
     def u_range(self) -> tuple[float, float]:
         return float(self.u[0]), float(self.u[-1])
 
     def height(self, u: np.ndarray | float, nu: int = 0) -> np.ndarray:
-        """h(u) [m] (``nu`` = 1: slope [-], 2: second derivative [1/m])."""
-        return self._spline(u, nu)
+        """h(u) [m] (``nu`` = 1: slope [-], 2: second derivative [1/m], the smoothed curvature
+        term of a file's profile)."""
+        return _evaluate(self._spline, self.smoothing, u, nu)
+
+
+def _interpolant(x: np.ndarray, z: np.ndarray, smoothing: ProfileSmoothing | None,
+                 what: str) -> CubicSpline | CubicHermiteSpline:
+    """The interpolating spline through the points, or the Hermite interpolant of the smoothed
+    heights and slopes (the smoothing must belong to these points)."""
+    if smoothing is None:
+        return CubicSpline(x, z)
+    if smoothing.x.shape != x.shape or not np.array_equal(smoothing.x, x):
+        raise InputError(f"{what}: the smoothing was computed for other points")
+    return CubicHermiteSpline(x, smoothing.z, smoothing.z1)
+
+
+def _evaluate(spline, smoothing: ProfileSmoothing | None, x, nu: int) -> np.ndarray:
+    if nu == 2 and smoothing is not None:
+        return np.interp(x, smoothing.x, smoothing.z2)
+    return spline(x, nu)
 
 
 def spline_top(u: np.ndarray, h: np.ndarray) -> tuple[float, float]:

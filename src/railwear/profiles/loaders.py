@@ -75,6 +75,7 @@ from scipy.optimize import minimize_scalar
 
 from railwear.errors import InputError, require_choice, require_range
 from railwear.profiles.base import RailProfile, WheelProfile, spline_top
+from railwear.profiles.smoothing import ProfileSmoothing, measured_smoothing
 
 __all__ = ["load_simpack", "load_two_column", "load_profile", "uncant_rail_points"]
 
@@ -210,6 +211,20 @@ def _screen_outliers(path: Path, x_m: np.ndarray, z_m: np.ndarray, policy: str,
     return z_m, source + f"; {len(found)} outlier(s) accepted ({listed})"
 
 
+def _smoothing(x_m: np.ndarray, z_m: np.ndarray) -> ProfileSmoothing | None:
+    """The measured points' smoothing (railwear.profiles.smoothing), or None for a computed
+    profile and where the points are not a valid abscissa yet (the profile class then says
+    what is wrong)."""
+    if x_m.size < 5 or not np.all(np.isfinite(x_m)) or not np.all(np.isfinite(z_m)) or not np.all(
+            np.diff(x_m) > 0.0):
+        return None
+    return measured_smoothing(x_m, z_m)
+
+
+def _with(source: str, sm: ProfileSmoothing | None) -> str:
+    return source if sm is None else f"{source}; {sm.describe()}"
+
+
 def _make_profile(
     path: Path, kind: str, x_m: np.ndarray, z_m: np.ndarray, name: str, source: str,
     rail_inclination: float | str | None, rail_axis: str = "symmetry",
@@ -220,7 +235,8 @@ def _make_profile(
             if rail_inclination is not None:
                 raise InputError("rail_inclination applies to rail profiles only")
             z_m, source = _screen_outliers(path, x_m, z_m, outliers, source)
-            return WheelProfile(x_m, z_m, name=name, source=source)
+            sm = _smoothing(x_m, z_m)
+            return WheelProfile(x_m, z_m, name=name, source=_with(source, sm), smoothing=sm)
         if rail_inclination is not None:
             if isinstance(rail_inclination, str):  # "1:40" as well as 40
                 from railwear.conventions import parse_rail_inclination
@@ -235,7 +251,8 @@ def _make_profile(
                 x_m, z_m, _shift = uncant_rail_points(x_m, z_m, n, rail_axis)
                 source += f"; rotated back from 1:{n:g}, axis by {rail_axis}"
         z_m, source = _screen_outliers(path, x_m, z_m, outliers, source)
-        rail = RailProfile(x_m, z_m, name=name, source=source)
+        sm = _smoothing(x_m, z_m)
+        rail = RailProfile(x_m, z_m, name=name, source=_with(source, sm), smoothing=sm)
         from railwear.profiles.sanity import head_cant_rad
 
         object.__setattr__(rail, "head_cant_rad", head_cant_rad(rail.u, rail.h))
