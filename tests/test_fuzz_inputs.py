@@ -34,7 +34,8 @@ _literals = st.one_of(
     st.floats(allow_nan=False, allow_infinity=False, width=64).map(repr),
     st.sampled_from(["nan", "inf", "-inf", "0", "-0.0", "1e308", "-1e308", "1e-320",
                      "123456789012345678901234567890", "\"12\"", "true", "[]", "{}",
-                     "[1.0, 2.0]", "{ value = 1.0 }", "\"-primary.outer_vertical_stiffness_N_per_m\""]),
+                     "[1.0, 2.0]", "{ value = 1.0 }",
+                     "\"-primary.outer_vertical_stiffness_N_per_m\""]),
     st.integers(min_value=-10**30, max_value=10**30).map(str),
 )
 
