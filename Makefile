@@ -10,7 +10,7 @@ OUT    ?= out
 CONSTRAINTS ?= -c constraints.txt
 LATEST  = .venv-latest
 
-.PHONY: run test install lint bench clean latest-env test-latest constraints
+.PHONY: run test install lint bench clean latest-env test-latest constraints docs-figures
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -29,6 +29,10 @@ run: install
 	$(BIN)/railwear study run examples/paper_375m.toml --quick --out $(OUT)/study --report
 	@echo "contact-geometry report: $(OUT)/contact_geometry.png, $(OUT)/conicity.png"
 	@echo "layout study report (quick size): $(OUT)/study/report/index.html"
+
+# the quick study's figures in docs/study.md, rewritten from the last 'make run'
+docs-figures:
+	$(BIN)/python tools/study_doc_figures.py $(OUT)/study/summary.json --write
 
 test: install
 	$(BIN)/python tools/dependency_report.py --check

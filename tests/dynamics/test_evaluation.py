@@ -94,8 +94,14 @@ def test_safety_summary_known_forces():
     assert r.max_sum_Y_2m_per_wheelset_N[0] == pytest.approx(7.43e3, rel=1e-3)
     assert r.max_sum_Y_2m_per_wheelset_N[1] == pytest.approx(1e3, rel=1e-3)
     assert r.sum_Y_limit_N == pytest.approx(10e3 + p0 / 3)
+    # wheel unloading (Q0 - Q)/Q0, Q0 = P0/2 = 97.42 kN: the inner wheel at 80 kN, 0.179
+    q0 = p0 / 2
+    assert r.delta_Q_over_Q_per_wheel[0, 0] == pytest.approx((q0 - 80e3) / q0, rel=1e-3)
+    assert r.delta_Q_over_Q_per_wheel[0, 1] == pytest.approx((q0 - 120e3) / q0, rel=1e-3)
+    assert r.max_delta_Q_over_Q == pytest.approx((q0 - 80e3) / q0, rel=1e-3)
     s = r.summary()
-    assert set(s) == {"max_Y_over_Q", "max_sum_Y_2m_kN", "sum_Y_limit_kN"}
+    assert set(s) == {"max_Y_over_Q", "max_sum_Y_2m_kN", "sum_Y_limit_kN",
+                      "max_delta_Q_over_Q"}
     assert s["max_sum_Y_2m_kN"] == pytest.approx(7.43, rel=1e-3)
     assert s["sum_Y_limit_kN"] == pytest.approx(74.95, abs=0.01)
 

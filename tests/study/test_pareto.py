@@ -440,5 +440,6 @@ def test_report_has_the_front_figure(run):
         assert f"<img alt='pareto_{i}.png' src='data:image/png;base64," in page
         assert (out / "report" / f"pareto_{i}.png").stat().st_size > 10000
         assert f"<h3>Level {lv}</h3>" in page
-    assert "<th>sum_Y_ratio</th>" in page and "<th>RMSE max_Y_over_Q</th>" in page
+    assert "<th>sum-Y 2 m / (10 + P0/3) [-]</th>" in page
+    assert "<th>RMSE max derailment quotient Y/Q [-]</th>" in page
     assert "No Pareto fronts" not in page

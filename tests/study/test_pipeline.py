@@ -234,33 +234,43 @@ def test_store_rows_are_complete_and_keyed(branin_run):
             spec.evaluator(e.case)["wear_number_N"], rel=1e-15)
 
 
-def test_quick_paper_study_with_the_simulator(tmp_path):
-    """The quick paper study with the real simulator, cut to 3 x 3 layouts at 1:40 plus the
-    two Table 3 cases and the re-simulated optimum (12 runs, ~1-2 min on 2 cores; the full
-    quick study of 56 runs is `railwear study run examples/paper_375m.toml --quick`).
-    Wiring checks: all cases done, the sum-Y limit read from the cases (10 + P0/3 > 10 kN),
-    an optimum inside the design space, re-simulated, PSO agreeing with the brute force."""
-    import tomllib
+def test_quick_paper_study_figures_in_the_docs(tmp_path):
+    """The quick paper study of `make run` (examples/paper_375m.toml --quick: 55 runs with the
+    real simulator, about 2 min on 2 cores). Wiring checks: all cases done, the sum-Y limit
+    read from the cases (10 + P0/3 > 10 kN), optima inside the design space and re-simulated,
+    PSO agreeing with the brute force, patch histories for Fig. 14, the indicators of the
+    compared layouts recorded (the wheel unloading included). And the figures docs/study.md
+    quotes are the ones this run computes (issue 22 item 7): the block between its markers is
+    tools/study_doc_figures.py's output for this summary (regenerate with `make run` then
+    `make docs-figures`)."""
+    import importlib.util
+    from pathlib import Path
 
-    from railwear.study.studyfile import deep_merge, study_from_dict
-
-    data = tomllib.loads((EXAMPLES / "paper_375m.toml").read_text())
-    data["quick"] = deep_merge(data["quick"], {
-        "variables": {"superelevation_m": {"levels": 3}, "gauge_m": {"levels": 3}},
-        "factors": {"rail_inclination": ["1:40"]}, "validation": [],
-        "optimisation": {"line_points": 5}})
-    spec = study_from_dict(data, base_dir=EXAMPLES, quick=True)
+    spec = load_study(EXAMPLES / "paper_375m.toml", quick=True)
     s = run_study(spec, tmp_path, workers=2, progress=False)
     assert s["n_failed"] == 0, f"{s['n_failed']} failed, first: {s['failed_cases'][0]['error']}"
     lim = [c for c in s["constraints"] if c["max_from"]][0]["limit_from_cases"]
     assert lim is not None and lim["min"] > 10.0
-    o = s["optimum"]
-    assert 0.040 <= o["superelevation_m"] <= 0.120 and 1.440 <= o["gauge_m"] <= 1.460
-    assert o["simulated"] is not None
+    for o in s["optimum"]["by_level"].values():
+        assert 0.040 <= o["superelevation_m"] <= 0.120 and 1.440 <= o["gauge_m"] <= 1.460
+        assert o["simulated"] is not None
+        assert 0.0 < o["indicators"]["max_delta_Q_over_Q"] < 0.6
     assert all(c["agree"] for c in s["checks"]["optimal_line"].values())
     assert all(c["history_file"] for c in s["comparison"])  # patch histories for Fig. 14
+    assert all(c["indicators"]["max_Y_over_Q"] is not None for c in s["comparison"])
     page = write_report(tmp_path).read_text()
     assert "Wear distribution over the wheel profile" in page
+    assert "max wheel unloading dQ/Q0" in page and "cant deficiency S_eq - S [mm]" in page
+
+    tool = Path(__file__).resolve().parents[2] / "tools" / "study_doc_figures.py"
+    mod_spec = importlib.util.spec_from_file_location("study_doc_figures", tool)
+    figs = importlib.util.module_from_spec(mod_spec)
+    mod_spec.loader.exec_module(figs)
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    quoted = figs.quoted_block(figs.DOC.read_text())
+    assert quoted == figs.figures_markdown(summary), (
+        "docs/study.md quotes other quick-study figures than the code computes: run `make run` "
+        "then `make docs-figures`")
 
 
 def test_all_cases_failing_still_gives_a_summary_and_report(tmp_path):

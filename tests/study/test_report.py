@@ -134,8 +134,10 @@ def test_the_report_says_what_it_studied():
         "factors": {"rail_inclination": ["1:40", "1:20"]}})
     page = "".join(_studied(s))
     for text in ("R 600 m", "70 km/h", "96.4 mm", "sgnss_y25_tare", "wheel S1002, rail UIC60E1",
-                 "fastsim", "erri-low (seed 1)", "curve length 1000.0 m", "40-90 mm",
-                 "1440-1460 mm", "1:40, 1:20", "lies outside the cant range studied"):
+                 "fastsim", "erri-low (seed 1)", "curve length 1000.0 m",
+                 "design range, superelevation S [mm]</td><td class='l'>40-90",
+                 "design range, gauge G [mm]</td><td class='l'>1440-1460", "1:40, 1:20",
+                 "lies outside the cant range studied"):
         assert text in page, text
     # an older summary without the base scenario: no header, no error
     assert _studied(StudySummary.from_dict({"provenance": {}})) == []
@@ -154,8 +156,8 @@ def test_an_optimum_on_a_bound_is_said_in_words():
     notes = optimum_bound_notes(StudySummary.from_dict(doc))
     assert len(notes) == 2
     assert notes[0].startswith("Level 1:40: the optimum lies on the lower bound of "
-                               "superelevation_m (0.04)")
-    assert "upper bound of gauge_m (1.46)" in notes[1]
+                               "superelevation S [mm] (40.0)")
+    assert "upper bound of gauge G [mm] (1460.0)" in notes[1]
     doc["optimum"]["by_level"] = {"1:40": {"superelevation_m": 0.07, "gauge_m": 1.45}}
     assert optimum_bound_notes(StudySummary.from_dict(doc)) == []
 
@@ -181,3 +183,40 @@ def test_the_wear_panels_are_named_inner_and_outer(tmp_path, monkeypatch):
     left = StudySummary.from_dict({"provenance": {"scenario": {"curve_direction": "left"}}})
     right = StudySummary.from_dict({"provenance": {"scenario": {"curve_direction": "right"}}})
     assert _outer_side(left) == "right" and _outer_side(right) == "left"
+
+
+def test_engineering_units_and_the_layouts_indicators():
+    """Issue 22 item 3: design variables in mm with one rounding, the sampling record and the
+    optimal region's box in words (no printed dicts), and the compared layouts' cant
+    deficiency / excess, Y/Q, sum-Y ratio and wheel unloading against their limits; a planted
+    summary with garbage indicators gives '-' cells, not a crash."""
+    from railwear.study.records import StudySummary
+    from railwear.study.report import (
+        _box_text,
+        _indicator_section,
+        _sampling_text,
+        _var_label,
+        _var_value,
+    )
+    from railwear.study.studyfile import full_case
+
+    assert _var_label("gauge_m") == "gauge G [mm]" and _var_value("gauge_m", 1.4491) == "1449.1"
+    assert _var_value("superelevation_m", 0.0726117) == "72.6"
+    text = _sampling_text({"plan": "grid", "n_simulated": {"1:40": 25, "1:20": 24}})
+    assert text == "plan grid; n simulated 25 (1:40), 24 (1:20)" and "{" not in text
+    assert _box_text({"superelevation_m": [0.04, 0.12], "gauge_m": [1.456, 1.46]}) == (
+        "superelevation S [mm] 40.0 to 120.0; gauge G [mm] 1456.0 to 1460.0")
+    sc = full_case({"radius_m": 375.0, "speed_kmh": 51.0})
+    ind = {"max_Y_over_Q": 0.109, "max_sum_Y_2m_kN": 11.9, "sum_Y_limit_kN": 74.95,
+           "max_delta_Q_over_Q": 0.21}
+    s = StudySummary.from_dict({
+        "provenance": {"evaluator": {"evaluator": "simulation"}, "scenario": sc},
+        "comparison": [{"name": "normal", "superelevation_m": 0.080, "indicators": ind},
+                       {"name": "planted", "superelevation_m": 0.20,
+                        "indicators": {"max_Y_over_Q": "x", "max_delta_Q_over_Q": [1]}}]})
+    page = "".join(_indicator_section(s))
+    # S_eq = 11.8 x 51^2 / 375 = 81.8 mm: deficiency 1.8 mm (normal), excess 118.2 mm (planted)
+    for text in ("cant deficiency S_eq - S [mm]</td><td>1.8</td>", "<td>118.2</td>",
+                 "<td>0.109</td>", "<td>0.159</td>", "<td>0.210</td>", "<td>0.6</td>",
+                 "<td>-</td>", "<td>NO</td>"):
+        assert text in page, text

@@ -189,7 +189,11 @@ class SafetyResult:
     |sum Y|_2m; ``sum_Y_limit_N`` alpha (10 kN + P0/3); ``max_Y_over_Q_per_wheel`` (n_ws, 2);
     ``max_sum_Y_2m_per_wheelset_N`` (n_ws,); ``max_guiding_force_N`` (n_ws, 2) of the 20 Hz
     filtered Y_guide (no mean); ``window_centres_m`` and the 2 m series
-    ``y_over_q_2m`` (n_win, n_ws, 2), ``sum_y_2m_N`` (n_win, n_ws).
+    ``y_over_q_2m`` (n_win, n_ws, 2), ``sum_y_2m_N`` (n_win, n_ws); ``max_delta_Q_over_Q`` the
+    largest wheel unloading (Q0 - Q)/Q0 of the 20 Hz filtered Q in the zone, Q0 = P0/2 the static
+    wheel load (per wheel in ``delta_Q_over_Q_per_wheel``, (n_ws, 2)); EN 14363 limits the
+    unloading to 0.6 on twisted track, as commonly quoted ([EN14363] [L]): on a curve it is the
+    inner wheel's share of the cant excess and the dynamic unloading.
     """
 
     max_Y_over_Q: float
@@ -201,12 +205,15 @@ class SafetyResult:
     window_centres_m: np.ndarray
     y_over_q_2m: np.ndarray
     sum_y_2m_N: np.ndarray
+    max_delta_Q_over_Q: float = float("nan")
+    delta_Q_over_Q_per_wheel: np.ndarray | None = None
 
     def summary(self) -> dict[str, float]:
         """The safety part of ``SimulationResult.summary()`` (team contract)."""
         return {"max_Y_over_Q": float(self.max_Y_over_Q),
                 "max_sum_Y_2m_kN": float(self.max_sum_Y_2m_N) / 1e3,
-                "sum_Y_limit_kN": float(self.sum_Y_limit_N) / 1e3}
+                "sum_Y_limit_kN": float(self.sum_Y_limit_N) / 1e3,
+                "max_delta_Q_over_Q": float(self.max_delta_Q_over_Q)}
 
 
 def _as_wheel_array(name: str, a: np.ndarray, n_t: int) -> np.ndarray:
@@ -261,8 +268,9 @@ def safety_summary(t_s: np.ndarray, x_m: np.ndarray, lateral_force_N: np.ndarray
         # run): each evaluated by the first wheelset's position, as a whole-history check
         off = np.zeros(nw)
         zone = (max(lo, x[0]), min(hi, x[-1]))
-    yq2, sy2, peak = [], [], []
+    yq2, sy2, peak, unload = [], [], [], []
     centres = np.zeros(0)
+    q0 = 0.5 * static_axle_load_N
     for w in range(nw):
         xw = x - off[w]
         centres, yq2_w = sliding_mean(xw, yq[:, w], zone_m=zone)
@@ -271,6 +279,7 @@ def safety_summary(t_s: np.ndarray, x_m: np.ndarray, lateral_force_N: np.ndarray
         sy2.append(sy2_w)
         inside = (xw >= zone[0]) & (xw <= zone[1])
         peak.append(guide[inside, w].max(axis=0))
+        unload.append((q0 - q_f[inside, w].min(axis=0)) / q0 if q0 > 0.0 else np.full(2, np.nan))
     yq2 = np.stack(yq2, axis=1)
     sy2 = np.stack(sy2, axis=1)
     per_wheel = yq2.max(axis=0)
@@ -285,6 +294,8 @@ def safety_summary(t_s: np.ndarray, x_m: np.ndarray, lateral_force_N: np.ndarray
         window_centres_m=centres,
         y_over_q_2m=yq2,
         sum_y_2m_N=sy2,
+        max_delta_Q_over_Q=float(np.max(unload)),
+        delta_Q_over_Q_per_wheel=np.stack(unload),
     )
 
 

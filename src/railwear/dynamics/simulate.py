@@ -359,7 +359,8 @@ class SimulationResult:
                                                                 "outer_crown", "inner_crown",
                                                                 "total")},
                    "max_Y_over_Q": math.nan, "max_sum_Y_2m_kN": math.nan,
-                   "sum_Y_limit_kN": (10.0e3 + self.static_axle_load_N / 3.0) / 1e3}
+                   "sum_Y_limit_kN": (10.0e3 + self.static_axle_load_N / 3.0) / 1e3,
+                   "max_delta_Q_over_Q": math.nan}
         out["equilibrium_superelevation_m"] = s.equilibrium_superelevation_m
         out["simulated_s"] = float(self.t_s[-1])
         out["wall_s"] = self.wall_s

@@ -41,6 +41,7 @@ SIMULATION_RESPONSES: tuple[str, ...] = (
     "max_sum_Y_2m_kN",
     "sum_Y_limit_kN",
     "equilibrium_superelevation_m",
+    "max_delta_Q_over_Q",
 )
 #: Rail wear numbers of the simulation (every wheelset, per vehicle passage; docs/study.md), and
 #: the wheel's plus the rail's total: responses a study may model and minimise.

@@ -535,11 +535,26 @@ def compare(spec: StudySpec, plan: list[PlannedCase], rows: dict[str, FinishedCa
                 "name": e.name, "level": lf.label, **lf.level, **e.values, "key": e.key,
                 "status": row.status if row else "pending",
                 "history_file": row.history_file if row else None, "source": item["source"],
+                "indicators": _indicators(row),
                 "responses": {r: {"simulated": rounded(row.response(r)) if row else None,
                                   "surrogate": rounded(lf.predict(r, e.values, vn)[0]),
                                   "reference": item["reference"].get(r)}
                               for r in spec.responses}})
     return out
+
+
+#: responses of a simulated case shown beside the compared layouts whether or not the study
+#: models them (EN 14363 indicators; docs/study.md)
+INDICATORS = ("max_Y_over_Q", "max_sum_Y_2m_kN", "sum_Y_limit_kN", "max_delta_Q_over_Q")
+
+
+def _indicators(row: FinishedCase | None) -> dict[str, float | None]:
+    """The running-safety indicators of a finished case (None where it lacks one: a case
+    computed before railwear recorded the wheel unloading, or another evaluator)."""
+    if row is None or not row.done:
+        return {k: None for k in INDICATORS}
+    return {k: rounded(row.response(k)) if isinstance(row.response(k), int | float) else None
+            for k in INDICATORS}
 
 
 def _problem(spec: StudySpec, lf: LevelFit) -> opt.SurrogateProblem:
@@ -870,6 +885,7 @@ def resimulate(spec: StudySpec, optima: list[LevelOptimum], store: CaseStore,
             continue
         sim = {r: rounded(row.response(r)) for r in spec.responses}
         lo_opt.simulated = sim
+        lo_opt.extra["indicators"] = _indicators(row)
         lo_opt.extra["surrogate_vs_simulated_rel"] = {
             r: rounded((lo_opt.surrogate[r] - sim[r]) / abs(sim[r]))
             if sim.get(r) not in (None, 0) else None for r in spec.responses}

@@ -17,6 +17,7 @@ from __future__ import annotations
 import base64
 import html
 import json
+import math
 import sys
 from pathlib import Path
 from typing import Any
@@ -39,6 +40,8 @@ LABELS = {
     "max_Y_over_Q": "max derailment quotient Y/Q [-]",
     "max_sum_Y_2m_kN": "max lateral force sum-Y 2 m [kN]",
     "sum_Y_limit_kN": "lateral force limit 10 + P0/3 [kN]",
+    "sum_Y_ratio": "sum-Y 2 m / (10 + P0/3) [-]",
+    "max_delta_Q_over_Q": "max wheel unloading dQ/Q0 [-]",
     "superelevation_m": "superelevation S [m]",
     "gauge_m": "gauge G [m]",
 }
@@ -51,6 +54,36 @@ img{max-width:100%}.note{color:#a33}.small{font-size:85%;color:#555}"""
 
 def _label(name: str) -> str:
     return LABELS.get(name, name)
+
+
+#: design variables in metres are shown in millimetres (engineering units, issue 22 item 3)
+_MM_LABELS = {"superelevation_m": "superelevation S [mm]", "gauge_m": "gauge G [mm]"}
+
+
+def _var_label(name: str) -> str:
+    """Column label of a design variable: in mm where it is a length in metres."""
+    if name in _MM_LABELS:
+        return _MM_LABELS[name]
+    return f"{name[:-2]} [mm]" if name.endswith("_m") else _label(name)
+
+
+def _var_value(name: str, x: Any) -> str:
+    """A design variable's value as shown: mm with 0.1 mm where it is a length in metres."""
+    if not isinstance(x, int | float) or isinstance(x, bool):
+        return _fmt(x)
+    return f"{x * 1e3:.1f}" if name.endswith("_m") else _fmt(x)
+
+
+def _resp_value(name: str, x: Any) -> str:
+    """A response's value as shown, with one rounding per kind: forces and wear numbers to
+    0.01 N / kN, quotients and ratios to 0.001."""
+    if not isinstance(x, int | float) or isinstance(x, bool):
+        return _fmt(x)
+    if name.endswith(("_N", "_kN")):
+        return f"{x:.2f}"
+    if "over" in name or name.endswith("ratio"):
+        return f"{x:.3f}"
+    return _fmt(x)
 
 
 def _fmt(x: Any, nd: int = 4) -> str:
@@ -89,6 +122,16 @@ def _plt() -> Any:
     return plt
 
 
+def _label_axes(ax: Any, variables: list[str]) -> None:
+    """Axis labels of a design-space map; lengths in metres are shown in millimetres."""
+    from matplotlib.ticker import FuncFormatter
+
+    for axis, name in ((ax.xaxis, variables[0]), (ax.yaxis, variables[1])):
+        axis.set_label_text(_var_label(name))
+        if name.endswith("_m"):
+            axis.set_major_formatter(FuncFormatter(lambda v, _pos: f"{v * 1e3:g}"))
+
+
 def _feasible_part(maps: dict[str, np.ndarray]) -> np.ndarray:
     """The optimal line with its infeasible points replaced by NaN (gaps in the plot)."""
     line = np.array(maps["line"], float)
@@ -122,8 +165,7 @@ def plot_maps(maps: dict[str, np.ndarray], responses: list[str], variables: list
         if len(maps["line"]):
             ax.plot(*_feasible_part(maps).T, "-", color="r", lw=1.0)
         ax.set_title(_label(r), fontsize=10)
-        ax.set_xlabel(_label(variables[0]))
-        ax.set_ylabel(_label(variables[1]))
+        _label_axes(ax, variables)
     fig.suptitle(title)
     fig.tight_layout()
     fig.savefig(out_png, dpi=90)
@@ -142,8 +184,7 @@ def plot_rmse(maps: dict[str, np.ndarray], response: str, variables: list[str], 
     tr = maps["train"]
     if len(tr):
         ax.plot(tr[:, 0], tr[:, 1], "+", color="c", ms=4)
-    ax.set_xlabel(_label(variables[0]))
-    ax.set_ylabel(_label(variables[1]))
+    _label_axes(ax, variables)
     ax.set_title(title)
     fig.tight_layout()
     fig.savefig(out_png, dpi=90)
@@ -191,8 +232,7 @@ def plot_optimal(maps: dict[str, np.ndarray], response: str, variables: list[str
             zorder=6)
     handles, _labels = ax.get_legend_handles_labels()
     handles += proxies or [Line2D([], [], ls="none", label="no constraint active")]
-    ax.set_xlabel(_label(variables[0]))
-    ax.set_ylabel(_label(variables[1]))
+    _label_axes(ax, variables)
     ax.set_title(title)
     ax.legend(handles=handles, fontsize=7, loc="best")
     fig.tight_layout()
@@ -331,14 +371,16 @@ def plot_pareto(fronts: dict[str, list[dict[str, Any]]], objective: str,
     return out_png
 
 
-def _pareto_rows(s: StudySummary, pts: list[dict[str, Any]], key: str, n: int = 5
+def _pareto_rows(s: StudySummary, pts: list[dict[str, Any]], key: str, n: int = 1000
                  ) -> list[list[Any]]:
-    """``n`` points of a front, evenly chosen along it (both ends included)."""
+    """The points of a front (at most ``n``, evenly chosen along it, both ends included), in
+    the order of the front, in the report's units and rounding."""
     idx = sorted({int(round(i)) for i in np.linspace(0, len(pts) - 1, min(n, len(pts)))})
     obj = s.objective
-    return [[*[f"{pts[i][v]:.6g}" if pts[i].get(v) is not None else None
-               for v in s.variable_names], pts[i][obj], pts[i][key],
-             pts[i]["surrogate_rmse"].get(obj), pts[i]["surrogate_rmse"].get(key)]
+    return [[*[_var_value(v, pts[i].get(v)) for v in s.variable_names],
+             _resp_value(obj, pts[i][obj]), _resp_value(key, pts[i][key]),
+             _resp_value(obj, pts[i]["surrogate_rmse"].get(obj)),
+             _resp_value(key, pts[i]["surrogate_rmse"].get(key))]
             for i in idx]
 
 
@@ -386,8 +428,9 @@ def _pareto_section(s: StudySummary, out: Path) -> list[str]:
                          f"the front {_fmt(chk.get('optimum_distance'))} (in the objectives' "
                          "spread over the design space).</p>")
             if pts:
-                parts.append(_table([*s.variable_names, s.objective, key,
-                                     f"RMSE {s.objective}", f"RMSE {key}"],
+                parts.append(_table([*map(_var_label, s.variable_names), _label(s.objective),
+                                     _label(key), f"RMSE {_label(s.objective)}",
+                                     f"RMSE {_label(key)}"],
                                     _pareto_rows(s, pts, key), 0))
     if info.get("notes"):
         parts.append("<p class='small'>" + "; ".join(html.escape(n) for n in info["notes"])
@@ -444,9 +487,28 @@ def timing_rows(timings: dict[str, Any]) -> list[list[Any]]:
 
 
 def _sampling_text(sampling: Any) -> str:
-    if isinstance(sampling, dict):
-        return ", ".join(f"{k.replace('_', ' ')} {v}" for k, v in sampling.items())
-    return str(sampling)
+    """The sampling record in words: per-level entries as "25 (1:40), 25 (1:20)"."""
+    if not isinstance(sampling, dict):
+        return str(sampling)
+
+    def value(v: Any) -> str:
+        if isinstance(v, dict):
+            return ", ".join(f"{w} ({k})" for k, w in v.items())
+        return str(v)
+
+    return "; ".join(f"{k.replace('_', ' ')} {value(v)}" for k, v in sampling.items())
+
+
+def _box_text(box: Any) -> str:
+    """The optimal region's bounding box in words and engineering units."""
+    if not isinstance(box, dict):
+        return str(box)
+    parts = []
+    for name, span in box.items():
+        if isinstance(span, list | tuple) and len(span) == 2:
+            parts.append(f"{_var_label(name)} {_var_value(name, span[0])} to "
+                         f"{_var_value(name, span[1])}")
+    return "; ".join(parts)
 
 
 def _runner_text(runner: Any) -> str:
@@ -545,8 +607,8 @@ def _studied(s: StudySummary) -> list[str]:
     for v in s.variables:
         unit = "mm" if v["name"].endswith("_m") else ""
         k = 1e3 if unit else 1.0
-        items.append((f"design range {v['name']}",
-                      f"{v['min'] * k:g}-{v['max'] * k:g} {unit}".strip()))
+        items.append((f"design range, {_var_label(v['name'])}",
+                      f"{v['min'] * k:g}-{v['max'] * k:g}"))
         if v["name"] == "superelevation_m" and not v["min"] <= s_eq <= v["max"]:
             items.append(("note", f"the equilibrium cant {s_eq * 1e3:.1f} mm lies outside the "
                                   "cant range studied"))
@@ -590,21 +652,23 @@ def _level_section(s: StudySummary, m: dict[str, Any], arrs: dict[str, np.ndarra
     if reg:
         parts.append(f"<p>Optimal region ({html.escape(reg['definition'])}): "
                      f"{_fmt(100 * (reg['fraction_of_design_space'] or 0), 3)} % of the "
-                     f"design space; bounding box {html.escape(json.dumps(reg['box']))}.</p>")
+                     f"design space; bounding box {html.escape(_box_text(reg['box']))}.</p>")
     line = [p for p in s.optimal_line if p["level"] == lv]
     if line:
         lvar = s.optimisation["line_variable"]
         ovar = s.optimisation["variable"]
         step = max(1, len(line) // 11)
-        rows = [[p[lvar], p[ovar], p[obj], p["feasible"], p["bruteforce"][ovar],
-                 p["bruteforce"][obj]] for p in line[::step]]
+        rows = [[_var_value(lvar, p[lvar]), _var_value(ovar, p[ovar]), _resp_value(obj, p[obj]),
+                 p["feasible"], _var_value(ovar, p["bruteforce"][ovar]),
+                 _resp_value(obj, p["bruteforce"][obj])] for p in line[::step]]
         chk = s.checks["optimal_line"].get(lv, {})
-        parts.append(f"<h3>Optimal line (PSO per {html.escape(lvar)}, every {step}. point)"
+        every = "every point" if step == 1 else f"every {step}th of {len(line)} points"
+        parts.append(f"<h3>Optimal line (PSO per {html.escape(_var_label(lvar))}, {every})"
                      f"</h3><p>Largest PSO vs brute-force difference "
                      f"{_fmt(chk.get('max_rel_diff_vs_bruteforce'))} (agree within 0.5 %: "
                      f"{_fmt(chk.get('agree'))}).</p>")
-        parts.append(_table([lvar, ovar, obj, "feasible", f"{ovar} (grid)", f"{obj} (grid)"],
-                            rows, 0))
+        parts.append(_table([_var_label(lvar), _var_label(ovar), _label(obj), "feasible",
+                             f"{_var_label(ovar)} (grid)", f"{_label(obj)} (grid)"], rows, 0))
     return parts
 
 
@@ -614,14 +678,18 @@ def _optimum_section(s: StudySummary) -> list[str]:
     rows = []
     for lv, o in s.optimum_by_level().items():
         sim = (o.get("simulated") or {}).get(obj)
-        rows.append([lv, *[o.get(v) for v in variables], o.get(obj), o.get("feasible"),
-                     o["bruteforce"].get(obj), s.checks["optimum"].get(lv, {}).get("agree"),
-                     sim, (o.get("surrogate_vs_simulated_rel") or {}).get(obj), o.get("key")])
+        rel = (o.get("surrogate_vs_simulated_rel") or {}).get(obj)
+        rows.append([lv, *[_var_value(v, o.get(v)) for v in variables],
+                     _resp_value(obj, o.get(obj)), o.get("feasible"),
+                     _resp_value(obj, o["bruteforce"].get(obj)),
+                     s.checks["optimum"].get(lv, {}).get("agree"), _resp_value(obj, sim),
+                     None if rel is None else f"{100 * rel:+.2f} %", o.get("key")])
     notes = [f"<p class='note'>{html.escape(n)}</p>" for n in optimum_bound_notes(s)]
     return ["<h2>Optimum</h2>",
-            _table(["level", *variables, f"{obj} (surrogate)", "feasible", f"{obj} (grid)",
-                    "PSO = grid", f"{obj} (re-simulated)", "surrogate vs simulated",
-                    "case key"], rows, 1), *notes]
+            _table(["level", *map(_var_label, variables), f"{_label(obj)} (surrogate)",
+                    "feasible", f"{_label(obj)} (grid)", "PSO = grid",
+                    f"{_label(obj)} (re-simulated)", "surrogate vs simulated", "case key"],
+                   rows, 1), *notes]
 
 
 def optimum_bound_notes(s: StudySummary, rel_tol: float = 1e-3) -> list[str]:
@@ -636,8 +704,9 @@ def optimum_bound_notes(s: StudySummary, rel_tol: float = 1e-3) -> list[str]:
             tol = rel_tol * (hi - lo)
             side = "lower" if abs(x - lo) <= tol else "upper" if abs(x - hi) <= tol else ""
             if side:
-                out.append(f"Level {lv}: the optimum lies on the {side} bound of {v['name']} "
-                           f"({x:g}); the objective still falls toward that bound, so the best "
+                out.append(f"Level {lv}: the optimum lies on the {side} bound of "
+                           f"{_var_label(v['name'])} ({_var_value(v['name'], x)}); the "
+                           "objective still falls toward that bound, so the best "
                            "layout may lie outside the range studied: widen the range, or "
                            "read the bound as a limit of the design space, not an optimum.")
     return out
@@ -665,39 +734,120 @@ def _validation_section(s: StudySummary) -> list[str]:
     rows = []
     for v in s.validation:
         r = v["responses"].get(s.objective, {})
-        rows.append([v["level"], *[v.get(k) for k in variables], r.get("surrogate"),
-                     r.get("simulated"), r.get("rel_error"), r.get("surrogate_reference"),
-                     r.get("reference"), v["status"], v["key"]])
+        o = s.objective
+        rel = r.get("rel_error")
+        rows.append([v["level"], *[_var_value(k, v.get(k)) for k in variables],
+                     _resp_value(o, r.get("surrogate")), _resp_value(o, r.get("simulated")),
+                     None if rel is None else f"{100 * rel:+.2f} %",
+                     _resp_value(o, r.get("surrogate_reference")),
+                     _resp_value(o, r.get("reference")), v["status"], v["key"]])
     return ["<h2>Validation at held-out layouts (study Table 2)</h2><p class='small'>"
             "rel. error = (surrogate - simulated) / |simulated|; the study's columns "
             "are its own KSM and SIMPACK values (for its 1 km runs).</p>",
-            _table(["level", *variables, "surrogate", "simulated", "rel. error",
-                    "study KSM", "study SIMPACK", "status", "case key"], rows, 1)]
+            _table(["level", *map(_var_label, variables), f"{_label(s.objective)}: surrogate",
+                    "simulated", "rel. error", "study KSM", "study SIMPACK", "status",
+                    "case key"], rows, 1)]
 
 
 def _comparison_section(s: StudySummary) -> list[str]:
-    """The study's Table 3: normal and optimised layouts, railwear beside the study."""
+    """The study's Table 3: normal and optimised layouts, railwear beside the study; then the
+    layouts' cant and running-safety indicators against their limits."""
     if not s.comparison:
         return []
     variables = s.variable_names
     sim_opt = s.optimum.get("simulated") or {}
     rows = []
     for r in s.responses:
-        row: list[Any] = [r]
+        row: list[Any] = [_label(r)]
         for c in s.comparison:
-            row += [c["responses"][r]["simulated"], c["responses"][r]["reference"]]
-        row.append(sim_opt.get(r))
+            row += [_resp_value(r, c["responses"][r]["simulated"]),
+                    _resp_value(r, c["responses"][r]["reference"])]
+        row.append(_resp_value(r, sim_opt.get(r)))
         rows.append(row)
     header = ["response"]
     for c in s.comparison:
         header += [f"{c['name']}: railwear", f"{c['name']}: study"]
     header.append("railwear optimum (re-simulated)")
     cases = "; ".join(
-        html.escape(f"{c['name']}: " + ", ".join(f"{k} = {c.get(k)}" for k in variables)
+        html.escape(f"{c['name']}: " + ", ".join(f"{_var_label(k)} {_var_value(k, c.get(k))}"
+                                                 for k in variables)
                     + f" ({c['level']}), case {c['key']}, {c['status']}")
         for c in s.comparison)
     return ["<h2>Normal vs optimised layout (study Table 3)</h2>", f"<p>{cases}</p>",
-            _table(header, rows, 1)]
+            _table(header, rows, 1), *_indicator_section(s)]
+
+
+#: limits shown beside the layouts' indicators: (label, limit, source)
+_INDICATOR_LIMITS = {
+    "cant_deficiency_mm": ("cant deficiency S_eq - S [mm]", 150.0,
+                           "EN 13803, as commonly quoted for mixed traffic [EN13803]"),
+    "cant_excess_mm": ("cant excess S - S_eq [mm]", 110.0,
+                       "EN 13803, as commonly quoted [EN13803]"),
+    "max_Y_over_Q": ("max Y/Q (2 m) [-]", 0.8, "EN 14363, R >= 250 m [EN14363]"),
+    "sum_Y_ratio": ("max sum-Y 2 m / (10 + P0/3) [-]", 1.0, "EN 14363 / study eq. 13"),
+    "max_delta_Q_over_Q": ("max wheel unloading dQ/Q0 [-]", 0.6,
+                           "EN 14363 twist-test limit, as commonly quoted [EN14363]"),
+}
+
+
+def _number(x: Any) -> float | None:
+    """A finite number from an untrusted summary field, else None."""
+    if isinstance(x, int | float) and not isinstance(x, bool) and math.isfinite(x):
+        return float(x)
+    return None
+
+
+def _layout_indicators(s: StudySummary, values: Any, ind: Any) -> dict[str, float | None]:
+    """Cant deficiency and excess of a layout (the study's speed and radius, eq. 9) and its
+    simulated running-safety indicators (None where the case lacks them or the summary holds
+    something else: a study folder is untrusted data)."""
+    from railwear.scenario import equilibrium_superelevation_m
+
+    sc = s.provenance.get("scenario")
+    sc = sc if isinstance(sc, dict) else {}
+    values = values if isinstance(values, dict) else {}
+    ind = ind if isinstance(ind, dict) else {}
+    out: dict[str, float | None] = dict.fromkeys(_INDICATOR_LIMITS)
+    speed, radius = _number(sc.get("speed_kmh")), _number(sc.get("radius_m"))
+    cant = _number(values.get("superelevation_m", sc.get("superelevation_m")))
+    if speed is not None and radius is not None and cant is not None and radius > 0.0:
+        s_eq = equilibrium_superelevation_m(speed, radius)
+        out["cant_deficiency_mm"] = (s_eq - cant) * 1e3
+        out["cant_excess_mm"] = (cant - s_eq) * 1e3
+    out["max_Y_over_Q"] = _number(ind.get("max_Y_over_Q"))
+    y, lim = _number(ind.get("max_sum_Y_2m_kN")), _number(ind.get("sum_Y_limit_kN"))
+    out["sum_Y_ratio"] = y / lim if y is not None and lim else None
+    out["max_delta_Q_over_Q"] = _number(ind.get("max_delta_Q_over_Q"))
+    return out
+
+
+def _indicator_section(s: StudySummary) -> list[str]:
+    """Cant deficiency and excess, Y/Q, sum-Y and the wheel unloading of the compared layouts
+    and the optimum, each with its limit and source (issue 22 item 3)."""
+    layouts = [(str(c.get("name")), c, c.get("indicators")) for c in s.comparison
+               if isinstance(c, dict)]
+    for lv, o in s.optimum_by_level().items():
+        if isinstance(o, dict):
+            layouts.append((f"optimum {lv}", o, o.get("indicators")))
+    cols = [(name, _layout_indicators(s, vals, ind)) for name, vals, ind in layouts]
+    rows = []
+    for key, (label, limit, source) in _INDICATOR_LIMITS.items():
+        vals = [c[key] for _, c in cols]
+        if all(v is None for v in vals):
+            continue
+        shown = [None if v is None else (f"{v:.1f}" if key.endswith("_mm") else f"{v:.3f}")
+                 for v in vals]
+        ok = all(v is None or v <= limit for v in vals)
+        rows.append([label, *shown, f"{limit:g}", "yes" if ok else "NO", source])
+    if not rows:
+        return []
+    return ["<h3>Cant and running safety of these layouts</h3><p class='small'>Cant deficiency "
+            "and excess from the study's speed and radius (S_eq = 11.8 v^2 / R, study eq. 9); "
+            "the wheel unloading is the largest (Q0 - Q)/Q0 of the 20 Hz filtered wheel force "
+            "over the measured zone, Q0 the static wheel load ('-': a case computed before "
+            "railwear recorded it).</p>",
+            _table(["indicator", *[n for n, _ in cols], "limit", "all within", "source"], rows,
+                   1)]
 
 
 def _history_files(s: StudySummary, folder: Path) -> dict[str, Path]:
