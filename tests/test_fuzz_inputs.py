@@ -1,19 +1,20 @@
 """Fuzz tests of the file loaders (issue 21 item 7): vehicle files and profile files, mutated at
 random by hypothesis, either load or are refused with railwear's one-line ``InputError``;
 nothing else escapes (no KeyError, ValueError, RecursionError, UnicodeDecodeError, ...), and
-what loads is usable. A few hundred examples per loader in CI (``max_examples``); the seed is
-derived from the test, so a failure reproduces (hypothesis prints the falsifying example).
+what loads is usable. A few hundred examples per loader in CI (``max_examples``); the examples are
+derandomised, so a failure reproduces (hypothesis prints the falsifying example).
 """
 
 from __future__ import annotations
 
 import math
+import os
 import re
 import tempfile
 from pathlib import Path
 
 import numpy as np
-from hypothesis import HealthCheck, event, given, settings
+from hypothesis import HealthCheck, Phase, event, given, settings
 from hypothesis import strategies as st
 
 from railwear.errors import InputError
@@ -26,8 +27,13 @@ from railwear.vehicle.parameters import load_vehicle
 VEHICLE = (Path(__file__).parent / "data" / "vehicles" / "sgnss_y25_guided_full.toml").read_text()
 _VALUE = re.compile(r"value = ([-+0-9.eE]+)")
 _N_VALUES = len(_VALUE.findall(VEHICLE))
-FUZZ = settings(max_examples=150, deadline=None, derandomize=True,
-                suppress_health_check=[HealthCheck.too_slow])
+#: no shrinking phase: a failure is reported with the example as generated, at once (shrinking
+#: a slow loader's example can take longer than the whole suite). CI runs 150 derandomised
+#: examples per loader; RAILWEAR_FUZZ_EXAMPLES=N RAILWEAR_FUZZ_RANDOM=1 runs N new ones.
+FUZZ = settings(max_examples=int(os.environ.get("RAILWEAR_FUZZ_EXAMPLES", "150")),
+                deadline=None, derandomize="RAILWEAR_FUZZ_RANDOM" not in os.environ,
+                database=None, suppress_health_check=[HealthCheck.too_slow],
+                phases=[Phase.explicit, Phase.generate])
 
 #: literals a user (or a damaged file) can put where a number belongs
 _literals = st.one_of(

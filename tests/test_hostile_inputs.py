@@ -30,6 +30,11 @@ def files(tmp_path_factory) -> dict[str, str]:
     (d / "canted.txt").write_text("\n".join(f"{a * 1e3:.5f} {b * 1e3:.5f}"
                                             for a, b in zip(u, h, strict=True)))
     (d / "empty.txt").write_text("")
+    huge = f.copy()
+    huge[40] = -1.7976931348623157e305  # a damaged number (found by tests/test_fuzz_inputs.py)
+    (d / "huge.txt").write_text("\n".join(f"{a * 1e3!r} {b * 1e3!r}"
+                                          for a, b in zip(w.s.tolist(), huge.tolist(),
+                                                          strict=True)))
     (d / "binary.prw").write_bytes(os.urandom(512) + b"\x00\xff")
     (d / "binary.toml").write_bytes(b"\x00\xff\xfe" + os.urandom(256))
     (d / "folder").mkdir()
@@ -70,6 +75,7 @@ def files(tmp_path_factory) -> dict[str, str]:
     (d / "bad_bound_calibration.toml").write_text(text.replace("bounds = [20000.0, 9.0e6]",
                                                                "bounds = [20000.0, 9.0e7]"))
     return ({k: str(d / k) for k in ("wheel.txt", "spiked.txt", "canted.txt", "empty.txt",
+                                     "huge.txt",
                                     "binary.prw", "binary.toml", "folder", "a_file",
                                     "empty_study", "deep.toml", "huge.toml", "dir.toml",
                                     "zero.toml", "negated.toml", "feather.toml", "tall.toml",
@@ -107,6 +113,8 @@ CASES = [
     (["curving", "--steps", "0"], "steps"),
     (["contact-geometry", "--gauge-mm", "1.435"], "gauge"),
     (["contact-geometry", "--wheel", "{spiked.txt}", "--profile-unit", "mm"], "spike at"),
+    (["contact-geometry", "--wheel", "{huge.txt}", "--profile-unit", "mm",
+      "--profile-outliers", "smooth"], "point 41: z = -1.79769e+305 m lies more than 2 m"),
     (["study", "run", "no_such_study.toml", "--out", "{dir}/o1"], "not found"),
     (["study", "run", "{binary.toml}", "--out", "{dir}/o2"], "not valid TOML"),
     (["study", "run", "{folder}", "--out", "{dir}/o3"], "is a folder"),

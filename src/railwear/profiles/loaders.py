@@ -225,12 +225,28 @@ def _with(source: str, sm: ProfileSmoothing | None) -> str:
     return source if sm is None else f"{source}; {sm.describe()}"
 
 
+#: No coordinate of a wheel or rail profile lies this far from its origin [m]: a larger one is
+#: a wrong unit or a damaged number, refused before any fit sees it.
+MAX_COORDINATE_M = 2.0
+
+
+def _check_magnitudes(x_m: np.ndarray, z_m: np.ndarray) -> None:
+    for name, a in (("y", x_m), ("z", z_m)):
+        bad = np.flatnonzero(~(np.abs(a) <= MAX_COORDINATE_M))
+        if bad.size:
+            i = int(bad[0])
+            raise InputError(f"point {i + 1}: {name} = {a[i]:.6g} m lies more than "
+                             f"{MAX_COORDINATE_M:g} m from the profile's origin (a wrong unit or "
+                             "a damaged number)")
+
+
 def _make_profile(
     path: Path, kind: str, x_m: np.ndarray, z_m: np.ndarray, name: str, source: str,
     rail_inclination: float | str | None, rail_axis: str = "symmetry",
     outliers: str = "refuse",
 ) -> WheelProfile | RailProfile:
     try:
+        _check_magnitudes(x_m, z_m)
         if kind == "wheel":
             if rail_inclination is not None:
                 raise InputError("rail_inclination applies to rail profiles only")

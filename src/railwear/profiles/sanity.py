@@ -148,7 +148,12 @@ def _local_fit(x: np.ndarray, z: np.ndarray, i: int) -> float | None:
     dx, dz = x[idx] - x[i], z[idx] - z[i]
     xi = dx * t[0] + dz * t[1]
     zeta = dx * n[0] + dz * n[1]
-    c = np.polyfit(xi, zeta, 2)
+    if not (np.all(np.isfinite(xi)) and np.all(np.isfinite(zeta))):
+        return None
+    try:
+        c = np.polyfit(xi, zeta, 2)
+    except np.linalg.LinAlgError:  # degenerate neighbourhood: no fit, no verdict
+        return None
     # the fit passes at zeta = c[2] where the point sits at zeta = 0: its offset is -c[2],
     # signed along the normal (up for a profile running in +x)
     return float(-c[2])
