@@ -114,7 +114,7 @@ CASES = [
     (["contact-geometry", "--gauge-mm", "1.435"], "gauge"),
     (["contact-geometry", "--wheel", "{spiked.txt}", "--profile-unit", "mm"], "spike at"),
     (["contact-geometry", "--wheel", "{huge.txt}", "--profile-unit", "mm",
-      "--profile-outliers", "smooth"], "point 41: z = -1.79769e+305 m lies more than 2 m"),
+      "--profile-outliers", "smooth"], "point 41: z = -1.79769e+305 m lies more than 1000 m"),
     (["study", "run", "no_such_study.toml", "--out", "{dir}/o1"], "not found"),
     (["study", "run", "{binary.toml}", "--out", "{dir}/o2"], "not valid TOML"),
     (["study", "run", "{folder}", "--out", "{dir}/o3"], "is a folder"),

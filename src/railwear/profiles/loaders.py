@@ -225,9 +225,10 @@ def _with(source: str, sm: ProfileSmoothing | None) -> str:
     return source if sm is None else f"{source}; {sm.describe()}"
 
 
-#: No coordinate of a wheel or rail profile lies this far from its origin [m]: a larger one is
-#: a wrong unit or a damaged number, refused before any fit sees it.
-MAX_COORDINATE_M = 2.0
+#: No coordinate of a wheel or rail profile lies this far from its origin [m], even in a wrong
+#: unit (a mm file read as metres spans 0.13 km, which the profile classes report as a unit
+#: error): a larger one is a damaged number, refused before any fit squares it.
+MAX_COORDINATE_M = 1000.0
 
 
 def _check_magnitudes(x_m: np.ndarray, z_m: np.ndarray) -> None:
@@ -236,8 +237,8 @@ def _check_magnitudes(x_m: np.ndarray, z_m: np.ndarray) -> None:
         if bad.size:
             i = int(bad[0])
             raise InputError(f"point {i + 1}: {name} = {a[i]:.6g} m lies more than "
-                             f"{MAX_COORDINATE_M:g} m from the profile's origin (a wrong unit or "
-                             "a damaged number)")
+                             f"{MAX_COORDINATE_M:g} m from the profile's origin (a damaged "
+                             "number)")
 
 
 def _make_profile(
