@@ -31,6 +31,8 @@ def test_simulate_json_interface(capsys, tmp_path):
     assert len(doc["wheelsets"]) == 4
     assert set(doc["wear_number_parts_N"]["total"]) == {"longitudinal", "lateral", "spin"}
     assert set(doc["friction_slip_fraction"]) == {"lenoir", "side_bearer", "centre_bowl"}
+    yb = doc["yaw_balance"]  # issue 20 item 2: the time-domain yaw balance in --json
+    assert yb["n_states"] == len(yb["x_m"]) and (yb["bodies"] != []) == (yb["n_states"] > 0)
 
 
 @pytest.mark.parametrize("vehicle", ["sgnss_y25", "sgnss_y25_tare", "sgnss_y25_guided",
@@ -99,3 +101,31 @@ def test_every_scenario_field_is_an_option_of_simulate_and_curving():
     types = Scenario.field_types()
     assert types["straight_gauge_m"] is float and types["seed"] is int
     assert types["rail_inclination"] is str
+
+
+def test_time_domain_yaw_balance_closes(tmp_path, capsys):
+    """Issue 20 item 2: the yaw balance of the time domain, sampled every 2 s over the measured
+    zone (120 m of the normal track's curve, ideal track). On the study's primary the creep
+    forces turn the leading wheelset back (outward moment < 0) and its longitudinal stops hold
+    it; on every wheelset and frame the sources sum to within 2 % of the largest one plus 60 N m
+    (the rest is the body's yaw inertia: 60 N m is a wheelset's I_z = 593 kg m^2 at 0.1 rad/s^2;
+    a missing source would leave its whole moment). Measured 2026-12-22: the leading wheelset's contact -14.2 kN m against its stops'
+    +14.1 kN m, total -1.8 N m (the steady state of `railwear curving`: -18.5 / +18.4 kN m,
+    the friction elements in another state). `--plot` draws it."""
+    from railwear.dynamics.simulate import simulate
+    from railwear.scenario import Scenario
+
+    r = simulate(Scenario(creep="polach", irregularities="none", curve_length_m=120.0,
+                          lead_in_m=30.0))
+    yb = r.yaw_balance()
+    assert yb["n_states"] >= 4
+    bodies = {b["body"]: b["mean_outward_Nm"] for b in yb["bodies"]}
+    assert set(bodies) >= {"wheelset 0", "bogie frame 0"}
+    lead = bodies["wheelset 0"]
+    assert lead["contact"] < -5e3 and lead["primary_stop_longitudinal"] > 5e3
+    for name, m in bodies.items():
+        biggest = max(abs(v) for k, v in m.items() if k != "total")
+        assert abs(m["total"]) < 0.02 * biggest + 60.0, (name, m)
+    from railwear.dynamics.plots import plot_yaw_balance
+
+    assert plot_yaw_balance(r, tmp_path).stat().st_size > 10_000

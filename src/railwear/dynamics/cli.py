@@ -195,6 +195,7 @@ def run(args: argparse.Namespace) -> int:
 
         plot_histories(result, Path(args.plot))
     if args.json:
+        summary["yaw_balance"] = result.yaw_balance()
         json.dump(_jsonable(summary), sys.stdout, indent=1)
         print()
     else:

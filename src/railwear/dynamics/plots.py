@@ -43,7 +43,46 @@ def plot_histories(result, out_dir: Path) -> list[Path]:
     path = out_dir / "histories.png"
     fig.savefig(path, dpi=100)
     plt.close(fig)
-    return [path, plot_diagnostics(result, out_dir)]
+    paths = [path, plot_diagnostics(result, out_dir)]
+    yb = plot_yaw_balance(result, out_dir)
+    return paths + ([yb] if yb is not None else [])
+
+
+def plot_yaw_balance(result, out_dir: Path) -> Path | None:
+    """``yaw_balance.png``: the time-domain yaw balance (``SimulationResult.yaw_balance``) of
+    the leading wheelset and its bogie frame, each source's mean moment over the measured zone
+    (bars) with its min-max range (whiskers), outward sense. None when the run kept no states
+    inside the zone."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    yb = result.yaw_balance()
+    if not yb["n_states"]:
+        return None
+    bodies = yb["bodies"]
+    shown = [b for b in bodies if b["body"].startswith("wheelset")][:1] + [
+        b for b in bodies if b["body"].startswith("bogie frame")][:1]
+    fig, axs = plt.subplots(1, len(shown), figsize=(6.0 * len(shown), 4.5), squeeze=False)
+    for ax, b in zip(axs[0], shown, strict=True):
+        names = [k for k in b["mean_outward_Nm"] if k != "total"] + ["total"]
+        mean = np.array([b["mean_outward_Nm"][k] for k in names]) / 1e3
+        lo = mean - np.array([b["min_outward_Nm"][k] for k in names]) / 1e3
+        hi = np.array([b["max_outward_Nm"][k] for k in names]) / 1e3 - mean
+        pos = np.arange(len(names))
+        ax.barh(pos, mean, xerr=[lo, hi], color=["C0"] * (len(names) - 1) + ["0.4"],
+                capsize=3)
+        ax.set_yticks(pos, names, fontsize=8)
+        ax.axvline(0.0, color="k", lw=0.8)
+        ax.set_xlabel("yaw moment, outward [kN m] (mean, min-max)")
+        ax.set_title(f"{b['body']}: {yb['n_states']} states in the measured zone", fontsize=10)
+        ax.grid(alpha=0.3, axis="x")
+    fig.tight_layout()
+    path = Path(out_dir) / "yaw_balance.png"
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+    return path
 
 
 def plot_diagnostics(result, out_dir: Path) -> Path:

@@ -16,6 +16,7 @@ import time
 from contextlib import contextmanager
 from dataclasses import dataclass, field, replace
 from functools import lru_cache
+from typing import Any
 
 import numpy as np
 
@@ -157,6 +158,11 @@ class SimulationResult:
     #: each wheelset's distance behind the first [m] (``x_m`` is the first's position): the
     #: safety evaluation places each by its own position (empty: all at ``x_m``)
     wheelset_offsets_m: tuple[float, ...] = ()
+    #: the state at every span boundary (times [s] (k,), states (k, n)) and the model they are
+    #: states of: the samples of the time-domain yaw balance (:meth:`yaw_balance`)
+    state_snapshots: tuple[np.ndarray, np.ndarray] | None = field(default=None, repr=False)
+    model: Any = field(default=None, repr=False, compare=False)
+    vehicle_model: Any = field(default=None, repr=False, compare=False)
 
     def _inside(self) -> np.ndarray:
         return (self.x_m >= self.measured_m[0]) & (self.x_m <= self.measured_m[1])
@@ -177,6 +183,37 @@ class SimulationResult:
     def outward_sign(self) -> float:
         """attack_outward = outward_sign * psi (``evaluation.attack_outward_sign``)."""
         return attack_outward_sign(self.outer_side)
+
+    def yaw_balance(self) -> dict:
+        """The time-domain yaw balance (issue 20 item 2): what turns each wheelset and bogie
+        frame (``railwear.dynamics.yaw_balance``: the creep forces, each element group, the
+        inertial and gyroscopic terms; outward sense, [N m]) at the states sampled every
+        :data:`SPAN_S` whose leading wheelset is inside the measured zone, as the mean, min
+        and max of each source over those samples. ``n_states`` 0 (and no bodies) when the run
+        kept no samples inside the zone."""
+        from railwear.dynamics.yaw_balance import yaw_balance
+
+        if self.state_snapshots is None or self.model is None:
+            return {"n_states": 0, "x_m": [], "bodies": []}
+        t_s, states = self.state_snapshots
+        x = np.interp(t_s, self.t_s, self.x_m)
+        keep = np.flatnonzero((x >= self.measured_m[0]) & (x <= self.measured_m[1]))
+        per_body: dict[str, dict[str, list[float]]] = {}
+        for k in keep:
+            for b in yaw_balance(states[k], self.model, self.vehicle_model, self.outer_side,
+                                 float(t_s[k])):
+                d = per_body.setdefault(b.body, {})
+                for src, v in (*b.moments_Nm.items(), ("total", b.total_Nm)):
+                    d.setdefault(src, []).append(v)
+        n = int(keep.size)
+        bodies = []
+        for body, d in per_body.items():
+            full = {src: np.array(v + [0.0] * (n - len(v))) for src, v in d.items()}
+            stats = {name: {src: round(float(f(a)), 3) for src, a in full.items()}
+                     for name, f in (("mean_outward_Nm", np.mean), ("min_outward_Nm", np.min),
+                                     ("max_outward_Nm", np.max))}
+            bodies.append({"body": body, **stats})
+        return {"n_states": n, "x_m": [round(float(v), 3) for v in x[keep]], "bodies": bodies}
 
     def wear_parts(self) -> dict[str, dict[str, float]]:
         """Every zone's wear number split into its longitudinal |Fx xi|, lateral |Fy eta| and
@@ -680,18 +717,24 @@ def _deliver(signum: int, handler) -> None:
 def _integrate(b: Built, n_steps: int, progress=None, solver: Integrator | None = None):
     """The run's integration (``solver``, default :class:`ExplicitRK4`) in spans of
     :data:`SPAN_S` (the same numbers as one span, tests/dynamics/test_simulate.py), with
-    ``progress(x_m, total_m)`` called after each span and SIGINT/SIGTERM taken between spans."""
+    ``progress(x_m, total_m)`` called after each span and SIGINT/SIGTERM taken between spans.
+    Returns the record times and rows, the final state and the state at every span boundary
+    (times (k,), states (k, n): the time-domain yaw balance's samples)."""
     solver = ExplicitRK4() if solver is None else solver
     run = Run.start(b.model, b.x0, b.dt_s, n_steps, b.rec_every)
     span = max(1, int(round(SPAN_S / b.dt_s)))
     V = b.model.speed_ms
     total = n_steps * b.dt_s * V
+    snap_t, snap_x = [0.0], [np.array(b.x0, dtype=float)]
     with _deferred_interrupts() as pending:
         while not run.done and not pending:
             solver.advance(b.model, run, run.step + span)
+            snap_t.append(run.step * b.dt_s)
+            snap_x.append(np.array(run.x, dtype=float))
             if progress is not None:
                 progress(run.step * b.dt_s * V, total)
-    return run.times[:run.irec], run.recs[:run.irec], run.x
+    return run.times[:run.irec], run.recs[:run.irec], run.x, (np.array(snap_t),
+                                                               np.stack(snap_x))
 
 
 def wheelset_offsets(vm: VehicleModel) -> tuple[float, ...]:
@@ -718,7 +761,7 @@ def simulate(scenario: Scenario | dict, *, dt_s: float | None = None,
         n_steps = min(n_steps, int(math.ceil(max_time_s / dt_s)))
     t1 = time.perf_counter()
     extra: dict = {}
-    times, recs, _xf = _integrate(b, n_steps, progress, solver)
+    times, recs, _xf, snapshots = _integrate(b, n_steps, progress, solver)
     wall = time.perf_counter() - t0
     extra["build_s"] = t1 - t0
     extra["integrate_s"] = wall - (t1 - t0)
@@ -771,4 +814,6 @@ def simulate(scenario: Scenario | dict, *, dt_s: float | None = None,
                             tgamma_gauge_corner_N=np.ascontiguousarray(tg_corner),
                             rail_top_y_m=rail_top,
                             rail_inclination_rad=float(geo.rail_inclination_rad),
-                            wheelset_offsets_m=wheelset_offsets(b.vehicle_model))
+                            wheelset_offsets_m=wheelset_offsets(b.vehicle_model),
+                            state_snapshots=snapshots, model=b.model,
+                            vehicle_model=b.vehicle_model)
