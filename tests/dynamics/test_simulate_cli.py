@@ -109,9 +109,10 @@ def test_time_domain_yaw_balance_closes(tmp_path, capsys):
     forces turn the leading wheelset back (outward moment < 0) and its longitudinal stops hold
     it; on every wheelset and frame the sources sum to within 2 % of the largest one plus 60 N m
     (the rest is the body's yaw inertia: 60 N m is a wheelset's I_z = 593 kg m^2 at 0.1 rad/s^2;
-    a missing source would leave its whole moment). Measured 2026-12-22: the leading wheelset's contact -14.2 kN m against its stops'
-    +14.1 kN m, total -1.8 N m (the steady state of `railwear curving`: -18.5 / +18.4 kN m,
-    the friction elements in another state). `--plot` draws it."""
+    a missing source would leave its whole moment). Measured 2026-12-22: the leading
+    wheelset's contact -14.2 kN m against its stops' +14.1 kN m, total -1.8 N m (the steady
+    state of `railwear curving`: -18.5 / +18.4 kN m, the friction elements in another state).
+    `--plot` draws it."""
     from railwear.dynamics.simulate import simulate
     from railwear.scenario import Scenario
 
