@@ -369,11 +369,16 @@ def test_a_run_in_spans_gives_the_numbers_of_one_span(monkeypatch, spin):
     t1, r1, x1 = m.integrate_rk4(b.x0, b.dt_s, n, b.rec_every, *b.model.args)
     monkeypatch.setattr(sim, "SPAN_S", 0.05)
     seen = []
-    t2, r2, x2 = sim._integrate(b, n, lambda x, tot: seen.append((x, tot)))
+    t2, r2, x2, snaps = sim._integrate(b, n, lambda x, tot: seen.append((x, tot)))
     np.testing.assert_array_equal(t1, t2)
     np.testing.assert_array_equal(r1, r2)
     np.testing.assert_array_equal(x1, x2)
     assert len(seen) == 6 and seen[-1][0] == pytest.approx(seen[-1][1], rel=1e-12)
+    # the states kept for the time-domain yaw balance: the start and every span's end
+    snap_t, snap_x = snaps
+    assert snap_t.size == 7 and snap_t[0] == 0.0 and snap_t[-1] == pytest.approx(n * b.dt_s)
+    np.testing.assert_array_equal(snap_x[0], b.x0)
+    np.testing.assert_array_equal(snap_x[-1], x2)
     assert all(a[0] < b_[0] for a, b_ in zip(seen, seen[1:], strict=False))
 
 
@@ -440,7 +445,7 @@ def test_an_ignored_signal_stays_ignored(monkeypatch):
     n = int(0.15 / b.dt_s)
     old = signal.signal(signal.SIGINT, signal.SIG_IGN)
     try:
-        t, _r, _x = sim._integrate(b, n, lambda x, tot: os.kill(os.getpid(), signal.SIGINT))
+        t, _r, _x, _s = sim._integrate(b, n, lambda x, tot: os.kill(os.getpid(), signal.SIGINT))
     finally:
         signal.signal(signal.SIGINT, old)
     # ran to the end: the last record is the last output step of the whole run
