@@ -118,6 +118,54 @@ def _cached_sha256(path: str) -> str:
     return _SHA_CACHE[key]
 
 
+#: Each scenario field for people: what it is, its unit and the values it takes (the ranges
+#: the checks below enforce); the command line's --help is made from it (``field_help``), a
+#: test holds it to the fields.
+FIELD_HELP: dict[str, str] = {
+    "radius_m": "curve radius R [m], 50-1e5, or inf for straight track",
+    "speed_kmh": "speed v [km/h], (0, 200]",
+    "superelevation_m": "superelevation (cant) S on the circular curve [m], 0-0.200",
+    "gauge_m": "track gauge G on the circular curve [m], 1.000-1.700",
+    "rail_inclination": "rail inclination '1:N' (N 5-1000) or 'vertical'",
+    "curve_length_m": f"length of the circular curve [m], {MIN_CURVE_LENGTH_M:g}-1e5",
+    "transition_length_m": "entry transition (clothoid and cant ramp) [m], 0-1e5, long enough "
+                           "for the cant (EN 13803 ramp limits)",
+    "lead_in_m": "straight track before the transition [m], 0-1e5, at least the vehicle's "
+                 "length",
+    "irregularities": "track irregularities: " + ", ".join(IRREGULARITY_KEYWORDS)
+                      + " or a measured file",
+    "seed": "seed of the irregularity synthesis, an integer >= 0",
+    "creep": "creep model: fastsim, fastrip, polach or linear",
+    "wheel": "wheel profile: S1002 or a file (two-column or SIMPACK .prw)",
+    "rail": "rail profile: UIC60E1 (60E1) or a file (two-column or SIMPACK .prr)",
+    "vehicle": "vehicle: " + ", ".join(BUNDLED_VEHICLES) + " or a vehicle TOML file",
+    "profile_unit": "unit of two-column profile files: mm or m",
+    "profile_outliers": "spikes and kinks of a measured profile: refuse, smooth or accept",
+    "friction_coefficient": "wheel-rail friction coefficient mu [-], (0, 1]",
+    "straight_gauge_m": f"gauge on the straight track [m], within "
+                        f"{MAX_GAUGE_WIDENING_M * 1e3:g} mm of gauge_m (default: gauge_m)",
+    "exit_transition_m": "exit transition [m], 0-1e5 (0: the run ends on the curve)",
+    "lead_out_m": "straight track after the exit transition [m], 0-1e5",
+    "curve_direction": "curve direction: " + " or ".join(CURVE_DIRECTIONS),
+    "irregularity_min_wavelength_m": "shortest irregularity wavelength [m], 0.1-1000",
+    "irregularity_max_wavelength_m": "longest irregularity wavelength [m], 0.1-1000, above "
+                                     "the shortest",
+    "measured_zone": "where the wear number is averaged: " + " or ".join(MEASURED_ZONES),
+    "track": "track model: " + ", ".join(BUNDLED_TRACKS) + " or a track TOML file",
+    "wheelset_spin": "wheelset spin: " + " or ".join(WHEELSET_SPINS),
+    "wear_zone_rule": "tread/flange boundary of the wear zones: contact_angle, "
+                      "wheel_coordinate or rail_region",
+    "wear_zone_boundary": "the boundary in the rule's unit (rad or m; default: the rule's)",
+}
+
+
+def field_help(name: str) -> str:
+    """One field's help with its default (``FIELD_HELP``)."""
+    default = {f.name: f.default for f in dataclasses.fields(Scenario)}[name]
+    shown = "none" if default is None else ("''" if default == "" else f"{default}")
+    return f"{FIELD_HELP[name]} (default {shown})"
+
+
 _SHA_CACHE: dict[tuple[str, int, int], str] = {}
 
 

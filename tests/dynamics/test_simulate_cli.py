@@ -130,3 +130,28 @@ def test_time_domain_yaw_balance_closes(tmp_path, capsys):
     from railwear.dynamics.plots import plot_yaw_balance
 
     assert plot_yaw_balance(r, tmp_path).stat().st_size > 10_000
+
+
+def test_every_option_says_its_unit_default_and_values(capsys):
+    """Issue 22 item 5: each scenario option's --help gives what it is, its unit or values and
+    its default (scenario.FIELD_HELP, one entry per field: a new field without one fails)."""
+    import dataclasses
+
+    from railwear.scenario import FIELD_HELP, Scenario, field_help
+
+    names = [f.name for f in dataclasses.fields(Scenario)]
+    assert sorted(FIELD_HELP) == sorted(names)
+    for cmd in ("simulate", "curving"):
+        try:
+            code = main([cmd, "--help"])
+        except SystemExit as exc:
+            code = exc.code
+        assert code == 0
+        text = " ".join(capsys.readouterr().out.split())
+        assert "scenario field" not in text
+        for name in names:
+            assert " ".join(field_help(name).split()) in text, (cmd, name)
+    assert field_help("radius_m") == ("curve radius R [m], 50-1e5, or inf for straight track "
+                                      "(default 375.0)")
+    assert "[km/h]" in field_help("speed_kmh") and "(default none)" in field_help(
+        "straight_gauge_m")

@@ -220,3 +220,32 @@ def test_engineering_units_and_the_layouts_indicators():
                  "<td>0.109</td>", "<td>0.159</td>", "<td>0.210</td>", "<td>0.6</td>",
                  "<td>-</td>", "<td>NO</td>"):
         assert text in page, text
+
+
+def test_a_constant_map_keeps_its_panel_and_says_so(tmp_path, monkeypatch):
+    """Issue 22 item 3: a response constant over the design space (an all-zero wear zone, the
+    sum-Y limit) was dropped from the maps without a word; now it keeps its panel, which says
+    'constant over the design space' with the value."""
+    import matplotlib.axes
+
+    from railwear.study.report import plot_maps
+
+    said: list[str] = []
+    real = matplotlib.axes.Axes.text
+
+    def text(self, x, y, s, *a, **k):
+        said.append(str(s))
+        return real(self, x, y, s, *a, **k)
+
+    monkeypatch.setattr(matplotlib.axes.Axes, "text", text)
+    a0, a1 = np.linspace(0.04, 0.12, 5), np.linspace(1.44, 1.46, 4)
+    g0, g1 = np.meshgrid(a0, a1)
+    maps = {"axis0": a0, "axis1": a1, "train": np.zeros((0, 2)), "region": np.zeros_like(g0),
+            "line": np.zeros((0, 2)), "line_feasible": np.zeros(0, bool),
+            "mean__wear_number_N": 40.0 + 100.0 * g0, "mean__wear_outer_tread_N": 0.0 * g0,
+            "mean__sum_Y_limit_kN": np.full_like(g0, 74.9478)}
+    out = plot_maps(maps, ["wear_number_N", "wear_outer_tread_N", "sum_Y_limit_kN"],
+                    ["superelevation_m", "gauge_m"], "maps", tmp_path / "m.png")
+    assert out.stat().st_size > 5_000
+    assert said == ["constant over the design space:\n0.00",
+                    "constant over the design space:\n74.95"]

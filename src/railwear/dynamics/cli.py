@@ -20,11 +20,12 @@ from pathlib import Path
 from railwear.errors import InputError
 
 
-def _fields() -> list[tuple[str, type]]:
-    """Every scenario field as an option (``--radius-m``, ...), typed as the field."""
-    from railwear.scenario import Scenario
+def _fields() -> list[tuple[str, type, str]]:
+    """Every scenario field as an option (``--radius-m``, ...), typed as the field, with its
+    help (unit, allowed values, default: ``scenario.FIELD_HELP``)."""
+    from railwear.scenario import Scenario, field_help
 
-    return list(Scenario.field_types().items())
+    return [(n, t, field_help(n)) for n, t in Scenario.field_types().items()]
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -32,10 +33,9 @@ def register(sub: argparse._SubParsersAction) -> None:
                                         "EN 14363 safety indicators",
                        description=__doc__.split("\n\n")[0])
     p.add_argument("scenario", nargs="?", default=None, help="scenario TOML file (optional)")
-    for name, typ in _fields():
+    for name, typ, text in _fields():
         p.add_argument("--" + name.replace("_", "-"), dest=name, default=None,
-                       type=(lambda v, t=typ: _parse(v, t)),
-                       help=f"scenario field {name}")
+                       type=(lambda v, t=typ: _parse(v, t)), help=text)
     p.add_argument("--dt-s", type=float, default=None,
                    help="integration step [s] (default by the model: 2e-4 at >= 50 km/h, "
                         "5e-4 with --track track_heavy_rail --wheelset-spin quasi-static, "
@@ -50,9 +50,9 @@ def register(sub: argparse._SubParsersAction) -> None:
                        "same options as simulate (irregularities, lengths and seed do not "
                        "apply).")
     c.add_argument("scenario", nargs="?", default=None, help="scenario TOML file (optional)")
-    for name, typ in _fields():
+    for name, typ, text in _fields():
         c.add_argument("--" + name.replace("_", "-"), dest=name, default=None,
-                       type=(lambda v, t=typ: _parse(v, t)), help=f"scenario field {name}")
+                       type=(lambda v, t=typ: _parse(v, t)), help=text)
     c.add_argument("--path", default="transition",
                    help="quasi-static entry path that sets the friction memory: transition "
                         "(the vehicle driven slowly through the scenario's entry transition, "
@@ -83,7 +83,7 @@ def _scenario(args: argparse.Namespace):
     from railwear.scenario import Scenario
 
     base = Scenario.from_toml(args.scenario) if args.scenario else Scenario()
-    changes = {name: getattr(args, name) for name, _ in _fields()
+    changes = {name: getattr(args, name) for name, _, _ in _fields()
                if getattr(args, name) is not None}
     if changes.get("radius_m") == math.inf and "superelevation_m" not in changes:
         changes["superelevation_m"] = 0.0  # straight track has no cant

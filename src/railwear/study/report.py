@@ -141,11 +141,12 @@ def _feasible_part(maps: dict[str, np.ndarray]) -> np.ndarray:
 
 def plot_maps(maps: dict[str, np.ndarray], responses: list[str], variables: list[str],
               title: str, out_png: Path) -> Path:
-    """Filled contour maps of the surrogate of each (non-constant) response (Fig. 10/11), with
-    the training sites (dots), the optimal region (white outline) and the optimal line (red)."""
+    """Filled contour maps of the surrogate of each response (Fig. 10/11), with the training
+    sites (dots), the optimal region (white outline) and the optimal line (red); a response
+    constant over the design space (an all-zero wear zone, the sum-Y limit) keeps its panel,
+    which says so and gives the value."""
     plt = _plt()
-    shown = [r for r in responses if f"mean__{r}" in maps
-             and np.ptp(maps[f"mean__{r}"]) > 1e-12 * max(1.0, np.max(np.abs(maps[f"mean__{r}"])))]
+    shown = [r for r in responses if f"mean__{r}" in maps]
     n = max(1, len(shown))
     ncol = 3 if n > 4 else min(n, 2)
     nrow = int(np.ceil(n / ncol))
@@ -154,7 +155,18 @@ def plot_maps(maps: dict[str, np.ndarray], responses: list[str], variables: list
         ax.axis("off")
     a0, a1 = maps["axis0"], maps["axis1"]
     for ax, r in zip(axs.ravel(), shown, strict=False):
-        cs = ax.contourf(a0, a1, maps[f"mean__{r}"], levels=20, cmap="viridis")
+        z = maps[f"mean__{r}"]
+        if not np.ptp(z) > 1e-12 * max(1.0, float(np.max(np.abs(z)))):
+            # a constant (or all-zero) response keeps its panel and says so (issue 22 item 3)
+            value = _resp_value(r, float(z.flat[0]))
+            ax.text(0.5, 0.5, f"constant over the design space:\n{value}", ha="center",
+                    va="center", transform=ax.transAxes, fontsize=10)
+            ax.set_title(_label(r), fontsize=10)
+            _label_axes(ax, variables)
+            ax.set_xlim(float(a0[0]), float(a0[-1]))
+            ax.set_ylim(float(a1[0]), float(a1[-1]))
+            continue
+        cs = ax.contourf(a0, a1, z, levels=20, cmap="viridis")
         fig.colorbar(cs, ax=ax)
         tr = maps["train"]
         if len(tr):
