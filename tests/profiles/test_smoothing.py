@@ -147,11 +147,12 @@ def _write_prw(path: Path, s_mm: np.ndarray, f_mm: np.ndarray) -> None:
 
 
 def test_measured_wheel_wear_within_2_percent(tmp_path: Path):
-    """1 km of the study's normal track (R 375 m, 51 km/h, S 0.080 m, G 1.440 m, ERRI low, seed
+    """400 m of the study's normal track (R 375 m, 51 km/h, S 0.080 m, G 1.440 m, ERRI low, seed
     1; Polach, fast engine): S1002 at 0.1 mm written exactly to a CSV is the reference; the same
     rounded to 1 um (CSV), with 5 um Gaussian noise (CSV, seed 1) and with 5 um noise (SIMPACK
-    .prw, seed 2) give its total wear within 2 %. Measured 2026-12-22 (docs/vehicle-track.md
-    11.9): +0.3 %, +1.4 %, -0.6 %; without the smoothing -1.6 %, -17.5 %, -18.9 % (CSV)."""
+    .prw, seed 2) give its total wear within 2 %. Measured 2026-12-22: +0.40 %, +1.24 %,
+    -0.09 % (on 1 km +0.27 %, +1.27 %, and without the smoothing -1.55 % and -17.5 % for the
+    CSVs: docs/vehicle-track.md 11.9). 400 m keeps the test's time to a third of 1 km's."""
     from railwear.dynamics.simulate import simulate
 
     s, f = _s1002_points()
@@ -164,7 +165,7 @@ def test_measured_wheel_wear_within_2_percent(tmp_path: Path):
                f_mm + np.random.default_rng(1).normal(0, 5e-3, s.size), "{!r},{!r}")
     _write_prw(files["noise_prw"], s_mm, f_mm + np.random.default_rng(2).normal(0, 5e-3, s.size))
     base = dict(radius_m=375.0, speed_kmh=51.0, superelevation_m=0.080, gauge_m=1.440,
-                curve_length_m=1000.0, irregularities="erri-low", seed=1, creep="polach",
+                curve_length_m=400.0, irregularities="erri-low", seed=1, creep="polach",
                 track="track_heavy_rail", wheelset_spin="quasi-static", profile_unit="mm",
                 profile_outliers="accept")
     wear = {}
