@@ -150,6 +150,19 @@ def two_column_text(draw) -> str:
     return "\n".join(lines) + "\n"
 
 
+def _loads_usably_or_is_refused(path: Path, kind: str, **options) -> None:
+    """The fuzz property of the profile loaders: a usable profile (finite heights, slopes and
+    curvatures over its range) or one InputError line; anything else fails the test."""
+    try:
+        prof = load_profile(path, kind, **options)
+    except InputError as exc:
+        assert str(exc) and "\n" not in str(exc).strip()
+        event("refused")
+        return
+    event("loaded")
+    _usable(prof)
+
+
 def _usable(p) -> None:
     assert isinstance(p, (WheelProfile, RailProfile))
     x = p.s if isinstance(p, WheelProfile) else p.u
@@ -162,15 +175,7 @@ def _usable(p) -> None:
 @given(two_column_text(), st.sampled_from(["wheel", "rail"]), st.sampled_from(["mm", "m"]),
        st.sampled_from(["refuse", "smooth", "accept"]))
 def test_two_column_profile_loads_or_is_refused(text, kind, unit, outliers):
-    p = _write(text, ".csv")
-    try:
-        prof = load_profile(p, kind, unit=unit, outliers=outliers)
-    except InputError as exc:
-        assert str(exc) and "\n" not in str(exc).strip()
-        event("refused")
-        return
-    event("loaded")
-    _usable(prof)
+    _loads_usably_or_is_refused(_write(text, ".csv"), kind, unit=unit, outliers=outliers)
 
 
 @st.composite
@@ -197,15 +202,7 @@ def simpack_text(draw) -> str:
 @FUZZ
 @given(simpack_text())
 def test_simpack_profile_loads_or_is_refused(text):
-    p = _write(text, ".prw")
-    try:
-        prof = load_profile(p, "wheel")
-    except InputError as exc:
-        assert str(exc) and "\n" not in str(exc).strip()
-        event("refused")
-        return
-    event("loaded")
-    _usable(prof)
+    _loads_usably_or_is_refused(_write(text, ".prw"), "wheel")
 
 
 @FUZZ

@@ -193,6 +193,9 @@ class SimulationResult:
         kept no samples inside the zone."""
         from railwear.dynamics.yaw_balance import yaw_balance
 
+        cached = self.__dict__.get("_yaw_balance")  # once per result: --json and --plot share it
+        if cached is not None:
+            return cached
         if self.state_snapshots is None or self.model is None:
             return {"n_states": 0, "x_m": [], "bodies": []}
         t_s, states = self.state_snapshots
@@ -213,7 +216,9 @@ class SimulationResult:
                      for name, f in (("mean_outward_Nm", np.mean), ("min_outward_Nm", np.min),
                                      ("max_outward_Nm", np.max))}
             bodies.append({"body": body, **stats})
-        return {"n_states": n, "x_m": [round(float(v), 3) for v in x[keep]], "bodies": bodies}
+        out = {"n_states": n, "x_m": [round(float(v), 3) for v in x[keep]], "bodies": bodies}
+        self.__dict__["_yaw_balance"] = out
+        return out
 
     def wear_parts(self) -> dict[str, dict[str, float]]:
         """Every zone's wear number split into its longitudinal |Fx xi|, lateral |Fy eta| and
