@@ -30,6 +30,7 @@ from railwear.study.history import read_history
 from railwear.study.pipeline import load_summary
 from railwear.study.records import StudySummary
 from railwear.study.store import STORE_NAME, CaseStore
+from railwear.study.traffic import DEFAULT_MAX_CANT_DEFICIENCY_MM, DEFAULT_MAX_CANT_EXCESS_MM
 from railwear.study.wear_profiles import rail_wear_profiles, wear_profiles
 
 LABELS = {
@@ -791,9 +792,9 @@ def _comparison_section(s: StudySummary) -> list[str]:
 
 #: limits shown beside the layouts' indicators: (label, limit, source)
 _INDICATOR_LIMITS = {
-    "cant_deficiency_mm": ("cant deficiency S_eq - S [mm]", 150.0,
+    "cant_deficiency_mm": ("cant deficiency S_eq - S [mm]", DEFAULT_MAX_CANT_DEFICIENCY_MM,
                            "EN 13803, as commonly quoted for mixed traffic [EN13803]"),
-    "cant_excess_mm": ("cant excess S - S_eq [mm]", 110.0,
+    "cant_excess_mm": ("cant excess S - S_eq [mm]", DEFAULT_MAX_CANT_EXCESS_MM,
                        "EN 13803, as commonly quoted [EN13803]"),
     "max_Y_over_Q": ("max Y/Q (2 m) [-]", 0.8, "EN 14363, R >= 250 m [EN14363]"),
     "sum_Y_ratio": ("max sum-Y 2 m / (10 + P0/3) [-]", 1.0, "EN 14363 / study eq. 13"),
