@@ -4,7 +4,9 @@ Per-patch call times are measured inside a compiled loop (no Python dispatch), o
 patches with varying creepage (from full adhesion to full sliding), so that they are the cost a
 numba vehicle right-hand side pays per contact patch. The vectorised entries
 (``railwear.contact.wear.creep_forces_many``) are timed from Python over 10 000 patches.
-Also prints the grid convergence of FASTSIM/FaStrip (20x20 vs 40x40 and vs 200x200).
+Also prints the grid convergence of FASTSIM/FaStrip (20x20 vs 40x40 and vs 200x200), and FaStrip
+against FASTSIM at the simulation's 10 x 10 grid on the spread of :func:`sim_spread` (all, with
+spin, without spin; best of 5 x 1e5 calls; key ``fastrip_vs_fastsim_10x10``).
 
 Usage: python benchmarks/bench_creep.py [--quick]; last line JSON.
 """
@@ -78,6 +80,39 @@ def _loop_fastrip(a, b, fn, xi, eta, phi, reps, nx, ny):
                                         nx, ny)
             acc += fx + fy + mz
     return acc
+
+
+def sim_spread(n: int, seed: int = 19):
+    """Patches over the simulation's range: semi-axes 1.5-9 mm, Fn 20-100 kN, creepage magnitudes
+    log-uniform in 1e-5..3e-2 in each direction with random signs (spin as phi sqrt(ab)), every
+    other patch without spin, some with xi or eta zero (full adhesion to full sliding)."""
+    rng = np.random.default_rng(seed)
+    a = rng.uniform(1.5e-3, 9e-3, n)
+    b = rng.uniform(1.5e-3, 9e-3, n)
+    fn = rng.uniform(2e4, 1e5, n)
+    xi, eta, sp = rng.choice([-1.0, 1.0], (3, n)) * 10 ** rng.uniform(-5, np.log10(3e-2), (3, n))
+    phi = sp / np.sqrt(a * b)
+    phi[::2] = 0.0
+    xi[1::7] = 0.0
+    eta[3::11] = 0.0
+    return a, b, fn, xi, eta, phi
+
+
+def fastrip_vs_fastsim_10x10(reps: int) -> dict:
+    """Per-call FaStrip and FASTSIM (parabolic bound) at 10 x 10 on the spread (1000 patches x
+    reps calls, best of 5), for all patches and the spin / no-spin halves, and their ratio."""
+    p = sim_spread(1000)
+    _loop_fastrip(*p, 1, 10, 10)
+    _loop_fastsim(*p, 1, 10, 10, False)
+    out = {}
+    for name, sl in (("all", slice(None)), ("spin", slice(1, None, 2)),
+                     ("no_spin", slice(0, None, 2))):
+        q = tuple(np.ascontiguousarray(v[sl]) for v in p)
+        n_calls = q[0].size * reps
+        t_fr = per_call_us(_loop_fastrip, (*q, reps, 10, 10), n_calls)
+        t_fs = per_call_us(_loop_fastsim, (*q, reps, 10, 10, False), n_calls)
+        out[name] = {"fastrip_us": t_fr, "fastsim_us": t_fs, "ratio": t_fr / t_fs}
+    return out
 
 
 def per_call_us(fn, args, n_calls, repeats=5):
@@ -162,6 +197,12 @@ def main(argv=None) -> int:
     res["wear_distribution_fastrip_us_per_patch"] = (time.perf_counter() - t0) / m * 1e6
     print(f"wear distribution (FaStrip 20x20 + USFD + binning): "
           f"{res['wear_distribution_fastrip_us_per_patch']:.2f} us per patch ({m} patches)")
+    cmp10 = fastrip_vs_fastsim_10x10(10 if args.quick else 100)
+    print("FaStrip vs FASTSIM at 10 x 10 (spread of sim_spread, per call, compiled loop):")
+    for name, r in cmp10.items():
+        print(f"  {name:8s} FaStrip {r['fastrip_us']:6.3f} us  FASTSIM {r['fastsim_us']:6.3f} us  "
+              f"ratio {r['ratio']:5.2f}")
+    res["fastrip_vs_fastsim_10x10"] = cmp10
     rows = grid_convergence()
     print("grid convergence |F| (a=6 mm, b=4 mm, Fn=80 kN, mu=0.3, G=80 GPa, nu=0.28):")
     for r in rows:

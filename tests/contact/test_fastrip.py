@@ -184,3 +184,72 @@ def test_edge_table_and_direct_path_agree():
         f = np.array(fastrip_forces(6e-3, 4e-3, FN, G, NU, MU, *cr, nx, 10))
         m = np.array(_fastrip_maps(6e-3, 4e-3, FN, G, NU, MU, *cr, nx, 10, True, maps))
         np.testing.assert_allclose(f, m, rtol=1e-10, atol=1e-9)
+
+
+def _spread(n, seed):
+    """Random patches over the simulation's range: semi-axes 1.5-9 mm, Fn 20-100 kN, creepages
+    of magnitude 1e-5..3e-2 in each direction (spin as phi sqrt(ab)), every other one without
+    spin, some with one creepage zero: from full adhesion to full sliding."""
+    rng = np.random.default_rng(seed)
+    a, b = rng.uniform(1.5e-3, 9e-3, (2, n))
+    fn = rng.uniform(2e4, 1e5, n)
+    xi, eta, sp = rng.choice([-1.0, 1.0], (3, n)) * 10 ** rng.uniform(-5, np.log10(3e-2), (3, n))
+    phi = sp / np.sqrt(a * b)
+    phi[::2] = 0.0
+    xi[1::7] = 0.0
+    eta[3::11] = 0.0
+    return a, b, fn, xi, eta, phi
+
+
+@pytest.mark.parametrize("nx, ny", [(10, 10), (7, 13), (12, 20), (10, 33), (70, 10)])
+def test_forces_kernel_matches_maps_kernel_on_random_patches(nx, ny):
+    """The forces-only kernel (closed-form no-spin path, blocked march from the first slipping or
+    saturating cell) against the strip-by-strip maps kernel (every cell marched): the same model
+    and cells, so equal to rounding; 1e-11 of mu Fn (Mz: of mu Fn sqrt(ab)) leaves room for the
+    reordered sums only. Grids: the simulation's 10 x 10, odd sizes, several blocks of strips
+    (ny = 20, 33) and the computed cell edges (nx > 64)."""
+    maps = np.zeros((N_MAPS, ny, nx))
+    for p in zip(*_spread(150, 21), strict=True):
+        a, b, fn, xi, eta, phi = (float(v) for v in p)
+        f = np.array(fastrip_forces(a, b, fn, G, NU, MU, xi, eta, phi, nx, ny))
+        m = np.array(_fastrip_maps(a, b, fn, G, NU, MU, xi, eta, phi, nx, ny, True, maps))
+        scale = MU * fn * np.array([1.0, 1.0, np.sqrt(a * b)])
+        assert np.all(np.abs(f - m) <= 1e-11 * scale), (p, f, m)
+
+
+def test_no_spin_march_keeps_one_direction():
+    """Without spin the FASTSIM march of a strip, saturated or not, points along -w in every
+    cell (w = (xi/L1, eta/L2), or (xi, eta)/L once the first element slips): what the no-spin
+    path of the forces kernel uses instead of marching. Checked on strips from full adhesion
+    to full sliding, and that both flexibility branches occur."""
+    from railwear.contact.fastrip import _strip_fastsim, _strip_parameters
+
+    ex = np.empty(10)
+    ey = np.empty(10)
+    branches = set()
+    for a, b, fn, xi, eta, _ in zip(*_spread(60, 5), strict=True):
+        if xi == 0.0 and eta == 0.0:
+            continue  # no traction at all
+        l1, l2, l3, lw, _, pmod, *_ = _strip_parameters(a, b, fn, G, NU, MU, xi, eta, 0.0)
+        for y in (-0.9 * b, -0.3 * b, 0.0, 0.55 * b):
+            aj = a * np.sqrt(1.0 - (y / b) ** 2)
+            w = np.array([xi / l1, eta / l2])
+            first_slips = _strip_fastsim(aj, y, a, b, 10, l1, l2, l3, xi, eta, 0.0, MU, pmod,
+                                         ex, ey)
+            if first_slips:
+                _strip_fastsim(aj, y, a, b, 10, lw, lw, lw, xi, eta, 0.0, MU, pmod, ex, ey)
+                w = np.array([xi, eta]) / lw
+            branches.add(first_slips)
+            u = -w / np.hypot(*w)
+            np.testing.assert_allclose(ex, u[0], rtol=0, atol=1e-14)
+            np.testing.assert_allclose(ey, u[1], rtol=0, atol=1e-14)
+    assert len(branches) == 2
+
+
+def test_no_spin_path_is_the_zero_spin_limit():
+    """phi = 0 takes the closed-form path, any phi != 0 the march: the two agree in the limit
+    (phi = 1e-12 /m moves the forces by far less than 1e-9 of mu Fn)."""
+    for a, b, fn, xi, eta, _ in zip(*_spread(40, 9), strict=True):
+        f0 = np.array(fastrip_forces(a, b, fn, G, NU, MU, xi, eta, 0.0, 10, 10))
+        f1 = np.array(fastrip_forces(a, b, fn, G, NU, MU, xi, eta, 1e-12, 10, 10))
+        assert np.all(np.abs(f1 - f0) <= 1e-9 * MU * fn * np.array([1.0, 1.0, np.sqrt(a * b)]))

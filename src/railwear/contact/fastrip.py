@@ -61,6 +61,7 @@ from railwear.contact.fastsim import (
 from railwear.contact.kalker import (
     check_patch,
     flexibilities,
+    flexibilities_from_coefficients,
     kalker_coefficients,
     weighted_flexibility,
 )
@@ -89,6 +90,9 @@ def _circ_mom(u: float) -> float:
 #: that the hot kernel needs no asin per cell edge: _CU[nx, k] = _circ(u_k), _CM[nx, k] =
 #: _circ_mom(u_k); numba freezes these module-level arrays as constants.
 _NX_TABLE = 64
+#: strips per block of the forces-only march (_fastrip_spin): one block covers the simulation's
+#: ny = 10 (two 8-wide vectors); 8 and 4 were slower at ny = 10 (more block overhead).
+_LANES = 16
 _CU = np.zeros((_NX_TABLE + 1, _NX_TABLE + 1))
 _CM = np.zeros((_NX_TABLE + 1, _NX_TABLE + 1))
 for _n in range(1, _NX_TABLE + 1):
@@ -148,7 +152,7 @@ def _strip_parameters(a, b, fn, g_mod, nu, mu, xi, eta, phi):
     pi = math.pi
     aob = a / b
     c11, c22, c23, _ = kalker_coefficients(aob, nu)
-    l1, l2, l3 = flexibilities(a, b, g_mod, nu)
+    l1, l2, l3 = flexibilities_from_coefficients(c11, c22, c23, a, b, g_mod)
     lw = weighted_flexibility(l1, l2, l3, a, b, xi, eta, phi)
     p0 = 1.5 * fn / (pi * a * b)
     fn_mod = fn
@@ -272,106 +276,169 @@ def _fastrip_maps(  # noqa: C901
 
 
 @njit(cache=True)
-def _fastrip_fast(
-    a: float, b: float, fn: float, g_mod: float, nu: float, mu: float,
-    xi: float, eta: float, phi: float, nx: int, ny: int,
-) -> tuple[float, float, float]:
-    """Forces-only FaStrip: same steps and arithmetic as :func:`_fastrip_maps`, with the
-    FASTSIM march run over all strips at once (elements outside, strips inside, SIMD) and the
-    slip-cell integrals accumulated during the march."""
-    if fn <= 0.0:
-        return 0.0, 0.0, 0.0
-    pi = math.pi
-    l1, l2, l3, lw, p0, pmod, mp0, xs, es, ps = _strip_parameters(a, b, fn, g_mod, nu, mu, xi,
-                                                                  eta, phi)
-    dy = 2.0 * b / ny
-    inv_nx = 1.0 / nx
-    work = np.zeros((17, ny))  # one allocation, rows are per-strip vectors
-    yv = work[0]
-    ajv = work[1]
-    bpar = work[2]
-    wx = work[3]
-    we = work[4]
-    wp = work[5]
-    u0v = work[6]
-    c0v = work[7]
-    m0v = work[8]
-    kapv = work[9]
-    lamv = work[10]
-    kkv = work[11]
-    px = work[12]
-    py = work[13]
-    sx = work[14]
-    sy = work[15]
-    sm = work[16]
-    u_first = 1.0 - inv_nx
-    for j in range(ny):
-        y = -b + (j + 0.5) * dy
-        rr = max(0.0, 1.0 - (y / b) ** 2)
-        aj = a * math.sqrt(rr)
-        yv[j] = y
-        ajv[j] = aj
-        bpar[j] = mu * pmod * rr
-        # step 4: three flexibilities unless the first element already slips
-        dq0 = aj * inv_nx
-        xm0 = aj * (1.0 - 0.5 * inv_nx)
-        t0x = dq0 * (xi / l1 - y * phi / l3)
-        t0y = dq0 * (eta / l2 + xm0 * phi / l3)
-        b0 = bpar[j] * (1.0 - u_first * u_first)
-        if t0x * t0x + t0y * t0y > b0 * b0:
-            wx[j] = (xi - y * phi) / lw
-            we[j] = eta / lw
-            wp[j] = phi / lw
-        else:
-            wx[j] = xi / l1 - y * phi / l3
-            we[j] = eta / l2
-            wp[j] = phi / l3
-        # step 5: strip theory
-        xe = xs - ps * y / a
-        full = True
-        d = 0.0
-        den = 1.0 - ps * ps
-        if den != 0.0:
-            arg = es * es + den * xe * xe
-            if arg >= 0.0:
-                d = (math.sqrt(arg) + es * ps) / den * a / (1.0 - nu)
-                full = d < 0.0 or d >= aj
-        kap = 0.0
-        lam = 0.0
-        lamp = 0.0
-        if full:
-            u0v[j] = 1.0
-            c0v[j] = 0.25 * pi
-            m0v[j] = 0.0
-        else:
-            x0 = 2.0 * d - aj
-            nn = math.sqrt(xe * xe + (es + ps * d / a) ** 2)
+def _slide_parameter(
+    xe: float, es: float, ps: float, den: float, dfac: float, inv_a: float,
+) -> tuple[bool, float, float, float, float]:
+    """Step 5-6 of a strip with xi* - phi* y/a = xe: (real root, d, kappa, lambda, lambda')
+    with d = (sqrt(eta*^2 + (1 - phi*^2) xe^2) + eta* phi*) dfac, dfac = a/((1-nu)(1-phi*^2)).
+    kappa, lambda do not depend on a_j, so they are returned whether or not the strip slides."""
+    ok = False
+    d = 0.0
+    kap = 0.0
+    lam = 0.0
+    lamp = 0.0
+    if den != 0.0:
+        arg = es * es + den * xe * xe
+        if arg >= 0.0:
+            ok = True
+            d = (math.sqrt(arg) + es * ps) * dfac
+            eb = es + ps * d * inv_a
+            nn = math.sqrt(xe * xe + eb * eb)
             if nn > 0.0:
-                kap = xe / nn
-                lam = (es + ps * d / a) / nn
+                r = 1.0 / nn
+                kap = xe * r
+                lam = eb * r
                 lamp = lam - ps
-            u0 = x0 / aj
-            c0 = _circ(u0)
-            m0 = _circ_mom(u0)
-            u0v[j] = u0
-            c0v[j] = c0
-            m0v[j] = m0
-            big = aj * aj * (0.25 * pi - c0)
-            big_m = aj ** 3 * (0.0 - m0)
-            rad = aj - d
-            small = 0.5 * pi * rad * rad
-            k = mp0 / a
-            sx[j] = k * kap * (big - small)
-            sy[j] = k * (lam * big - lamp * small)
-            sm[j] = k * (lam * big_m - lamp * d * small) - y * k * kap * (big - small)
-        kapv[j] = kap
-        lamv[j] = lam
-        kkv[j] = mp0 / a * aj * aj
-    # march (FASTSIM directions) with the slip-cell integrals of mu p_n
+    return ok, d, kap, lam, lamp
+
+
+@njit(cache=True)
+def _strip_adhesion(
+    aj: float, inv_aj: float, y: float, ok: bool, d: float, kap: float, lam: float,
+    lamp: float, k: float,
+) -> tuple[float, float, float, float, float, float, float, float]:
+    """Step 5-6 adhesion area of the strip (half-length aj, at y): (u0 = x0/aj, _circ(u0),
+    _circ_mom(u0), kappa, lambda, and the strip's adhesion-area Fx, Fy, Mz per unit width).
+    A fully sliding strip has u0 = 1, no adhesion force and kappa = lambda = 0."""
+    if not ok or d < 0.0 or d >= aj:
+        return 1.0, 0.25 * math.pi, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+    u0 = (2.0 * d - aj) * inv_aj
+    w0 = max(0.0, 1.0 - u0 * u0)
+    sq = math.sqrt(w0)
+    c0 = 0.5 * (u0 * sq + math.asin(min(1.0, max(-1.0, u0))))
+    m0 = -w0 * sq / 3.0
+    big = aj * aj * (0.25 * math.pi - c0)  # int_{x0}^{aj} sqrt(aj^2 - x^2) dx
+    big_m = -aj * aj * aj * m0  # int_{x0}^{aj} x sqrt(aj^2 - x^2) dx
+    rad = aj - d
+    small = 0.5 * math.pi * rad * rad  # the adhesion circle over its support
+    sfx = k * kap * (big - small)
+    sfy = k * (lam * big - lamp * small)
+    smz = k * (lam * big_m - lamp * d * small) - y * sfx
+    return u0, c0, m0, kap, lam, sfx, sfy, smz
+
+
+@njit(cache=True)
+def _fastrip_nospin(
+    a: float, b: float, mu: float, nu: float, xi: float, eta: float, nx: int, ny: int,
+    l1: float, l2: float, lw: float, pmod: float, mp0: float, xs: float, es: float,
+) -> tuple[float, float, float]:
+    """Forces-only FaStrip for phi = 0: every strip's FASTSIM traction keeps the direction
+    -w/|w| (no march), so the slip cells sum to the closed form mu p_n over [-a_j, x0]."""
+    pi = math.pi
+    dy = 2.0 * b / ny
+    inv_b = 1.0 / b
+    inv_nx = 1.0 / nx
+    k = mp0 / a
+    u_first = 1.0 - inv_nx
+    sh0 = 1.0 - u_first * u_first
+    # both branches of step 4 have a constant direction: three flexibilities or the weighted L
+    wx3 = xi / l1
+    we3 = eta / l2
+    n3 = math.sqrt(wx3 * wx3 + we3 * we3)
+    ux3 = 0.0
+    uy3 = 0.0
+    if n3 > 0.0:
+        ux3 = -wx3 / n3
+        uy3 = -we3 / n3
+    wx1 = xi / lw
+    we1 = eta / lw
+    n1 = math.sqrt(wx1 * wx1 + we1 * we1)
+    ux1 = 0.0
+    uy1 = 0.0
+    if n1 > 0.0:
+        ux1 = -wx1 / n1
+        uy1 = -we1 / n1
+    # strip theory: xe = xi* on every strip, so d, kappa, lambda are shared
+    den = 1.0
+    ok, d, kap, lam, lamp = _slide_parameter(xs, es, 0.0, den, a / (1.0 - nu), 1.0 / a)
+    fx = 0.0
+    fy = 0.0
+    mz = 0.0
+    for j in range(ny):
+        y = -b + (j + 0.5) * dy  # as the maps kernel: y is never rounded to exactly 0 there
+        yb = y * inv_b
+        rr = max(0.0, 1.0 - yb * yb)
+        sr = math.sqrt(rr)
+        aj = a * sr
+        u0, c0, m0, kp, lm, sfx, sfy, smz = _strip_adhesion(aj, 1.0 / aj, y, ok, d, kap, lam,
+                                                            lamp, k)
+        # step 4: does the first element slip with three flexibilities?
+        dq0 = aj * inv_nx
+        b0 = mu * pmod * rr * sh0
+        slip0 = dq0 * dq0 * n3 * n3 > b0 * b0
+        ux = ux1 if slip0 else ux3
+        uy = uy1 if slip0 else uy3
+        # slip cells [-aj, x0]: int mu p_n = kk (c0 - _circ(-1)), moment kk aj m0
+        kk = k * aj * aj
+        f_s = kk * (c0 + 0.25 * pi)
+        sfx += f_s * ux
+        sfy += f_s * uy
+        smz += kk * aj * m0 * uy - y * f_s * ux
+        fx += sfx * dy
+        fy += sfy * dy
+        mz += smz * dy
+    return fx, fy, mz
+
+
+@njit(cache=True)
+def _first_saturated_cell(
+    i_s: int, aj: float, wx: float, we: float, wp: float, bp: float, inv_nx: float,
+) -> int:
+    """First cell (< i_s) where the FASTSIM march of the strip reaches its bound, else i_s
+    (>= 0). Until then the march is the adhesion integral, whose value at a cell centre
+    u = x/aj is |t| = aj (1 - u) |(wx, we + wp aj (1 + u)/2)| against the bound
+    bp (1 - u^2): the test below is that comparison divided by (1 - u) > 0."""
+    aj2 = aj * aj
+    wx2 = wx * wx
+    c = 0.5 * wp * aj
+    i0 = 0
+    while i0 < i_s:
+        sc = 2.0 - (2.0 * i0 + 1.0) * inv_nx  # 1 + u of cell i0
+        e = we + c * sc
+        bs = bp * sc
+        if aj2 * (wx2 + e * e) > bs * bs:
+            break
+        i0 += 1
+    return max(i0, 0)
+
+
+@njit(cache=True, inline="always")
+def _block_march(work: np.ndarray, blk: int, nx: int, inv_nx: float) -> tuple[float, float, float]:
+    """FASTSIM march of one block of _LANES strips (rows of ``wb``, module constant layout
+    in :func:`_fastrip_spin`) from its start cell work[blk, 17, 0] to the trailing edge, with the
+    slip-cell integrals of mu p_n in the march's directions: (sum over the block of the slip
+    Fx, Fy, Mz per unit strip width). Strips inside, one SIMD vector op per field: the block
+    has a constant width and its fields are rows of one array, so LLVM vectorises it."""
+    i0 = int(work[blk, 17, 0])
     u_prev = 1.0
-    cu_hi = 0.25 * pi
-    cm_hi = 0.0
-    for i in range(nx):
+    if i0 > 0:
+        u_prev = 1.0 - (2.0 * i0 - 1.0) * inv_nx
+    # closed-form (unsaturated) state after cell i0 - 1
+    m = 1.0 - u_prev
+    h = 0.5 * (1.0 + u_prev)
+    for ll in range(_LANES):
+        work[blk, 11, ll] = -m * work[blk, 0, ll]
+        work[blk, 12, ll] = -m * (work[blk, 1, ll] + h * work[blk, 2, ll])
+        work[blk, 13, ll] = 0.0
+        work[blk, 14, ll] = 0.0
+        work[blk, 15, ll] = 0.0
+    if nx <= _NX_TABLE:
+        cu_hi = _CU[nx, i0]
+        cm_hi = _CM[nx, i0]
+    else:
+        cu_hi = _circ(1.0 - 2.0 * i0 * inv_nx)
+        cm_hi = _circ_mom(1.0 - 2.0 * i0 * inv_nx)
+    for i in range(i0, nx):
         u = 1.0 - (2.0 * i + 1.0) * inv_nx
         u_lo = 1.0 - 2.0 * (i + 1.0) * inv_nx
         u_hi = 1.0 - 2.0 * i * inv_nx
@@ -384,40 +451,177 @@ def _fastrip_fast(
         du = u_prev - u
         um = 0.5 * (u_prev + u)
         shp = 1.0 - u * u
-        for j in range(ny):
-            aj = ajv[j]
-            dq = aj * du
-            tx = px[j] - dq * wx[j]
-            ty = py[j] - dq * (we[j] + aj * um * wp[j])
-            bound = bpar[j] * shp
+        for ll in range(_LANES):
+            tx = work[blk, 11, ll] - du * work[blk, 0, ll]
+            ty = work[blk, 12, ll] - du * (work[blk, 1, ll] + um * work[blk, 2, ll])
             tabs = math.sqrt(tx * tx + ty * ty)
-            fac = bound / max(max(tabs, bound), 1e-300)
-            px[j] = tx * fac
-            py[j] = ty * fac
             inv = 1.0 / max(tabs, 1e-300)
-            ux = tx * inv if tabs > 0.0 else kapv[j]
-            uy = ty * inv if tabs > 0.0 else lamv[j]
-            u0 = u0v[j]
-            in_slip = u_lo < u0
+            fac = min(1.0, work[blk, 3, ll] * shp * inv)
+            work[blk, 11, ll] = tx * fac
+            work[blk, 12, ll] = ty * fac
+            ux = tx * inv if tabs > 0.0 else work[blk, 7, ll]
+            uy = ty * inv if tabs > 0.0 else work[blk, 8, ll]
+            u0 = work[blk, 4, ll]
             whole = u_hi <= u0
-            cint = (cu_hi if whole else c0v[j]) - cu_lo
-            mint = (cm_hi if whole else m0v[j]) - cm_lo
-            f_cell = kkv[j] * cint if in_slip else 0.0
-            m_cell = kkv[j] * aj * mint if in_slip else 0.0
-            sx[j] += f_cell * ux
-            sy[j] += f_cell * uy
-            sm[j] += m_cell * uy - yv[j] * f_cell * ux
+            cint = (cu_hi if whole else work[blk, 5, ll]) - cu_lo
+            mint = (cm_hi if whole else work[blk, 6, ll]) - cm_lo
+            f_cell = work[blk, 9, ll] * cint if u_lo < u0 else 0.0
+            m_cell = work[blk, 10, ll] * mint if u_lo < u0 else 0.0
+            work[blk, 13, ll] += f_cell * ux
+            work[blk, 14, ll] += f_cell * uy
+            work[blk, 15, ll] += m_cell * uy
         u_prev = u
         cu_hi = cu_lo
         cm_hi = cm_lo
     fx = 0.0
     fy = 0.0
     mz = 0.0
-    for j in range(ny):
-        fx += sx[j] * dy
-        fy += sy[j] * dy
-        mz += sm[j] * dy
+    for ll in range(_LANES):
+        fx += work[blk, 13, ll]
+        fy += work[blk, 14, ll]
+        mz += work[blk, 15, ll] - work[blk, 16, ll] * work[blk, 13, ll]
     return fx, fy, mz
+
+
+@njit(cache=True)
+def _fastrip_spin(
+    a: float, b: float, mu: float, nu: float, xi: float, eta: float, phi: float, nx: int,
+    ny: int, l1: float, l2: float, l3: float, lw: float, pmod: float, mp0: float, xs: float,
+    es: float, ps: float,
+) -> tuple[float, float, float]:
+    """Forces-only FaStrip with spin (see :func:`_fastrip_fast`): strip theory per strip, then
+    the FASTSIM march in blocks of _LANES strips, from the first cell of the block that slips
+    or saturates. work[blk, field, lane], strip j = blk _LANES + lane; fields: 0-2 a_j wx,
+    a_j we, a_j^2 wp (the march's rigid slip per unit du), 3 the bound mu pmod (1 - y^2/b^2),
+    4-6 u0 = x0/a_j, _circ(u0), _circ_mom(u0), 7-8 kappa, lambda (direction where the march
+    traction is zero), 9-10 kk = mu p0 a_j^2/a and kk a_j, 11-12 the march traction, 13-15 the
+    slip Fx, Fy, x-moment sums, 16 y, and work[blk, 17, 0] the block's first marched cell.
+    Padding lanes are zero (no traction, no slip)."""
+    dy = 2.0 * b / ny
+    inv_b = 1.0 / b
+    inv_nx = 1.0 / nx
+    inv_a = 1.0 / a
+    k = mp0 / a
+    u_first = 1.0 - inv_nx
+    sh0 = 1.0 - u_first * u_first
+    den = 1.0 - ps * ps
+    dfac = 0.0
+    if den != 0.0:
+        dfac = a / (1.0 - nu) / den
+    wx3 = xi / l1
+    we3 = eta / l2
+    wp3 = phi / l3
+    wx1 = xi / lw
+    we1 = eta / lw
+    wp1 = phi / lw
+    nblk = (ny + _LANES - 1) // _LANES
+    work = np.empty((nblk, 18, _LANES))
+    for blk in range(nblk):
+        work[blk, 17, 0] = nx
+    for jl in range(ny - (nblk - 1) * _LANES, _LANES):  # padding lanes: no traction, no slip
+        for f in range(17):
+            work[nblk - 1, f, jl] = 0.0
+    fx = 0.0
+    fy = 0.0
+    mz = 0.0
+    for j in range(ny):
+        blk = j // _LANES
+        jl = j - blk * _LANES
+        y = -b + (j + 0.5) * dy  # as the maps kernel: y is never rounded to exactly 0 there
+        yb = y * inv_b
+        rr = max(0.0, 1.0 - yb * yb)
+        aj = a * math.sqrt(rr)
+        inv_aj = 1.0 / aj
+        bp = mu * pmod * rr
+        # step 4: three flexibilities unless the first element already slips
+        dq0 = aj * inv_nx
+        xm0 = aj * (1.0 - 0.5 * inv_nx)
+        t0x = dq0 * (wx3 - y * wp3)
+        t0y = dq0 * (we3 + xm0 * wp3)
+        b0 = bp * sh0
+        if t0x * t0x + t0y * t0y > b0 * b0:
+            wx = wx1 - y * wp1
+            we = we1
+            wp = wp1
+        else:
+            wx = wx3 - y * wp3
+            we = we3
+            wp = wp3
+        # steps 5-6: strip theory
+        ok, d, kap, lam, lamp = _slide_parameter(xs - ps * y * inv_a, es, ps, den, dfac, inv_a)
+        u0, c0, m0, kap, lam, sfx, sfy, smz = _strip_adhesion(aj, inv_aj, y, ok, d, kap, lam,
+                                                              lamp, k)
+        fx += sfx * dy
+        fy += sfy * dy
+        mz += smz * dy
+        # first cell the march needs: the first slip cell (less one, for rounding), or the
+        # first cell where the closed-form adhesion traction reaches the bound
+        i_s = min(int((1.0 - u0) * nx * 0.5) - 1, int(work[blk, 17, 0]))
+        i0 = _first_saturated_cell(i_s, aj, wx, we, wp, bp, inv_nx)
+        if i0 < work[blk, 17, 0]:
+            work[blk, 17, 0] = i0
+        aj2 = aj * aj
+        kk = k * aj2
+        work[blk, 0, jl] = aj * wx
+        work[blk, 1, jl] = aj * we
+        work[blk, 2, jl] = aj2 * wp
+        work[blk, 3, jl] = bp
+        work[blk, 4, jl] = u0
+        work[blk, 5, jl] = c0
+        work[blk, 6, jl] = m0
+        work[blk, 7, jl] = kap
+        work[blk, 8, jl] = lam
+        work[blk, 9, jl] = kk
+        work[blk, 10, jl] = kk * aj
+        work[blk, 16, jl] = y
+    for blk in range(nblk):
+        if work[blk, 17, 0] < nx:
+            bfx, bfy, bmz = _block_march(work, blk, nx, inv_nx)
+            fx += bfx * dy
+            fy += bfy * dy
+            mz += bmz * dy
+    return fx, fy, mz
+
+
+@njit(cache=True)
+def _fastrip_fast(
+    a: float, b: float, fn: float, g_mod: float, nu: float, mu: float,
+    xi: float, eta: float, phi: float, nx: int, ny: int,
+) -> tuple[float, float, float]:
+    """Forces-only FaStrip: the forces of :func:`_fastrip_maps` (same model, same cells, equal
+    to rounding, ~1e-16 of mu Fn; tests/contact/test_fastrip.py) with fewer operations.
+
+    What it does, and why it is the same model:
+
+    - Steps 1-3 once (:func:`_strip_parameters`, one Kalker table lookup); the per-strip
+      quotients xi/L1, eta/L2, phi/L3, xi/L, ... hoisted out of the strip loop.
+    - Steps 5-6 per strip (:func:`_slide_parameter`, :func:`_strip_adhesion`): the closed-form
+      adhesion-area integrals, as in the maps kernel.
+    - The FASTSIM directions are only *used* in slip cells (x < x0, the trailing part of a
+      strip). Until the march first reaches its bound, its traction is exactly the adhesion
+      integral t(x) = -[(a_j - x) wx, (a_j - x) we + wp (a_j^2 - x^2)/2] (the march's midpoint
+      rule in x is exact for the linear rigid slip), and its direction is that of t.
+    - phi = 0 (:func:`_fastrip_nospin`): w is the same in every cell, so the traction of the
+      march, saturated or not, is a positive multiple of -w and every cell's direction is
+      -w/|w| (w from the three flexibilities or, if the first element slips, from L). The slip
+      cells then sum to mu p_n over [-a_j, x0] in that one direction: closed form, no march,
+      no array (d, kappa, lambda are the same on every strip since phi* = 0).
+    - phi != 0 (:func:`_fastrip_spin`): the march runs on blocks of _LANES strips (cells
+      outside, strips inside, one SIMD vector per field: the block's fields are rows of one
+      local array of constant width, which LLVM vectorises; the old row-per-field layout did
+      not vectorise at ny = 10), starting at the first cell of the block that slips (strip
+      theory, one cell early for rounding) or saturates (:func:`_first_saturated_cell`), from
+      the closed-form state of the cell before; earlier cells have no slip integral and their
+      march is the closed form, so skipping them changes nothing.
+    """
+    if fn <= 0.0:
+        return 0.0, 0.0, 0.0
+    l1, l2, l3, lw, p0, pmod, mp0, xs, es, ps = _strip_parameters(a, b, fn, g_mod, nu, mu, xi,
+                                                                  eta, phi)
+    if phi == 0.0:
+        return _fastrip_nospin(a, b, mu, nu, xi, eta, nx, ny, l1, l2, lw, pmod, mp0, xs, es)
+    return _fastrip_spin(a, b, mu, nu, xi, eta, phi, nx, ny, l1, l2, l3, lw, pmod, mp0, xs, es,
+                         ps)
 
 
 @njit(cache=True)

@@ -263,6 +263,15 @@ def flexibilities(a: float, b: float, g_mod: float, nu: float) -> tuple[float, f
     Fx, Fy of the linear theory. Units: surface displacement [m] = L [m/Pa] x traction [Pa].
     """
     c11, c22, c23, _ = kalker_coefficients(a / b, nu)
+    return flexibilities_from_coefficients(c11, c22, c23, a, b, g_mod)
+
+
+@njit(cache=True)
+def flexibilities_from_coefficients(
+    c11: float, c22: float, c23: float, a: float, b: float, g_mod: float
+) -> tuple[float, float, float]:
+    """:func:`flexibilities` from already looked-up C11, C22, C23 (one table lookup per call
+    in a kernel that needs both the coefficients and the flexibilities)."""
     l1 = 8.0 * a / (3.0 * c11 * g_mod)
     l2 = 8.0 * a / (3.0 * c22 * g_mod)
     l3 = math.pi * a * math.sqrt(a / b) / (4.0 * c23 * g_mod)
