@@ -30,7 +30,7 @@ def band_share(signal: np.ndarray, dt_s: float, lo_hz: float, hi_hz: float) -> f
 
 
 def figures(irregularities: str, quick: bool) -> dict:
-    kw = dict(track="track_heavy_rail", wheelset_spin="quasi-static",
+    kw = dict(track="track_heavy_rail", wheelset_spin="dynamic",
               irregularities=irregularities)
     if quick:
         kw.update(creep="polach", curve_length_m=150.0)

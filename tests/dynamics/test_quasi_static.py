@@ -143,8 +143,8 @@ def _figures(r):
 
 
 def test_heavy_rail_and_solved_spin_hold_the_reference_model():
-    """track_heavy_rail (rail mass x 8) with the quasi-static spin at its 0.5 ms step against the
-    reference model (rail mass x 1, dynamic spin, 0.2 ms) on a short curve: wear per zone
+    """track_heavy_rail (rail mass x 8) with the quasi-static spin, and with the dynamic spin,
+    each at the 0.5 ms step, against the reference model (rail mass x 1, dynamic spin, 0.2 ms) on a short curve: wear per zone
     within 1 % of the total, (Y/Q)_2m and (sum Y)_2m within 5 % (issue 19's acceptance;
     measured on the ten 1 km scenarios of bench_fidelity_speed: docs/vehicle-track.md 4.4).
     On the guided Y25: on this 40 m curve the study's primary (sgnss_y25) differs by 1.0 % of
@@ -155,17 +155,20 @@ def test_heavy_rail_and_solved_spin_hold_the_reference_model():
     optimised and 1:20 track within 0.7 % per zone with FASTSIM and Polach,
     docs/vehicle-track.md 13.6)."""
     ref = simulate(_short(vehicle="sgnss_y25_guided"))
-    new = simulate(_short(vehicle="sgnss_y25_guided", track="track_heavy_rail",
-                          wheelset_spin="quasi-static"))
-    assert new.dt_s == pytest.approx(DEFAULT_DT_QS_S)
     assert ref.dt_s == pytest.approx(DEFAULT_DT_S)
-    (wr, qr, sr), (wn, qn, sn) = _figures(ref), _figures(new)
-    for z in ("inner_tread", "outer_tread", "outer_flange", "total"):
-        assert abs(wn[z] - wr[z]) <= 0.01 * wr["total"], (z, wr[z], wn[z])
-    assert qn == pytest.approx(qr, rel=0.05)
-    assert sn == pytest.approx(sr, rel=0.05)
-    assert not ref.derailed and not new.derailed
-    assert new.summary()["provenance"]["rail"] == "co-moving rail masses x 8"
+    wr, qr, sr = _figures(ref)
+    # the solved spin, and (2026-12-25) the dynamic spin on the heavy rail at the same step
+    for spin in ("quasi-static", "dynamic"):
+        new = simulate(_short(vehicle="sgnss_y25_guided", track="track_heavy_rail",
+                              wheelset_spin=spin))
+        assert new.dt_s == pytest.approx(DEFAULT_DT_QS_S)
+        wn, qn, sn = _figures(new)
+        for z in ("inner_tread", "outer_tread", "outer_flange", "total"):
+            assert abs(wn[z] - wr[z]) <= 0.01 * wr["total"], (spin, z, wr[z], wn[z])
+        assert qn == pytest.approx(qr, rel=0.05)
+        assert sn == pytest.approx(sr, rel=0.05)
+        assert not ref.derailed and not new.derailed
+        assert new.summary()["provenance"]["rail"] == "co-moving rail masses x 8"
 
 
 def test_step_halving_keeps_the_results():
@@ -186,7 +189,9 @@ def test_default_step_follows_the_model():
     assert default_dt_s(51.0, "quasi-static", 8.0) == pytest.approx(DEFAULT_DT_QS_S)
     assert default_dt_s(51.0, "quasi-static", 2.0) == pytest.approx(2.5e-4)
     assert default_dt_s(51.0, "quasi-static", 1.0) == pytest.approx(DEFAULT_DT_S)
-    assert default_dt_s(51.0, "dynamic", 8.0) == pytest.approx(DEFAULT_DT_S)
+    # the dynamic spin's mode on the longitudinal creep stays inside RK4's limit at the cap
+    assert default_dt_s(51.0, "dynamic", 8.0) == pytest.approx(DEFAULT_DT_QS_S)
+    assert default_dt_s(51.0, "dynamic", 1.0) == pytest.approx(DEFAULT_DT_S)
     assert default_dt_s(51.0, "quasi-static", 0.0) == pytest.approx(DEFAULT_DT_MASSLESS_S)
     # below 14 m/s proportionally smaller
     assert default_dt_s(25.2, "quasi-static", 8.0) == pytest.approx(0.5 * DEFAULT_DT_QS_S)
@@ -197,6 +202,7 @@ def test_default_step_follows_the_model():
     assert scenario_dt_s(Scenario(track="rigid", wheelset_spin=qs)) == \
         pytest.approx(DEFAULT_DT_QS_S)
     assert scenario_dt_s(Scenario(wheelset_spin=qs)) == pytest.approx(DEFAULT_DT_S)
+    assert scenario_dt_s(Scenario(track="track_heavy_rail")) == pytest.approx(DEFAULT_DT_QS_S)
     assert scenario_dt_s(Scenario(track="track_massless_rail", wheelset_spin=qs)) == \
         pytest.approx(DEFAULT_DT_MASSLESS_S)
 

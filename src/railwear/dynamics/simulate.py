@@ -59,9 +59,9 @@ from railwear.vehicle.parameters import VehicleParameters, load_track, load_vehi
 #: proportion to the speed, because the creep damping, the stiffest part of the model, grows
 #: like 1/V) and output rate [Hz].
 DEFAULT_DT_S = 2.0e-4
-#: Default step [s] of the quasi-static spin on the track_flexible rail (co-moving rail mass
-#: x 8) at and above 14 m/s: the spin's mode (-4 600 1/s) is solved away and the rail's stiff
-#: modes scale with its mass. On 1 km (docs/vehicle-track.md 4.4): 0.5 and 0.7 ms keep every
+#: Default step [s] on the heavy rail (track_heavy_rail: co-moving rail mass x 8) at and above
+#: 14 m/s, either spin: the rail's stiff modes scale with its mass, and the dynamic spin's mode
+#: (-4 600 1/s) stays inside RK4's limit at this step (the quasi-static spin solves it away). On 1 km (docs/vehicle-track.md 4.4): 0.5 and 0.7 ms keep every
 #: figure of the reference (wear 0.03 %, maxima 0.4 %); 1 ms keeps the wear but not the maxima
 #: ((sum Y)_2m +31 % on the normal track: short bursts of the wheelset's lateral mode on the
 #: creep damping at its stability limit, |lambda| 2 781 1/s); 0.5 ms keeps a factor 2 to that.
@@ -78,17 +78,17 @@ def default_dt_s(speed_kmh: float, wheelset_spin: str = "dynamic",
                  rail_mass_ratio: float = 1.0) -> float:
     """The default RK4 step [s] of a model at a speed (docs/vehicle-track.md 4.4).
 
-    Massless rail (``rail_mass_ratio`` 0): DEFAULT_DT_MASSLESS_S. Dynamic spin:
-    DEFAULT_DT_S (the spin and the unit rail mass on the creep damping hold it). Quasi-static
-    spin: 1.25e-4 s per unit of rail mass ratio, from DEFAULT_DT_S to DEFAULT_DT_QS_S (the
+    Massless rail (``rail_mass_ratio`` 0): DEFAULT_DT_MASSLESS_S. Otherwise, with either
+    spin, 1.25e-4 s per unit of rail mass ratio, from DEFAULT_DT_S to DEFAULT_DT_QS_S (the
     rail's mode on the creep damping, -C/m, sets it; from 4, or a rigid track, the cap
-    holds). All at and above 14 m/s, proportionally smaller below (the creep damping grows
-    like 1/V).
+    holds). The dynamic spin's own mode on the longitudinal creep (|lambda| 4 470-4 710 1/s
+    at 14.2 m/s on the study's curve) stays inside RK4's real-axis limit 2.785 / 0.5 ms =
+    5 570 1/s, so the cap holds for it too (measured 2026-12-25 against the reference model:
+    docs/vehicle-track.md 4.4). All at and above 14 m/s, proportionally smaller below (the
+    creep damping grows like 1/V).
     """
     if rail_mass_ratio == 0.0:
         base = DEFAULT_DT_MASSLESS_S
-    elif wheelset_spin != "quasi-static":
-        base = DEFAULT_DT_S
     else:
         base = min(DEFAULT_DT_QS_S, max(DEFAULT_DT_S, 1.25e-4 * rail_mass_ratio))
     return base * min(1.0, speed_kmh / 3.6 / DT_REFERENCE_SPEED_MS)

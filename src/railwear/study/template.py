@@ -81,7 +81,7 @@ curve_length_m = 1000.0
 friction_coefficient = 0.35
 creep = "fastsim"
 track = "track_heavy_rail"        # the fast engine (docs/vehicle-track.md 4.4)
-wheelset_spin = "quasi-static"
+wheelset_spin = "dynamic"
 
 [variables.superelevation_m]
 min = {lo!r}
