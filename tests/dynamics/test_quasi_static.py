@@ -144,8 +144,9 @@ def _figures(r):
 
 def test_heavy_rail_and_solved_spin_hold_the_reference_model():
     """track_heavy_rail (rail mass x 8) with the quasi-static spin, and with the dynamic spin,
-    each at the 0.5 ms step, against the reference model (rail mass x 1, dynamic spin, 0.2 ms) on a short curve: wear per zone
-    within 1 % of the total, (Y/Q)_2m and (sum Y)_2m within 5 % (issue 19's acceptance;
+    each at the 0.5 ms step, against the reference model (rail mass x 1, dynamic spin, 0.2 ms)
+    on a short curve: wear per zone within 1 % of the total, (Y/Q)_2m and (sum Y)_2m within
+    5 % (issue 19's acceptance;
     measured on the ten 1 km scenarios of bench_fidelity_speed: docs/vehicle-track.md 4.4).
     On the guided Y25: on this 40 m curve the study's primary (sgnss_y25) differs by 1.0 % of
     the total in the outer flange (its leading wheelset sits in the outer wheel's two-point

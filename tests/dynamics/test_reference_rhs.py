@@ -198,6 +198,22 @@ def test_reference_matches_the_kernel(case, creep, state):
     assert res["record"] < RTOL, (case["vehicle"], creep, state, res["record_parts"])
 
 
+@pytest.mark.parametrize("creep", ["fastsim", "fastrip"])
+def test_the_compiled_creep_option_gives_the_reference(case, creep):
+    """reference_rhs(compiled_creep=True) (what the yaw balance evaluates at every span
+    boundary: FaStrip's reference integrates each strip with scipy's quad, 0.5 s an evaluation)
+    equals the all-reference twin, and so the kernel, within the comparison's RTOL."""
+    compiled = _with_creep(case["compiled"], creep)
+    x = case["states"]["trajectory"]
+    d_ref, r_ref = reference_rhs(case["t"], x, compiled)
+    d_fast, r_fast = reference_rhs(case["t"], x, compiled, compiled_creep=True)
+    scale = np.where(r_ref["dxdt_scale"] > 0.0, r_ref["dxdt_scale"], 1.0)
+    assert np.max(np.abs(d_fast - d_ref) / scale) < RTOL
+    for source, vec in r_ref["generalised_by_source"].items():
+        np.testing.assert_allclose(r_fast["generalised_by_source"][source], vec, rtol=RTOL,
+                                   atol=RTOL * float(np.max(np.abs(vec)) + 1.0))
+
+
 def test_states_cover_the_contact_cases(case):
     """The states are not trivial: flange contact, a two-point contact in a contact-jump cell,
     a lifted wheel, sliders both stuck and sliding, the layout's terms non-zero."""

@@ -141,12 +141,12 @@ tests/dynamics/test_reference_rhs.py checks that each matters at its test state)
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
-from railwear.contact.fastrip import fastrip_reference
-from railwear.contact.fastsim import fastsim_reference
+from railwear.contact.fastrip import fastrip_forces, fastrip_reference
+from railwear.contact.fastsim import fastsim_forces, fastsim_reference
 from railwear.contact.geometry import F_ANGLE, F_GAP, F_RADIUS, F_S, F_X, F_Y, F_Z
 from railwear.contact.kalker import linear_forces_reference
 from railwear.contact.tables import (
@@ -305,6 +305,10 @@ class _Model:
     s_start: float
     #: the yawed wheel's second-order envelope terms (``Scenario.contact_yaw == "envelope"``)
     yaw_envelope: bool = False
+    #: the creep forces from the compiled kernels (``fastsim_forces``, ``fastrip_forces``,
+    #: held to the readable references by tests/contact) instead of the references: for
+    #: diagnostics that evaluate the twin many times (the yaw balance)
+    compiled_creep: bool = False
     #: whether the rails roll (their pad's roll stiffness > 0) and their feet's centres
     #: (side-local (y, z) [m] per side)
     rail_roll: bool = False
@@ -649,9 +653,11 @@ def _creep(model: _Model, cand: np.ndarray, a: float, b: float, fn: float, xi: f
         return polach_with_coefficients(a, b, fn, G, mu, xi, eta, spin, cand[T_C11],
                                         cand[T_C22], cand[T_C23])
     if model.creep == "fastsim":
-        return fastsim_reference(a, b, fn, G, nu, mu, xi, eta, spin, *model.grid, False)
+        law = fastsim_forces if model.compiled_creep else fastsim_reference
+        return law(a, b, fn, G, nu, mu, xi, eta, spin, *model.grid, False)
     if model.creep == "fastrip":
-        return fastrip_reference(a, b, fn, G, nu, mu, xi, eta, spin, *model.grid)
+        law = fastrip_forces if model.compiled_creep else fastrip_reference
+        return law(a, b, fn, G, nu, mu, xi, eta, spin, *model.grid)
     return linear_forces_reference(a, b, G, nu, xi, eta, spin)
 
 
@@ -850,14 +856,15 @@ def _contact(model: _Model, gen: _GeneralisedForces, stations: list[_Station], t
 
 # ------------------------------------------------------------------------------ the RHS
 def reference_rhs(t: float, x: np.ndarray, compiled: Model, *, layout_rates: bool = True,
-                  gauge_rate: bool = True, frame_rotation: bool = True
-                  ) -> tuple[np.ndarray, dict]:
+                  gauge_rate: bool = True, frame_rotation: bool = True,
+                  compiled_creep: bool = False) -> tuple[np.ndarray, dict]:
     """dx/dt of the whole model at time t [s] and state x, and the recorded outputs.
 
     ``compiled`` is the model record ``railwear.dynamics.simulate.build(scenario).model``
     (read here by its field names, not through the kernel); the equations are those
     of the module docstring (``layout_rates``, ``gauge_rate``, ``frame_rotation``: terms the
-    kernel's formulation leaves out, all off by default).
+    kernel's formulation leaves out, all off by default; ``compiled_creep``: FASTSIM's and
+    FaStrip's forces from their compiled kernels, for diagnostics, :class:`_Model`).
 
     Returns ``(dxdt, record)``: ``dxdt`` (nstate,) and a dict with ``Y_N``, ``Q_N``,
     ``tgamma_wheel_N`` (nw, 2), ``tgamma_gauge_corner_N`` (nw, 2) the part of it on the rail's
@@ -878,6 +885,8 @@ def reference_rhs(t: float, x: np.ndarray, compiled: Model, *, layout_rates: boo
     the record out as the kernel's ``rec``.
     """
     model = _model(compiled)
+    if compiled_creep:
+        model = replace(model, compiled_creep=True)
     lay = model.layout
     x = np.asarray(x, dtype=float)
     q = x[:lay.npos]

@@ -61,10 +61,11 @@ from railwear.vehicle.parameters import VehicleParameters, load_track, load_vehi
 DEFAULT_DT_S = 2.0e-4
 #: Default step [s] on the heavy rail (track_heavy_rail: co-moving rail mass x 8) at and above
 #: 14 m/s, either spin: the rail's stiff modes scale with its mass, and the dynamic spin's mode
-#: (-4 600 1/s) stays inside RK4's limit at this step (the quasi-static spin solves it away). On 1 km (docs/vehicle-track.md 4.4): 0.5 and 0.7 ms keep every
-#: figure of the reference (wear 0.03 %, maxima 0.4 %); 1 ms keeps the wear but not the maxima
-#: ((sum Y)_2m +31 % on the normal track: short bursts of the wheelset's lateral mode on the
-#: creep damping at its stability limit, |lambda| 2 781 1/s); 0.5 ms keeps a factor 2 to that.
+#: (-4 600 1/s) stays inside RK4's limit at this step (the quasi-static spin solves it away).
+#: On 1 km (docs/vehicle-track.md 4.4): 0.5 and 0.7 ms keep every figure of the reference
+#: (wear 0.03 %, maxima 0.4 %); 1 ms keeps the wear but not the maxima ((sum Y)_2m +31 % on the
+#: normal track: short bursts of the wheelset's lateral mode on the creep damping at its
+#: stability limit, |lambda| 2 781 1/s); 0.5 ms keeps a factor 2 to that.
 DEFAULT_DT_QS_S = 5.0e-4
 #: Default step [s] of the massless rail (track_massless_rail): its nodes are first-order
 #: systems, stiff in flange contact (Hertz laterally through the contact angle against the

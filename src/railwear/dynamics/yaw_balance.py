@@ -53,7 +53,7 @@ def yaw_balance(state: np.ndarray, model: Model, vehicle_model: VehicleModel,
     """The yaw balance of every wheelset and bogie frame at ``state`` (time ``t_s`` [s]) of
     ``model``, whose element rows are those of ``vehicle_model`` (module docstring)."""
     sign = attack_outward_sign(outer_side)
-    _dxdt, rec = reference_rhs(t_s, state, model)
+    _dxdt, rec = reference_rhs(t_s, state, model, compiled_creep=True)
     parts = rec["generalised_by_source"]
     group_of = {int(row): g.name for g in vehicle_model.groups for row in g.rows}
     out = []
