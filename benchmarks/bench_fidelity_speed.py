@@ -2,14 +2,16 @@
 
 For each scenario it runs the reference model (co-moving rail masses, ``track_flexible``,
 dynamic wheelset spin, RK4 at 0.2 ms) and the fast one (``--track``, default
-``track_heavy_rail``: rail mass x 8; quasi-static spin, RK4 at its default step), and prints
+``track_heavy_rail``: rail mass x 8; ``--spin``, default the dynamic spin, or the quasi-static
+one; RK4 at its default step), and prints
 per scenario the wear numbers per zone, the EN 14363 maxima ((Y/Q)_2m, (sum Y)_2m, the 20 Hz
 filtered Q) and the derailment verdict of both, their differences, and the real-time factor
 (simulated over integration wall time inside one run, one core) of both. Acceptance (issue
 19): wear per zone within 1 % (of the total where a zone is below 5 % of it), maxima within
 5 %, verdicts identical.
 
-Run: python benchmarks/bench_fidelity_speed.py [--quick] [--dt-qs S] [--only NAME ...]
+Run: python benchmarks/bench_fidelity_speed.py [--quick] [--dt-qs S] [--spin dynamic|quasi-static]
+[--creep C] [--only NAME ...]
 Prints its figures; the last line is JSON. ``--quick`` runs two scenarios on a 100 m curve.
 """
 
@@ -87,6 +89,8 @@ def main() -> None:
     ap.add_argument("--creep", default="polach")
     ap.add_argument("--only", nargs="*", default=None)
     ap.add_argument("--track", default="track_heavy_rail", help="track of the fast model")
+    ap.add_argument("--spin", default="dynamic", choices=("dynamic", "quasi-static"),
+                    help="wheelset spin of the fast model")
     args = ap.parse_args()
     chosen = SCENARIOS[:2] if args.quick else SCENARIOS
     if args.only:
@@ -97,7 +101,7 @@ def main() -> None:
         if args.quick:
             base = replace(base, curve_length_m=min(base.curve_length_m, 100.0))
         ref_s = replace(base, track="track_flexible", wheelset_spin="dynamic")
-        new_s = replace(base, track=args.track, wheelset_spin="quasi-static")
+        new_s = replace(base, track=args.track, wheelset_spin=args.spin)
         t = time.perf_counter()
         ref = figures(simulate(ref_s))
         new = figures(simulate(new_s, dt_s=args.dt_qs))
@@ -112,7 +116,8 @@ def main() -> None:
               + f" | derailed {ref['derailed']}/{new['derailed']}"
               + f" | real time {ref['real_time_factor']:.1f}x -> "
                 f"{new['real_time_factor']:.1f}x | {'ok' if d['ok'] else 'MISS'}", flush=True)
-    print(json.dumps({"creep": args.creep, "quick": args.quick, "track": args.track, "rows": rows,
+    print(json.dumps({"creep": args.creep, "quick": args.quick, "track": args.track,
+                      "spin": args.spin, "rows": rows,
                       "all_ok": all(r["difference"]["ok"] for r in rows)}))
 
 
