@@ -107,8 +107,8 @@ def main() -> None:
         new = figures(simulate(new_s, dt_s=args.dt_qs))
         d = compare(ref, new)
         dt_qs = args.dt_qs or scenario_dt_s(new_s)
-        rows.append({"scenario": name, "reference": ref, "quasi_static": new, "difference": d,
-                     "dt_reference_s": scenario_dt_s(ref_s), "dt_quasi_static_s": dt_qs})
+        rows.append({"scenario": name, "reference": ref, "fast": new, "difference": d,
+                     "dt_reference_s": scenario_dt_s(ref_s), "dt_fast_s": dt_qs})
         print(f"{name:20s} ({time.perf_counter() - t:.0f} s) "
               + " ".join(f"{z} {ref[z]:.2f}->{new[z]:.2f} ({100 * d[z]:+.2f} %)" for z in ZONES)
               + " | " + " ".join(f"{k} {ref[k]:.4g}->{new[k]:.4g} ({100 * d[k]:+.1f} %)"

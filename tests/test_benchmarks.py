@@ -45,6 +45,7 @@ def test_fidelity_speed_benchmark_runs_quick():
     res = json.loads(out.stdout.strip().splitlines()[-1])
     (row,) = res["rows"]
     assert row["scenario"] == "normal" and res["track"] == "track_heavy_rail"
+    assert res["spin"] == "dynamic"  # the fast engine's spin since 2026-12-25
     for k in ("total", "max_Y_over_Q", "max_sum_Y_2m_kN", "max_Q_kN", "real_time_factor"):
-        assert row["reference"][k] > 0 and row["quasi_static"][k] > 0, k
-    assert row["dt_quasi_static_s"] > row["dt_reference_s"]
+        assert row["reference"][k] > 0 and row["fast"][k] > 0, k
+    assert row["dt_fast_s"] > row["dt_reference_s"]

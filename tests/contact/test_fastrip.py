@@ -253,3 +253,22 @@ def test_no_spin_path_is_the_zero_spin_limit():
         f0 = np.array(fastrip_forces(a, b, fn, G, NU, MU, xi, eta, 0.0, 10, 10))
         f1 = np.array(fastrip_forces(a, b, fn, G, NU, MU, xi, eta, 1e-12, 10, 10))
         assert np.all(np.abs(f1 - f0) <= 1e-9 * MU * fn * np.array([1.0, 1.0, np.sqrt(a * b)]))
+
+
+def test_pure_spin_strip_on_the_centre_line_is_continuous():
+    """Pure spin (xi = eta = 0) with a strip exactly on y = 0 (ny odd): there the strip
+    theory's slip N = |(xi* - phi* y/a, eta* + phi* d/a)| is 0, its direction 0/0, and d = 0
+    (adhesion over the whole strip), whose traction p_y = mu p0/a (lambda - lambda')
+    sqrt(a_j^2 - x^2) = mu p0/a phi* sqrt(a_j^2 - x^2) does not depend on the direction.
+    lambda' = lambda - phi* must hold there too (it was set to 0, dropping the strip's lateral
+    force): every kernel equals the limit xi -> 0 within 1e-7 of mu Fn."""
+    args = (6e-3, 4e-3, FN, G, NU, MU)
+    for nx, ny in ((10, 11), (10, 1), (20, 21)):
+        at = np.array(fastrip_forces(*args, 0.0, 0.0, 0.3, nx, ny))
+        near = np.array(fastrip_forces(*args, 1e-13, 0.0, 0.3, nx, ny))
+        maps = np.zeros((N_MAPS, ny, nx))
+        at_maps = np.array(_fastrip_maps(*args, 0.0, 0.0, 0.3, nx, ny, True, maps))
+        at_ref = np.array(fastrip_reference(*args, 0.0, 0.0, 0.3, nx, ny))
+        for got in (at, at_maps, at_ref):
+            np.testing.assert_allclose(got, near, rtol=0, atol=1e-7 * MU * FN)
+        assert abs(at[1]) > 1e-3 * MU * FN  # a real lateral force from the spin

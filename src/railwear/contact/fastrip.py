@@ -223,7 +223,7 @@ def _fastrip_maps(  # noqa: C901
             if nn > 0.0:
                 kap = xe / nn
                 lam = (es + ps * d / a) / nn
-                lamp = lam - ps
+            lamp = lam - ps  # its definition also where the direction is 0/0 (N = 0)
         # adhesion area, exact integrals along the strip (per unit strip width)
         sfx = 0.0
         sfy = 0.0
@@ -298,7 +298,7 @@ def _slide_parameter(
                 r = 1.0 / nn
                 kap = xe * r
                 lam = eb * r
-                lamp = lam - ps
+            lamp = lam - ps  # its definition also where the direction is 0/0 (N = 0)
     return ok, d, kap, lam, lamp
 
 
@@ -824,7 +824,7 @@ def _reference_adhesion(
         nn = math.hypot(xe, es + ps * d / a)
         if nn > 0:
             kap, lam = xe / nn, (es + ps * d / a) / nn
-            lamp = lam - ps
+        lamp = lam - ps  # lambda' = lambda - phi*, also where N = 0 (lambda then 0)
     return full, d, x0, kap, lam, lamp
 
 
