@@ -243,13 +243,169 @@ def _fastsim_maps(
     return fx, fy, mz
 
 
+#: strips per block of the forces-only march (:func:`_fastsim_fast`): one block covers the
+#: simulation's ny = 10 (two 8-wide vectors), as FaStrip's ``_LANES``.
+_LANES = 16
+#: fields of the block work array work[blk, field, lane] of :func:`_fastsim_fast`
+_F_WX, _F_WE, _F_WP, _F_BND, _F_AJ, _F_Y, _F_PX, _F_PY, _F_SX, _F_SY, _F_SM = range(11)
+_N_FIELDS = 11
+
+
+@njit(cache=True, inline="always")
+def _first_saturated_cell(work: np.ndarray, blk: int, nx: int, inv_nx: float,
+                          elliptic: bool) -> int:
+    """First cell of block blk where the march of any of its strips reaches its bound, else nx.
+
+    Until then the march is the adhesion integral, at the cell centre u = x/a_j
+    t = -(1 - u) (wx, we + wp (1 + u)/2) (wx, we, wp: the rigid slip per unit du, fields 0-2 of
+    :func:`_fastsim_fast`), against the bound bnd (1 - u^2) (parabolic) or
+    bnd sqrt(1 - u^2) (elliptic); the tests below are |t|^2 > bound^2 divided by (1 - u)^2
+    or (1 - u) (> 0). Lanes inside (a vectorised count), cells outside; padding lanes are zero
+    and never saturate."""
+    i0 = 0
+    while i0 < nx:
+        s = 2.0 - (2.0 * i0 + 1.0) * inv_nx  # 1 + u of cell i0
+        hs = 0.5 * s
+        cl = (2.0 - s) if elliptic else 1.0
+        cr = s if elliptic else s * s
+        hits = 0
+        for ll in range(_LANES):
+            wx = work[blk, _F_WX, ll]
+            e = work[blk, _F_WE, ll] + hs * work[blk, _F_WP, ll]
+            bnd = work[blk, _F_BND, ll]
+            hits += 1 if cl * (wx * wx + e * e) > cr * (bnd * bnd) else 0
+        if hits > 0:
+            break
+        i0 += 1
+    return i0
+
+
+@njit(cache=True, inline="always")
+def _block_march(
+    work: np.ndarray, blk: int, i0: int, nx: int, inv_nx: float, elliptic: bool,
+) -> tuple[float, float, float]:
+    """Forces of one block of _LANES strips (fields in :func:`_fastsim_fast`): cells before i0
+    in closed form, then the march from cell i0 to the trailing edge, strips inside (one SIMD
+    vector op per field: constant block width, fields rows of one array). Returns the block's
+    sums of a_j p_x, a_j p_y and a_j (x p_y - y p_x) over its cells."""
+    # cells i < i0: p = -(1 - u_i) (wx, we + wp (1 + u_i)/2), sums of the polynomials in u_i
+    s1 = 0.0  # sum (1 - u)
+    s2 = 0.0  # sum (1 - u^2)/2
+    s3 = 0.0  # sum u (1 - u)
+    s4 = 0.0  # sum u (1 - u^2)/2
+    for i in range(i0):
+        u = 1.0 - (2.0 * i + 1.0) * inv_nx
+        m = 1.0 - u
+        h = 0.5 * m * (1.0 + u)
+        s1 += m
+        s2 += h
+        s3 += u * m
+        s4 += u * h
+    u_prev = 1.0
+    if i0 > 0:
+        u_prev = 1.0 - (2.0 * i0 - 1.0) * inv_nx
+    m = 1.0 - u_prev
+    h = 0.5 * m * (1.0 + u_prev)
+    for ll in range(_LANES):
+        wx = work[blk, _F_WX, ll]
+        we = work[blk, _F_WE, ll]
+        wp = work[blk, _F_WP, ll]
+        aj = work[blk, _F_AJ, ll]
+        work[blk, _F_PX, ll] = -m * wx
+        work[blk, _F_PY, ll] = -(m * we + h * wp)
+        sx = -s1 * wx
+        work[blk, _F_SX, ll] = sx
+        work[blk, _F_SY, ll] = -(s1 * we + s2 * wp)
+        work[blk, _F_SM, ll] = -aj * (s3 * we + s4 * wp) - work[blk, _F_Y, ll] * sx
+    for i in range(i0, nx):
+        u = 1.0 - (2.0 * i + 1.0) * inv_nx
+        du = u_prev - u
+        um = 0.5 * (u_prev + u)
+        if elliptic:
+            shp = math.sqrt(max(0.0, 1.0 - u * u))
+        else:
+            shp = 1.0 - u * u
+        for ll in range(_LANES):
+            tx = work[blk, _F_PX, ll] - du * work[blk, _F_WX, ll]
+            ty = work[blk, _F_PY, ll] - du * (work[blk, _F_WE, ll] + um * work[blk, _F_WP, ll])
+            bound = work[blk, _F_BND, ll] * shp
+            tabs = math.sqrt(tx * tx + ty * ty)
+            fac = bound / max(max(tabs, bound), 1e-300)
+            p1 = tx * fac
+            p2 = ty * fac
+            work[blk, _F_PX, ll] = p1
+            work[blk, _F_PY, ll] = p2
+            work[blk, _F_SX, ll] += p1
+            work[blk, _F_SY, ll] += p2
+            work[blk, _F_SM, ll] += work[blk, _F_AJ, ll] * u * p2 - work[blk, _F_Y, ll] * p1
+        u_prev = u
+    fx = 0.0
+    fy = 0.0
+    mz = 0.0
+    for ll in range(_LANES):
+        aj = work[blk, _F_AJ, ll]
+        fx += work[blk, _F_SX, ll] * aj
+        fy += work[blk, _F_SY, ll] * aj
+        mz += work[blk, _F_SM, ll] * aj
+    return fx, fy, mz
+
+
+@njit(cache=True, inline="always")
+def _block_march_nospin(
+    work: np.ndarray, blk: int, i0: int, nx: int, inv_nx: float, elliptic: bool,
+) -> tuple[float, float, float]:
+    """phi = 0: :func:`_block_march` on the traction magnitude. The rigid slip w is the same
+    in every cell of a strip, so the trial traction p - dq w stays a positive multiple of -w
+    and the march reduces to q_i = min(bound_i, q_{i-1} + du a_j |w|) (field _F_WX holds
+    a_j |w|); no square root or division per cell. Returns the block's sums of a_j q,
+    a_j x q and a_j y q over its cells (the caller applies the direction -w/|w|)."""
+    s1 = 0.0  # sum (1 - u)
+    s3 = 0.0  # sum u (1 - u)
+    for i in range(i0):
+        u = 1.0 - (2.0 * i + 1.0) * inv_nx
+        s1 += 1.0 - u
+        s3 += u * (1.0 - u)
+    u_prev = 1.0
+    if i0 > 0:
+        u_prev = 1.0 - (2.0 * i0 - 1.0) * inv_nx
+    for ll in range(_LANES):
+        w = work[blk, _F_WX, ll]
+        work[blk, _F_PX, ll] = (1.0 - u_prev) * w
+        work[blk, _F_SX, ll] = s1 * w
+        work[blk, _F_SY, ll] = s3 * w
+    for i in range(i0, nx):
+        u = 1.0 - (2.0 * i + 1.0) * inv_nx
+        du = u_prev - u
+        if elliptic:
+            shp = math.sqrt(max(0.0, 1.0 - u * u))
+        else:
+            shp = 1.0 - u * u
+        for ll in range(_LANES):
+            q = min(work[blk, _F_PX, ll] + du * work[blk, _F_WX, ll], work[blk, _F_BND, ll] * shp)
+            work[blk, _F_PX, ll] = q
+            work[blk, _F_SX, ll] += q
+            work[blk, _F_SY, ll] += u * q
+        u_prev = u
+    sq = 0.0
+    sxq = 0.0
+    syq = 0.0
+    for ll in range(_LANES):
+        aj = work[blk, _F_AJ, ll]
+        sq += work[blk, _F_SX, ll] * aj
+        sxq += work[blk, _F_SY, ll] * aj * aj
+        syq += work[blk, _F_SX, ll] * aj * work[blk, _F_Y, ll]
+    return sq, sxq, syq
+
+
 @njit(cache=True)
-def _fastsim_fast(
+def _fastsim_rows(
     a: float, b: float, fn: float, g_mod: float, nu: float, mu: float,
     xi: float, eta: float, phi: float, nx: int, ny: int, elliptic: bool,
 ) -> tuple[float, float, float]:
-    """Forces-only march: elements of a row (x) outside, strips (y) inside, so that the
-    independent strips advance together (SIMD). Same arithmetic as :func:`_fastsim_maps`."""
+    """Forces-only march for many strips (ny > 2 _LANES, where the blocks of
+    :func:`_fastsim_fast` were slower: 40 x 40 1.2x): elements of a row (x) outside, strips (y)
+    inside, so that the independent strips advance together. Same arithmetic as
+    :func:`_fastsim_maps`."""
     if fn <= 0.0:
         return 0.0, 0.0, 0.0
     l1, l2, l3, _ = blended_flexibilities(a, b, fn, g_mod, nu, mu, xi, eta, phi)
@@ -309,6 +465,109 @@ def _fastsim_fast(
         fy += sy[j] * da
         mz += sm[j] * da
     return fx, fy, mz
+
+
+@njit(cache=True)
+def _fastsim_fast(
+    a: float, b: float, fn: float, g_mod: float, nu: float, mu: float,
+    xi: float, eta: float, phi: float, nx: int, ny: int, elliptic: bool,
+) -> tuple[float, float, float]:
+    """Forces-only FASTSIM: the forces of :func:`_fastsim_maps` (same model, same cells, equal
+    to rounding; tests/contact/test_fastsim.py) with fewer operations.
+
+    - Until the march of a strip first reaches its traction bound, its traction is exactly the
+      adhesion integral t(u) = -(1 - u) (wx, we + wp (1 + u)/2) (per unit du: the march's
+      midpoint rule is exact for the linear rigid slip), so the cells before the first cell
+      of a block of strips that saturates (:func:`_first_saturated_cell`, closed-form test)
+      are summed in closed form (sums over the cells of polynomials in the cell centres) and
+      the march starts there from the closed-form state.
+    - The strips march in blocks of _LANES (cells outside, strips inside, one local array of
+      constant row width: LLVM vectorises it; rows of a (9, ny) array did not at ny = 10).
+    - phi = 0 (:func:`_block_march_nospin`): the rigid slip w is the same in every cell, so
+      the traction stays a positive multiple of -w (as in FaStrip's no-spin path) and the
+      march is one on its magnitude, min(bound, q + du a_j |w|): no sqrt or division per cell.
+    - The pressure scale of :func:`_pressure_scale` is accumulated in the strip loop (the
+      parabolic sum over the cells in closed form).
+
+    More than 2 _LANES strips (finer grids than the simulation's): :func:`_fastsim_rows`.
+
+    Fields of work[blk, field, lane], strip j = blk _LANES + lane: a_j (xi/L1 - y phi/L3),
+    a_j eta/L2, a_j^2 phi/L3 (the rigid slip per unit du), the bound per unit shape
+    (mu k_p (a_j/a)^2 or mu k_p a_j/a), a_j, y, the march traction p_x, p_y and the sums of
+    p_x, p_y, x p_y - y p_x over the strip's cells. Padding lanes are zero (no force).
+    """
+    if ny > 2 * _LANES:
+        return _fastsim_rows(a, b, fn, g_mod, nu, mu, xi, eta, phi, nx, ny, elliptic)
+    if fn <= 0.0:
+        return 0.0, 0.0, 0.0
+    l1, l2, l3, _ = blended_flexibilities(a, b, fn, g_mod, nu, mu, xi, eta, phi)
+    dy = 2.0 * b / ny
+    inv_nx = 1.0 / nx
+    inv_b = 1.0 / b
+    wx0 = xi / l1
+    wy0 = phi / l3
+    we0 = eta / l2
+    # integral over u in (-1, 1) of the shape per unit a_j, as _pressure_scale
+    if elliptic:
+        s_u = 0.0
+        for i in range(nx):
+            u = 1.0 - (2.0 * i + 1.0) * inv_nx
+            s_u += math.sqrt(max(0.0, 1.0 - u * u))
+        s_u *= 2.0 * inv_nx
+    else:  # (2/nx) sum (1 - u_i^2) over the midpoints u_i
+        s_u = 4.0 / 3.0 + 2.0 / 3.0 * inv_nx * inv_nx
+    nblk = (ny + _LANES - 1) // _LANES
+    work = np.empty((nblk, _N_FIELDS, _LANES))
+    for jl in range(ny - (nblk - 1) * _LANES, _LANES):  # padding lanes
+        for f in range(_N_FIELDS):
+            work[nblk - 1, f, jl] = 0.0
+    tot = 0.0
+    for j in range(ny):
+        blk = j // _LANES
+        jl = j - blk * _LANES
+        y = -b + (j + 0.5) * dy
+        yb = y * inv_b
+        rr = max(0.0, 1.0 - yb * yb)
+        r = math.sqrt(rr)
+        aj = a * r
+        shape_r = r if elliptic else rr
+        tot += shape_r * r
+        work[blk, _F_WX, jl] = aj * (wx0 - y * wy0)
+        work[blk, _F_WE, jl] = aj * we0
+        work[blk, _F_WP, jl] = aj * aj * wy0
+        work[blk, _F_BND, jl] = shape_r
+        work[blk, _F_AJ, jl] = aj
+        work[blk, _F_Y, jl] = y
+    tot *= a * s_u * dy
+    kp = fn / tot if tot > 0.0 else 0.0
+    mkp = mu * kp
+    fx = 0.0
+    fy = 0.0
+    mz = 0.0
+    nospin = phi == 0.0
+    wabs = math.sqrt(wx0 * wx0 + we0 * we0)
+    if nospin and wabs == 0.0:
+        return 0.0, 0.0, 0.0
+    for blk in range(nblk):
+        for jl in range(_LANES):
+            work[blk, _F_BND, jl] *= mkp
+        i0 = _first_saturated_cell(work, blk, nx, inv_nx, elliptic)
+        if nospin:
+            for jl in range(_LANES):
+                work[blk, _F_WX, jl] = work[blk, _F_AJ, jl] * wabs
+            sq, sxq, syq = _block_march_nospin(work, blk, i0, nx, inv_nx, elliptic)
+            dxw = -wx0 / wabs
+            dyw = -we0 / wabs
+            fx += sq * dxw
+            fy += sq * dyw
+            mz += sxq * dyw - syq * dxw
+        else:
+            bfx, bfy, bmz = _block_march(work, blk, i0, nx, inv_nx, elliptic)
+            fx += bfx
+            fy += bfy
+            mz += bmz
+    da = 2.0 * inv_nx * dy
+    return fx * da, fy * da, mz * da
 
 
 @njit(cache=True)
