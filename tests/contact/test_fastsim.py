@@ -20,6 +20,8 @@ from railwear.contact.fastsim import (
 from railwear.contact.kalker import linear_forces
 from railwear.errors import InputError
 
+from .test_fastrip import _spread  # the vehicle simulation's range of patches
+
 G, NU, MU, FN = 8.0e10, 0.28, 0.3, 8.0e4
 SHAPES = [(6e-3, 4e-3), (3e-3, 9e-3), (9e-3, 2e-3), (5e-3, 5e-3)]
 
@@ -102,30 +104,14 @@ def test_compiled_matches_numpy_reference():
             np.testing.assert_allclose(f, m, rtol=1e-10, atol=1e-9)
 
 
-def _sim_spread(n, seed):
-    """Patches over the vehicle simulation's range (as benchmarks/bench_creep.sim_spread):
-    semi-axes 1.5-9 mm, Fn 20-100 kN, creepage magnitudes log-uniform in 1e-5..3e-2 in each of
-    xi, eta and phi sqrt(ab) with random signs, every other patch without spin, some with xi
-    or eta zero."""
-    rng = np.random.default_rng(seed)
-    a, b = rng.uniform(1.5e-3, 9e-3, (2, n))
-    fn = rng.uniform(2e4, 1e5, n)
-    xi, eta, sp = rng.choice([-1.0, 1.0], (3, n)) * 10 ** rng.uniform(-5, np.log10(3e-2), (3, n))
-    phi = sp / np.sqrt(a * b)
-    phi[::2] = 0.0
-    xi[1::7] = 0.0
-    eta[3::11] = 0.0
-    return a, b, fn, xi, eta, phi
-
-
 @pytest.mark.parametrize("elliptic", [False, True])
 @pytest.mark.parametrize(("nx", "ny"), [(10, 10), (7, 13), (20, 20), (12, 40)])
-def test_forces_kernel_matches_maps_kernel_on_sim_spread(nx, ny, elliptic):
+def test_forces_kernel_matches_maps_kernel_on_spread(nx, ny, elliptic):
     """The forces-only kernel (closed-form leading cells, blocked march, magnitude march
     without spin) gives the forces of the strip-by-strip maps kernel (same cells) to rounding:
     |dF| < 1e-12 mu Fn, |dMz| < 1e-12 mu Fn sqrt(ab), over 2000 patches from full adhesion to
     full sliding (ny = 40: the row-march fallback)."""
-    a, b, fn, xi, eta, phi = _sim_spread(2000, 23)
+    a, b, fn, xi, eta, phi = _spread(2000, 23)
     one = np.ones(a.size)
     fx, fy, mz = fastsim_forces_many(a, b, fn, G * one, NU * one, MU * one, xi, eta, phi,
                                      nx, ny, elliptic)
