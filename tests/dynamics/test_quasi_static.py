@@ -27,10 +27,12 @@ from railwear.dynamics.simulate import (
     DEFAULT_DT_MASSLESS_S,
     DEFAULT_DT_QS_S,
     DEFAULT_DT_S,
+    SPIN_STEP_LIMIT,
     build,
     default_dt_s,
     scenario_dt_s,
     simulate,
+    spin_mode_rate,
 )
 from railwear.errors import InputError
 from railwear.scenario import Scenario
@@ -248,3 +250,31 @@ def test_reference_model_build_is_the_old_model():
     assert b_ref.model.params[m.P_SPIN_QS] == 0.0
     assert np.array_equal(b_ref.model.mass, b_old.model.mass)
     assert b_ref.dt_s == b_old.dt_s
+
+
+def test_the_dynamic_spin_step_stays_inside_rk4s_limit(tmp_path):
+    """The dynamic spin's mode (its relaxation on the longitudinal creep) at the static state:
+    4 780 1/s for the laden wagon at 51 km/h (within 10 % of the linearised model's spin
+    eigenvalues at the steady state of the normal track, 4 470-4 710 1/s), so the heavy rail's
+    0.5 ms step keeps dt |lambda| = 2.39 below SPIN_STEP_LIMIT and is not cut. An axle of half
+    the spin inertia doubles the rate: the defaulted step is cut to SPIN_STEP_LIMIT / |lambda|,
+    and the run stays bounded; a step the user gives is kept as given."""
+    s = Scenario(track="track_heavy_rail", curve_length_m=30.0, irregularities="none")
+    b = build(s)
+    lam = spin_mode_rate(b.model, b.x0)
+    assert lam == pytest.approx(4780.0, rel=0.03)
+    assert b.dt_s == pytest.approx(DEFAULT_DT_QS_S)
+    light = tmp_path / "light_axle.toml"
+    light.write_text('[meta]\nextends = "sgnss_y25"\nname = "light_axle"\n'
+                     'description = "test: half the spin inertia"\n[wheelset]\n'
+                     'spin_inertia_kgm2 = { value = 48.17, source = "test: half of 96.34" }\n')
+    s2 = replace(s, vehicle=str(light))
+    b2 = build(s2)
+    lam2 = spin_mode_rate(b2.model, b2.x0)
+    assert lam2 == pytest.approx(2.0 * lam, rel=0.02)
+    assert b2.dt_s == pytest.approx(SPIN_STEP_LIMIT / lam2)
+    assert build(s2, 5e-4).dt_s == 5e-4
+    r = simulate(s2, max_time_s=0.5)
+    assert r.dt_s == pytest.approx(b2.dt_s) and not r.derailed
+    # the quasi-static spin has no such mode: its step is not cut
+    assert build(replace(s2, wheelset_spin="quasi-static")).dt_s == pytest.approx(DEFAULT_DT_QS_S)

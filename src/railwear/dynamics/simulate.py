@@ -102,6 +102,33 @@ def scenario_dt_s(s: Scenario) -> float:
     return default_dt_s(s.speed_kmh, s.wheelset_spin, ratio)
 
 
+#: RK4 on the dynamic spin's mode: a defaulted step is cut so that dt |lambda_spin| <= this
+#: (RK4's real-axis limit is 2.785; at 2.5 the mode's amplification per step is 0.65). The
+#: study's design space on the heavy rail reaches 2.39 at 0.5 ms (|lambda| 4 780 1/s at
+#: G = 1.440 m); a conformal worn profile or a heavier axle, with larger patches, goes beyond.
+SPIN_STEP_LIMIT = 2.5
+
+
+def spin_mode_rate(model: m.Model, x: np.ndarray, t: float = 0.0) -> float:
+    """|lambda| [1/s] of the fastest dynamic-spin mode at state ``x``: per wheelset
+    -d(omega_p')/d(omega_p), the spin's relaxation on its patches' longitudinal creep, by a
+    forward difference of 1e-3 rad/s (inside the linear creep range: a creepage of 5e-4 of the
+    rolling speed, below the saturation of the static patches); the largest over the wheelsets."""
+    L = model.state_layout
+    _dxdt, rec, work, cand = m.scratch(L)
+    f0 = np.empty_like(x)
+    m.rhs(t, x, f0, *model.args, rec, False, work, cand)
+    fp = np.empty_like(x)
+    rate = 0.0
+    for w in range(L.nw):
+        i = L.spin + w
+        xp = np.array(x, dtype=float)
+        xp[i] += 1e-3
+        m.rhs(t, xp, fp, *model.args, rec, False, work, cand)
+        rate = max(rate, -(fp[i] - f0[i]) / 1e-3)
+    return float(rate)
+
+
 #: A friction element counts as slipping while its slider moves faster than this [m/s; rad/s
 #: for the centre bowls]: 0.1 mm/s, far above the pre-sliding creep of a stuck element under
 #: the track's dither and far below the relative speeds of sliding (mm/s to cm/s).
@@ -597,6 +624,7 @@ def build(scenario: Scenario, dt_s: float | None = None, *,
     s = scenario
     if reference_model:
         s = replace(s, wheelset_spin="dynamic")
+    defaulted = dt_s is None
     if dt_s is None:
         dt_s = scenario_dt_s(s) if not reference_model else default_dt_s(s.speed_kmh)
     v = load_vehicle(s.vehicle)
@@ -701,6 +729,14 @@ def build(scenario: Scenario, dt_s: float | None = None, *,
                     float(irr.x_m[0]), float(irr.x_m[1] - irr.x_m[0]), rail_tab,
                     tab_l.data, tab_l.count, tab_r.data, tab_r.count, tab_geo, trk.params,
                     float(s_start))
+    if defaulted and P[m.P_SPIN_QS] <= 0.5 and P[m.P_RAIL_QS] <= 0.5:
+        # the dynamic spin's mode at the static state: a defaulted step stays inside RK4's
+        # limit on it (SPIN_STEP_LIMIT)
+        lam = spin_mode_rate(model, x0)
+        if dt_s * lam > SPIN_STEP_LIMIT:
+            dt_s = SPIN_STEP_LIMIT / lam
+            n_steps = int(math.ceil(t_end / dt_s))
+            rec_every = max(1, int(round(1.0 / (OUTPUT_HZ * dt_s))))
     return Built(x0, dt_s, n_steps, rec_every, model, lay, v, vm, lay_s, x_lead0, geo, rail)
 
 
@@ -808,15 +844,16 @@ def simulate(scenario: Scenario | dict, *, dt_s: float | None = None,
              max_time_s: float | None = None, progress=None,
              solver: Integrator | None = None) -> SimulationResult:
     """Run one scenario; see the module docstring. ``dt_s`` defaults to
-    :func:`default_dt_s`; ``max_time_s`` truncates the run (tests); ``progress(x_m, total_m)``,
+    :func:`default_dt_s`, cut on the dynamic spin's mode where it would exceed RK4's limit
+    (:data:`SPIN_STEP_LIMIT`, :func:`build`); ``max_time_s`` truncates the run (tests);
+    ``progress(x_m, total_m)``,
     if given, is called every :data:`SPAN_S` of simulated time with the distance covered;
     ``solver`` the time integrator (``railwear.dynamics.integrators``, default RK4)."""
     if isinstance(scenario, dict):
         scenario = Scenario.from_dict(scenario)
-    if dt_s is None:
-        dt_s = scenario_dt_s(scenario)
     t0 = time.perf_counter()
     b = build(scenario, dt_s)
+    dt_s = b.dt_s
     n_steps = b.n_steps
     if max_time_s is not None:
         n_steps = min(n_steps, int(math.ceil(max_time_s / dt_s)))
