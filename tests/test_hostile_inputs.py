@@ -66,6 +66,11 @@ def files(tmp_path_factory) -> dict[str, str]:
                                                        "comoving_mass_ratio = { value = 0.0"))
     (d / "slack_roll.toml").write_text(roll.replace("stiffness_Nm_per_rad = { value = 5.25e5",
                                                     "stiffness_Nm_per_rad = { value = 525.0"))
+    # an axle of 0.01 kg m^2 spin inertia (the range's floor): the dynamic spin's mode would
+    # need RK4 steps of 5e-8 s, refused with the way out instead of a run of 1e9 steps
+    (d / "flywheel.toml").write_text(
+        '[meta]\nextends = "sgnss_y25"\nname = "f"\ndescription = "test"\n[wheelset]\n'
+        'spin_inertia_kgm2 = { value = 0.01, source = "test" }\n')
     # a study and a calibration whose vehicle is broken: refused before the first case
     (d / "broken_study.toml").write_text(
         f'[study]\nname = "b"\nevaluator = "simulation"\n[scenario]\nvehicle = '
@@ -89,7 +94,7 @@ def files(tmp_path_factory) -> dict[str, str]:
                                     "zero.toml", "negated.toml", "feather.toml", "tall.toml",
                                     "stiff.toml", "limp.toml", "broken_study.toml",
                                     "broken_calibration.toml", "bad_bound_calibration.toml",
-                                    "massless_roll.toml", "slack_roll.toml")}
+                                    "massless_roll.toml", "slack_roll.toml", "flywheel.toml")}
             | {"dir": str(d)})
 
 
@@ -195,6 +200,8 @@ CASES = [
     (["simulate", "--track", "{slack_roll.toml}"],
      "rail_roll_stiffness_Nm_per_rad: 525 is outside the allowed range [10000, 1e+08]"),
     (["simulate", "--contact-yaw", "exact"], "contact_yaw: 'exact' is not one of"),
+    (["simulate", "--vehicle", "{flywheel.toml}", "--track", "track_heavy_rail"],
+     "wheelset_spin: the dynamic spin's mode"),
     (["simulate", "--curve-length-m", "inf"], "curve_length_m: expected a finite number"),
     (["simulate", "--gauge-m", "nan"], "gauge_m: expected a finite number"),
     (["simulate", "--radius-m", "-inf"], "radius_m: -inf m is outside the allowed range"),

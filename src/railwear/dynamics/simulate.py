@@ -735,6 +735,11 @@ def build(scenario: Scenario, dt_s: float | None = None, *,
         lam = spin_mode_rate(model, x0)
         if dt_s * lam > SPIN_STEP_LIMIT:
             dt_s = SPIN_STEP_LIMIT / lam
+            if dt_s < 1e-5:
+                raise InputError(
+                    f"wheelset_spin: the dynamic spin's mode (|lambda| {lam:.3g} 1/s, from the "
+                    f"wheelset's spin inertia and its patches) needs RK4 steps of {dt_s:.2g} s, "
+                    "below 1e-05 s; use wheelset_spin = \"quasi-static\"")
             n_steps = int(math.ceil(t_end / dt_s))
             rec_every = max(1, int(round(1.0 / (OUTPUT_HZ * dt_s))))
     return Built(x0, dt_s, n_steps, rec_every, model, lay, v, vm, lay_s, x_lead0, geo, rail)
