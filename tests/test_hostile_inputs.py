@@ -202,6 +202,8 @@ CASES = [
     (["simulate", "--contact-yaw", "exact"], "contact_yaw: 'exact' is not one of"),
     (["simulate", "--vehicle", "{flywheel.toml}", "--track", "track_heavy_rail"],
      "wheelset_spin: the dynamic spin's mode"),
+    (["simulate", "--track", "track_heavy_rail", "--dt-s", "0.0007", "--curve-length-m", "30"],
+     "dt_s: 0.0007 s is beyond RK4's stability limit on the dynamic spin's mode"),
     (["simulate", "--curve-length-m", "inf"], "curve_length_m: expected a finite number"),
     (["simulate", "--gauge-m", "nan"], "gauge_m: expected a finite number"),
     (["simulate", "--radius-m", "-inf"], "radius_m: -inf m is outside the allowed range"),

@@ -273,7 +273,10 @@ def test_the_dynamic_spin_step_stays_inside_rk4s_limit(tmp_path):
     lam2 = spin_mode_rate(b2.model, b2.x0)
     assert lam2 == pytest.approx(2.0 * lam, rel=0.02)
     assert b2.dt_s == pytest.approx(SPIN_STEP_LIMIT / lam2)
-    assert build(s2, 5e-4).dt_s == 5e-4
+    # a given step is kept inside RK4's limit on the mode and refused beyond it
+    assert build(s2, 2.5e-4).dt_s == 2.5e-4
+    with pytest.raises(InputError, match="dt_s: 0.0005 s is beyond RK4's stability limit"):
+        build(s2, 5e-4)
     r = simulate(s2, max_time_s=0.5)
     assert r.dt_s == pytest.approx(b2.dt_s) and not r.derailed
     # the quasi-static spin has no such mode: its step is not cut

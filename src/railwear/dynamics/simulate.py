@@ -107,6 +107,9 @@ def scenario_dt_s(s: Scenario) -> float:
 #: study's design space on the heavy rail reaches 2.39 at 0.5 ms (|lambda| 4 780 1/s at
 #: G = 1.440 m); a conformal worn profile or a heavier axle, with larger patches, goes beyond.
 SPIN_STEP_LIMIT = 2.5
+#: RK4's stability limit on the negative real axis, h |lambda| (the root of |R(-z)| = 1 of
+#: R(z) = 1 + z + z^2/2 + z^3/6 + z^4/24: 2.7853)
+RK4_REAL_AXIS_LIMIT = 2.785
 
 
 def spin_mode_rate(model: m.Model, x: np.ndarray, t: float = 0.0) -> float:
@@ -729,20 +732,39 @@ def build(scenario: Scenario, dt_s: float | None = None, *,
                     float(irr.x_m[0]), float(irr.x_m[1] - irr.x_m[0]), rail_tab,
                     tab_l.data, tab_l.count, tab_r.data, tab_r.count, tab_geo, trk.params,
                     float(s_start))
-    if defaulted and P[m.P_SPIN_QS] <= 0.5 and P[m.P_RAIL_QS] <= 0.5:
-        # the dynamic spin's mode at the static state: a defaulted step stays inside RK4's
-        # limit on it (SPIN_STEP_LIMIT)
-        lam = spin_mode_rate(model, x0)
-        if dt_s * lam > SPIN_STEP_LIMIT:
-            dt_s = SPIN_STEP_LIMIT / lam
-            if dt_s < 1e-5:
-                raise InputError(
-                    f"wheelset_spin: the dynamic spin's mode (|lambda| {lam:.3g} 1/s, from the "
-                    f"wheelset's spin inertia and its patches) needs RK4 steps of {dt_s:.2g} s, "
-                    "below 1e-05 s; use wheelset_spin = \"quasi-static\"")
-            n_steps = int(math.ceil(t_end / dt_s))
-            rec_every = max(1, int(round(1.0 / (OUTPUT_HZ * dt_s))))
+    checked = _spin_checked_dt(model, x0, dt_s, defaulted)
+    if checked != dt_s:
+        dt_s = checked
+        n_steps = int(math.ceil(t_end / dt_s))
+        rec_every = max(1, int(round(1.0 / (OUTPUT_HZ * dt_s))))
     return Built(x0, dt_s, n_steps, rec_every, model, lay, v, vm, lay_s, x_lead0, geo, rail)
+
+
+def _spin_checked_dt(model: m.Model, x0: np.ndarray, dt_s: float, defaulted: bool) -> float:
+    """The step [s] checked against the dynamic spin's mode at the static state ``x0``
+    (:func:`spin_mode_rate`): a ``defaulted`` step is cut to SPIN_STEP_LIMIT / |lambda|; a
+    given step beyond RK4's own limit is refused (InputError). The spin then oscillates,
+    bounded by the creep's saturation: on 1 km of the normal track at 0.7 ms, dt |lambda| =
+    3.35, the inner tread's wear came out 3.2 times the reference's, with nothing flagged.
+    Unchanged for the quasi-static spin and the massless rail (no such mode)."""
+    P = model.params
+    if P[m.P_SPIN_QS] > 0.5 or P[m.P_RAIL_QS] > 0.5:
+        return dt_s
+    lam = spin_mode_rate(model, x0)
+    if not defaulted and dt_s * lam > RK4_REAL_AXIS_LIMIT:
+        raise InputError(
+            f"dt_s: {dt_s:g} s is beyond RK4's stability limit on the dynamic spin's mode, "
+            f"{RK4_REAL_AXIS_LIMIT / lam:.3g} s (|lambda| {lam:.3g} 1/s); give a smaller "
+            "step, none (the default), or wheelset_spin = \"quasi-static\"")
+    if defaulted and dt_s * lam > SPIN_STEP_LIMIT:
+        cut = SPIN_STEP_LIMIT / lam
+        if cut < 1e-5:
+            raise InputError(
+                f"wheelset_spin: the dynamic spin's mode (|lambda| {lam:.3g} 1/s, from the "
+                f"wheelset's spin inertia and its patches) needs RK4 steps of {cut:.2g} s, "
+                "below 1e-05 s; use wheelset_spin = \"quasi-static\"")
+        return cut
+    return dt_s
 
 
 @dataclass(frozen=True, eq=False, repr=False)
