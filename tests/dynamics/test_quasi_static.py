@@ -27,6 +27,7 @@ from railwear.dynamics.simulate import (
     DEFAULT_DT_MASSLESS_S,
     DEFAULT_DT_QS_S,
     DEFAULT_DT_S,
+    RK4_REAL_AXIS_LIMIT,
     SPIN_STEP_LIMIT,
     build,
     default_dt_s,
@@ -281,3 +282,36 @@ def test_the_dynamic_spin_step_stays_inside_rk4s_limit(tmp_path):
     assert r.dt_s == pytest.approx(b2.dt_s) and not r.derailed
     # the quasi-static spin has no such mode: its step is not cut
     assert build(replace(s2, wheelset_spin="quasi-static")).dt_s == pytest.approx(DEFAULT_DT_QS_S)
+
+
+def test_rk4_real_axis_limit_is_that_of_its_stability_function():
+    """RK4's amplification R(z) = 1 + z + z^2/2 + z^3/6 + z^4/24 on the negative real axis:
+    |R| <= 1 up to RK4_REAL_AXIS_LIMIT (2.785, the root at 2.78529) and beyond 1 just after it;
+    at SPIN_STEP_LIMIT the spin mode decays by 0.65 per step (docs/vehicle-track.md 4.4)."""
+    def r(z):
+        return 1 + z + z**2 / 2 + z**3 / 6 + z**4 / 24
+
+    assert abs(r(-RK4_REAL_AXIS_LIMIT)) <= 1.0
+    assert abs(r(-2.786)) > 1.0
+    assert abs(r(-SPIN_STEP_LIMIT)) == pytest.approx(0.65, abs=0.005)
+
+
+def test_the_spin_mode_rate_is_kalkers_linear_slope():
+    """At the static state of the laden wagon (two tread patches per wheelset, a = 6.60 mm,
+    b = 6.81 mm, 97.4 kN) the spin's relaxation rate is Kalker's linear longitudinal slope over
+    the spin inertia, sum G a b C11 r0^2 / (I_wy V) [Kalker1990] (4 799 1/s): the forward
+    difference gives 4 777 1/s; the 2 % bound covers Polach's curve below its initial slope at
+    the difference's creepage (3e-5) and the rolling radius at the contact against r0."""
+    from railwear.contact.kalker import kalker_coefficients
+
+    b = build(Scenario(track="track_heavy_rail", curve_length_m=30.0, irregularities="none"))
+    L, P = b.state, b.model.params
+    _d, rec, work, cand = m.scratch(L)
+    m.rhs(0.0, b.x0, np.empty_like(b.x0), *b.model.args, rec, True, work, cand)
+    patch = rec[L.rec_patch:L.rec_patch + 2 * m.NC * m.NPF].reshape(2 * m.NC, m.NPF)
+    on = patch[patch[:, m.PF_N] > 0.0]
+    assert on.shape[0] == 2  # the leading wheelset's two tread patches
+    f11 = sum(P[m.P_GMOD] * p[m.PF_A] * p[m.PF_B]
+              * kalker_coefficients(p[m.PF_A] / p[m.PF_B], P[m.P_NU])[0] for p in on)
+    linear = f11 * P[m.P_R0] ** 2 / (b.model.mass[L.npos] * P[m.P_V])
+    assert spin_mode_rate(b.model, b.x0) == pytest.approx(linear, rel=0.02)

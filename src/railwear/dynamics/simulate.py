@@ -78,6 +78,9 @@ OUTPUT_HZ = 250.0  # well above the 20 Hz low-pass of the EN 14363 evaluation
 def default_dt_s(speed_kmh: float, wheelset_spin: str = "dynamic",
                  rail_mass_ratio: float = 1.0) -> float:
     """The default RK4 step [s] of a model at a speed (docs/vehicle-track.md 4.4).
+    ``wheelset_spin`` is accepted for either spin and no longer changes the step: the dynamic
+    spin's own limit depends on the patches and is checked by :func:`build`
+    (``_spin_checked_dt``).
 
     Massless rail (``rail_mass_ratio`` 0): DEFAULT_DT_MASSLESS_S. Otherwise, with either
     spin, 1.25e-4 s per unit of rail mass ratio, from DEFAULT_DT_S to DEFAULT_DT_QS_S (the
@@ -115,8 +118,10 @@ RK4_REAL_AXIS_LIMIT = 2.785
 def spin_mode_rate(model: m.Model, x: np.ndarray, t: float = 0.0) -> float:
     """|lambda| [1/s] of the fastest dynamic-spin mode at state ``x``: per wheelset
     -d(omega_p')/d(omega_p), the spin's relaxation on its patches' longitudinal creep, by a
-    forward difference of 1e-3 rad/s (inside the linear creep range: a creepage of 5e-4 of the
-    rolling speed, below the saturation of the static patches); the largest over the wheelsets."""
+    forward difference of 1e-3 rad/s (a longitudinal creepage r0 d(omega)/V of 3e-5 at
+    14 m/s: inside the linear creep range of the static patches); the largest over the
+    wheelsets. Kalker's linear theory gives sum_k G a_k b_k C11,k r_k^2 / (I_wy V) [Kalker1990]
+    (tests/dynamics/test_quasi_static.py holds the two within 2 %)."""
     L = model.state_layout
     _dxdt, rec, work, cand = m.scratch(L)
     f0 = np.empty_like(x)
